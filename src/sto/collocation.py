@@ -1,0 +1,749 @@
+"""Direct transcription of the time-optimal two-link arm problem, CasADi + IPOPT.
+
+An independent cross-check of the switch-time solver: the arm is re-implemented here
+symbolically (Eqs (1)-(4) of Meier & Bryson 1990, nothing is imported from
+:mod:`sto.model`), the controls are *not* assumed bang-bang, and the minimum time is
+found by a general NLP solver instead of a gradient method on switch times.
+
+Transcription
+-------------
+Multiple shooting with RK4 substeps. Time is scaled, ``t = tf * tau`` with ``tau`` in
+[0, 1]; the horizon is cut into ``N`` equal intervals of length ``h = tf / N``. The
+decision variables are ``tf``, the states at the ``N + 1`` nodes and one constant control
+pair per interval (bounded by ``us_max`` and ``ue_max``). On every interval the state
+equations are integrated with ``substeps`` classical Runge-Kutta steps and the end state
+is matched to the next node (continuity "defects" are equality constraints). IPOPT
+minimises ``tf`` with the exact Hessian of the Lagrangian computed by CasADi.
+
+Errors. The integration error of one interval is O(h^5) (O(h^4) globally, with
+h = tf / N / substeps, about 1e-8 in the state at N = 100), so any converged NLP point is,
+to that accuracy, a *feasible* piecewise constant control of the continuous problem; its
+``tf`` is therefore an upper bound of the continuous minimum time of the same local
+minimum. The dominant error is the control parametrisation: a bang-bang switch that falls
+inside an interval is replaced by an intermediate control value on that interval (a
+"pulse-width" average), which costs O(h^2) in ``tf`` at regular switches; singular arcs
+(D about 2.1 to 2.6) converge more slowly. :func:`mesh_error_estimate` reports
+``|tf_N - tf_{N/2}|`` (or, optionally, the defect of a fine re-simulation).
+
+Problems (both rest to rest: omega_s = omega_e = 0 at t = 0 and tf)
+----------------------------------------------------------------------
+* :func:`solve_given_distance`: theta_s(0) = 0, theta_e(0) free, final angles free, and
+  the tip travels the distance ``D`` (corrected Eq. (5), erratum 2).
+* :func:`solve_fixed_endpoints`: both joint angles given at t = 0 and t = tf.
+
+Starts
+------
+Without a ``guess`` a small, fixed (deterministic) set of bang-bang starts is solved and
+the best successful result returned, see :func:`default_starts`. A start (or ``guess``)
+is a dict with keys ``tf``, ``theta_e0`` (optional), ``ts`` and ``te`` (shoulder and
+elbow switch times), ``us0`` and ``ue0`` (initial control signs, +-1): the control
+profile is averaged onto the mesh and simulated with RK4 to initialise the states.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from functools import lru_cache
+from typing import Any
+
+import casadi as ca
+import numpy as np
+
+__all__ = [
+    "CollocationResult",
+    "solve_given_distance",
+    "solve_fixed_endpoints",
+    "mesh_error_estimate",
+    "default_starts",
+    "rhs",
+    "distance",
+]
+
+NX, NU = 4, 2
+OMEGA_S, OMEGA_E, THETA_E, THETA_S = 0, 1, 2, 3
+DEFAULT_N = 100
+DEFAULT_SUBSTEPS = 2
+TF_BOUNDS = (0.05, 50.0)
+N_COARSE = 50
+_TIE_TOL = 1e-6
+_REFINE_RTOL = 5e-3
+_REFINE_MAX = 2
+_IPOPT_OPTIONS: dict[str, Any] = {
+    "ipopt.print_level": 0,
+    "ipopt.sb": "yes",
+    "ipopt.max_iter": 1000,
+    "ipopt.tol": 1e-9,
+    "ipopt.acceptable_tol": 1e-6,
+    "print_time": False,
+    "record_time": True,
+}
+
+
+# -- the arm, symbolically -----------------------------------------------------------------
+def rhs(x: Any, u: Any, mu: Any) -> Any:
+    """State equations (1)-(4) for CasADi (SX/MX) or float arguments.
+
+    Parameters
+    ----------
+    x : state (omega_s, omega_e, theta_e, theta_s), a 4-vector.
+    u : controls (u_s, u_e), torques divided by m L^2.
+    mu : tip mass over link mass, mu = M/m (erratum 1: the text prints m/M, but Eqs (1)-(2)
+        are a Lagrangian derivation only with M/m).
+
+    Returns
+    -------
+    casadi.SX, casadi.MX or casadi.DM
+        The 4-vector x' = f(x, u).
+    """
+    ws, we, the = x[0], x[1], x[2]
+    us, ue = u[0], u[1]
+    k = mu + 0.5
+    a = mu + 1.0 / 3.0
+    b = mu + 4.0 / 3.0
+    s = ca.sin(the)
+    c = ca.cos(the)
+    # common denominator of Eqs (1)-(2): det of the mass matrix (erratum 1, mu = M/m)
+    den = 7.0 / 36.0 + 2.0 / 3.0 * mu + k**2 * s**2
+    # Eq. (1); sin(2 theta_e) / 2 = sin(theta_e) cos(theta_e)
+    dws = (k**2 * s * c * ws**2 + k * a * s * we**2 + a * us - (a + k * c) * ue) / den
+    # Eq. (2)
+    dwe = (-k * b * s * ws**2 - k**2 * s * c * we**2 - k * c * us + (b + k * c) * ue) / den
+    # Eq. (3): theta_e' = omega_e - omega_s; Eq. (4): theta_s' = omega_s
+    return ca.vertcat(dws, dwe, we - ws, ws)
+
+
+def distance(theta_e0: Any, theta_sf: Any, theta_ef: Any) -> Any:
+    """Tip travel with theta_s(0) = 0, Eq. (5) corrected by erratum 2.
+
+    The printed Eq. (5) uses cos/sin(theta_e(tf)); the geometry (and the worked example
+    D/L = 3.6955 of Eqs (34)-(35)) needs the absolute angle of the outer link,
+    theta_s(tf) + theta_e(tf)::
+
+        D^2 = [1 + cos th_e0 - cos th_sf - cos(th_sf + th_ef)]^2
+            + [sin th_e0 - sin th_sf - sin(th_sf + th_ef)]^2
+
+    Works on floats and CasADi expressions alike.
+    """
+    dx = 1.0 + ca.cos(theta_e0) - ca.cos(theta_sf) - ca.cos(theta_sf + theta_ef)
+    dy = ca.sin(theta_e0) - ca.sin(theta_sf) - ca.sin(theta_sf + theta_ef)
+    return ca.sqrt(dx**2 + dy**2)
+
+
+def _distance_sq(theta_e0: Any, theta_sf: Any, theta_ef: Any) -> Any:
+    """Square of :func:`distance` (smooth everywhere, used in the NLP)."""
+    dx = 1.0 + ca.cos(theta_e0) - ca.cos(theta_sf) - ca.cos(theta_sf + theta_ef)
+    dy = ca.sin(theta_e0) - ca.sin(theta_sf) - ca.sin(theta_sf + theta_ef)
+    return dx**2 + dy**2
+
+
+@lru_cache(maxsize=8)
+def _interval(substeps: int) -> ca.Function:
+    """One mesh interval: ``substeps`` RK4 steps of Eqs (1)-(4) with constant control."""
+    x = ca.SX.sym("x", NX)
+    u = ca.SX.sym("u", NU)
+    h = ca.SX.sym("h")
+    mu = ca.SX.sym("mu")
+    dt = h / substeps
+    xk = x
+    for _ in range(substeps):
+        k1 = rhs(xk, u, mu)
+        k2 = rhs(xk + 0.5 * dt * k1, u, mu)
+        k3 = rhs(xk + 0.5 * dt * k2, u, mu)
+        k4 = rhs(xk + dt * k3, u, mu)
+        xk = xk + dt / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
+    return ca.Function("interval", [x, u, h, mu], [xk], ["x", "u", "h", "mu"], ["xf"])
+
+
+@lru_cache(maxsize=32)
+def _simulator(N: int, substeps: int) -> ca.Function:
+    """(x0, U (2 x N), h, mu) -> states at the N + 1 nodes (4 x (N + 1))."""
+    acc = _interval(substeps).mapaccum("sim", N, [0], [0])
+    x0 = ca.MX.sym("x0", NX)
+    U = ca.MX.sym("U", NU, N)
+    h = ca.MX.sym("h")
+    mu = ca.MX.sym("mu")
+    X = acc(x0, U, h, mu)
+    return ca.Function("simulate", [x0, U, h, mu], [ca.horzcat(x0, X)])
+
+
+# -- the NLP -------------------------------------------------------------------------------
+@dataclass(frozen=True)
+class _Layout:
+    """Positions of tf, the node states and the controls in the NLP vector."""
+
+    N: int
+
+    @property
+    def n_w(self) -> int:
+        return 1 + NX * (self.N + 1) + NU * self.N
+
+    def pack(self, tf: float, X: np.ndarray, U: np.ndarray) -> np.ndarray:
+        """tf, X (N+1, 4) and U (N, 2) -> NLP vector (column-major blocks)."""
+        return np.concatenate([[tf], np.asarray(X, float).ravel(), np.asarray(U, float).ravel()])
+
+    def unpack(self, w: np.ndarray) -> tuple[float, np.ndarray, np.ndarray]:
+        w = np.asarray(w, float).ravel()
+        nxs = NX * (self.N + 1)
+        X = w[1 : 1 + nxs].reshape(self.N + 1, NX)
+        U = w[1 + nxs :].reshape(self.N, NU)
+        return float(w[0]), X, U
+
+
+@lru_cache(maxsize=16)
+def _build_solver(kind: str, N: int, substeps: int) -> ca.Function:
+    """IPOPT solver for ``kind`` in {"distance", "endpoints"}; parameters p = (mu, D).
+
+    The interval integrator is an SX function mapped over the N intervals inside an MX
+    graph: the solver is built in a fraction of a second (a fully inlined SX graph takes
+    about 1 s at N = 100 and evaluates only about twice as fast per iteration).
+    """
+    tf = ca.MX.sym("tf")
+    X = ca.MX.sym("X", NX, N + 1)  # column j = state at node j
+    U = ca.MX.sym("U", NU, N)  # column j = control on interval j
+    p = ca.MX.sym("p", 2)
+    mu, D = p[0], p[1]
+    F = _interval(substeps).map(N)
+    defects = F(X[:, :-1], U, tf / N, mu) - X[:, 1:]  # continuity of the shooting arcs
+    g = [ca.reshape(defects, -1, 1)]
+    if kind == "distance":
+        # corrected Eq. (5) (erratum 2), squared: smooth, and regular for 0 < D < 4
+        g.append(_distance_sq(X[THETA_E, 0], X[THETA_S, N], X[THETA_E, N]) - D**2)
+    # column-major reshape: the layout of _Layout.pack (rows of X.T and U.T)
+    w = ca.vertcat(tf, ca.reshape(X, -1, 1), ca.reshape(U, -1, 1))
+    nlp = {"x": w, "f": tf, "g": ca.vertcat(*g), "p": p}
+    return ca.nlpsol(f"sto_{kind}_{N}", "ipopt", nlp, dict(_IPOPT_OPTIONS))
+
+
+# -- results -------------------------------------------------------------------------------
+@dataclass
+class CollocationResult:
+    """Outcome of a direct-transcription solve.
+
+    Attributes
+    ----------
+    tf : minimum time found.
+    theta_e0 : initial elbow angle (free in the given-distance problem, given otherwise).
+    success : IPOPT converged (``Solve_Succeeded`` or ``Solved_To_Acceptable_Level``) and
+        the constraint violation is below 1e-6.
+    status : IPOPT return status.
+    N : number of mesh intervals.
+    seconds : wall-clock seconds of the whole call (all starts, including the one-off
+        construction of the solver for a new ``N``).
+    iterations : IPOPT iterations of the returned start.
+    t : (N+1,) node times.
+    x : (N+1, 4) states (omega_s, omega_e, theta_e, theta_s) at the nodes.
+    u : (N, 2) controls (u_s, u_e) per interval.
+    start : name of the start that produced the result.
+    problem : the problem data (``kind``, ``D`` or ``theta0``/``thetaf``, ``mu``,
+        ``us_max``, ``ue_max``, ``substeps``), used by :func:`mesh_error_estimate`.
+    constraint_violation : max absolute equality-constraint residual at the solution.
+    starts_summary : (start name, tf, IPOPT status) of every start tried.
+    """
+
+    tf: float
+    theta_e0: float
+    success: bool
+    status: str
+    N: int
+    seconds: float
+    iterations: int
+    t: np.ndarray
+    x: np.ndarray
+    u: np.ndarray
+    start: str
+    problem: dict[str, Any] = field(default_factory=dict)
+    constraint_violation: float = math.nan
+    starts_summary: list[tuple[str, float, str]] = field(default_factory=list)
+
+    @property
+    def final_distance(self) -> float:
+        """Corrected Eq. (5) evaluated at the solution (theta_s(0) = 0 assumed)."""
+        return float(distance(self.x[0, THETA_E], self.x[-1, THETA_S], self.x[-1, THETA_E]))
+
+
+# -- initial guesses -----------------------------------------------------------------------
+def _bang_bang_average(t: np.ndarray, sw: Sequence[float], s0: float, amp: float) -> np.ndarray:
+    """Interval averages on the mesh ``t`` of a bang-bang signal.
+
+    The signal is ``s0 * amp`` until ``sw[0]``, then alternates sign at each switch time.
+    """
+    tf = float(t[-1])
+    sw = sorted(float(s) for s in sw if 0.0 < float(s) < tf)
+    breaks = np.array([0.0, *sw, tf])
+    vals = s0 * amp * (-1.0) ** np.arange(len(breaks) - 1)
+    return _pc_average(t, breaks, vals)
+
+
+def _pc_average(t: np.ndarray, breaks: np.ndarray, vals: np.ndarray) -> np.ndarray:
+    """Exact averages over the intervals of ``t`` of a piecewise constant signal."""
+    cum = np.concatenate([[0.0], np.cumsum(np.diff(breaks) * vals)])
+    C = np.interp(t, breaks, cum)
+    return np.diff(C) / np.diff(t)
+
+
+def _simulate(x0: np.ndarray, U: np.ndarray, tf: float, mu: float, substeps: int) -> np.ndarray:
+    """States at the nodes for the piecewise constant controls ``U`` (N, 2)."""
+    N = U.shape[0]
+    X = _simulator(N, substeps)(x0, U.T, tf / N, mu)
+    return np.array(X).T
+
+
+def default_starts(
+    kind: str,
+    D: float | None = None,
+    theta0: Sequence[float] | None = None,
+    thetaf: Sequence[float] | None = None,
+) -> list[dict[str, Any]]:
+    """The fixed set of bang-bang starts used when no ``guess`` is given.
+
+    Parameters
+    ----------
+    kind : ``"distance"`` or ``"endpoints"``.
+    D : distance (given-distance problem).
+    theta0, thetaf : (theta_s, theta_e) at t = 0 and tf (fixed end points problem).
+
+    Returns
+    -------
+    list of dict
+        Guess dicts (see the module docstring), each with an extra ``name`` key, for
+        mu = 1 and ``us_max = ue_max = 1``.
+
+    Notes
+    -----
+    Given distance (five starts): two short-move profiles, one switch per control
+    (shoulder +1 -> -1 at tf/2, elbow -1 -> +1 at tf/3, the paper's D <= 1.4 shape) with
+    theta_e0 = +0.2 and -0.2 (both elbow windings relative to the shoulder) and
+    tf0 = 2 sqrt(D / 1.2) (a double integrator fitted to D = 1.4); and three symmetric
+    long-move profiles (shoulder -1 with three switches symmetric about tf/2, elbow +1
+    with one switch at tf/2, theta_e0 = -0.2, tf0 = 2.9) whose outer shoulder switches
+    are spread (0.18 and 0.82 tf, as at D = 2.7), midway (0.28, 0.72) or close (0.39,
+    0.61, as at D = 3.9): the symmetric minima are narrow (as the paper notes) and one
+    width alone misses some of them. The problem is symmetric under
+    (theta, u) -> (-theta, -u), so mirrored starts would only reproduce mirrored results.
+
+    Fixed end points (three starts): one switch per control at tf/2, and the symmetric
+    3-shoulder/1-elbow profile with the elbow sign either way; the initial signs follow
+    the direction of the shoulder and the outer-link travel and tf0 = 2 sqrt(travel / 1.2)
+    with the largest joint travel.
+
+    The caller stretches all times by sqrt((4/3 + mu) / (7/3) / max(us_max, ue_max)).
+    """
+    if kind == "distance":
+        if D is None:
+            raise ValueError("D is required for kind='distance'")
+        tfs = min(max(2.0 * math.sqrt(max(D, 1e-3) / 1.2), 0.5), 3.0)
+        tfl = 2.9
+        starts = []
+        for the0 in (0.2, -0.2):
+            starts.append(
+                {
+                    "name": f"short(the0={the0:+.1f})",
+                    "tf": tfs,
+                    "theta_e0": the0,
+                    "ts": [tfs / 2],
+                    "te": [tfs / 3],
+                    "us0": 1.0,
+                    "ue0": -1.0,
+                }
+            )
+        for name, a in (("spread", 0.18), ("mid", 0.28), ("close", 0.39)):
+            starts.append(
+                {
+                    "name": f"long({name})",
+                    "tf": tfl,
+                    "theta_e0": -0.2,
+                    "ts": [a * tfl, 0.5 * tfl, (1.0 - a) * tfl],
+                    "te": [0.5 * tfl],
+                    "us0": -1.0,
+                    "ue0": 1.0,
+                }
+            )
+        return starts
+    if kind == "endpoints":
+        if theta0 is None or thetaf is None:
+            raise ValueError("theta0 and thetaf are required for kind='endpoints'")
+        dths = float(thetaf[0]) - float(theta0[0])
+        dthe = float(thetaf[1]) - float(theta0[1])
+        ss = 1.0 if dths >= 0 else -1.0
+        # the elbow torque drives the outer link: absolute travel dths + dthe
+        se = 1.0 if dths + dthe >= 0 else -1.0
+        travel = max(abs(dths), abs(dths + dthe), abs(dthe), 1e-3)
+        tf0 = min(max(2.0 * math.sqrt(travel / 1.2), 0.5), 10.0)
+        return [
+            {
+                "name": "one-switch",
+                "tf": tf0,
+                "ts": [tf0 / 2],
+                "te": [tf0 / 2],
+                "us0": ss,
+                "ue0": se,
+            },
+            {
+                "name": "symmetric-3/1",
+                "tf": tf0,
+                "ts": [0.39 * tf0, 0.5 * tf0, 0.61 * tf0],
+                "te": [0.5 * tf0],
+                "us0": ss,
+                "ue0": se,
+            },
+            {
+                "name": "symmetric-3/1(ue-)",
+                "tf": tf0,
+                "ts": [0.39 * tf0, 0.5 * tf0, 0.61 * tf0],
+                "te": [0.5 * tf0],
+                "us0": ss,
+                "ue0": -se,
+            },
+        ]
+    raise ValueError(f"unknown kind {kind!r}")
+
+
+def _initial_point(
+    guess: dict[str, Any],
+    x0: np.ndarray,
+    N: int,
+    problem: dict[str, Any],
+) -> tuple[float, np.ndarray, np.ndarray]:
+    """tf, node states and interval controls from a bang-bang guess dict."""
+    tf = float(guess["tf"])
+    if not tf > 0.0:
+        raise ValueError(f"guess tf must be positive, got {tf}")
+    t = np.linspace(0.0, tf, N + 1)
+    if "u" in guess:  # internal: piecewise constant controls on a mesh (breaks, values)
+        breaks, vals = guess["u"]
+        U = np.column_stack([_pc_average(t, breaks, vals[:, i]) for i in range(NU)])
+    else:
+        U = np.column_stack(
+            [
+                _bang_bang_average(
+                    t, guess.get("ts", []), float(np.sign(guess.get("us0", 1.0))), problem["us_max"]
+                ),
+                _bang_bang_average(
+                    t, guess.get("te", []), float(np.sign(guess.get("ue0", 1.0))), problem["ue_max"]
+                ),
+            ]
+        )
+    X = _simulate(x0, U, tf, problem["mu"], problem["substeps"])
+    return tf, X, U
+
+
+# -- solving -------------------------------------------------------------------------------
+def _bounds(problem: dict[str, Any], N: int) -> tuple[np.ndarray, np.ndarray]:
+    lay = _Layout(N)
+    inf = np.inf
+    Xlo = np.full((N + 1, NX), -inf)
+    Xhi = np.full((N + 1, NX), inf)
+    for j in (0, N):  # rest to rest
+        Xlo[j, [OMEGA_S, OMEGA_E]] = Xhi[j, [OMEGA_S, OMEGA_E]] = 0.0
+    if problem["kind"] == "distance":
+        Xlo[0, THETA_S] = Xhi[0, THETA_S] = 0.0  # theta_s(0) = 0; theta_e(0) free
+    else:
+        th0, thf = problem["theta0"], problem["thetaf"]
+        Xlo[0, THETA_S] = Xhi[0, THETA_S] = th0[0]
+        Xlo[0, THETA_E] = Xhi[0, THETA_E] = th0[1]
+        Xlo[N, THETA_S] = Xhi[N, THETA_S] = thf[0]
+        Xlo[N, THETA_E] = Xhi[N, THETA_E] = thf[1]
+    umax = np.array([problem["us_max"], problem["ue_max"]])
+    Ulo = np.tile(-umax, (N, 1))
+    Uhi = np.tile(umax, (N, 1))
+    return lay.pack(TF_BOUNDS[0], Xlo, Ulo), lay.pack(TF_BOUNDS[1], Xhi, Uhi)
+
+
+def _solve_start(
+    problem: dict[str, Any],
+    N: int,
+    name: str,
+    guess: dict[str, Any],
+) -> CollocationResult:
+    """Solve from one start; never raises on solver failure."""
+    t0 = time.perf_counter()
+    kind = problem["kind"]
+    lay = _Layout(N)
+    if kind == "distance":
+        the0 = float(guess.get("theta_e0", 0.2))
+        x0 = np.array([0.0, 0.0, the0, 0.0])
+    else:
+        th0 = problem["theta0"]
+        x0 = np.array([0.0, 0.0, th0[1], th0[0]])
+    tf, X, U = _initial_point(guess, x0, N, problem)
+    tf = min(max(tf, TF_BOUNDS[0]), TF_BOUNDS[1])
+    lbx, ubx = _bounds(problem, N)
+    w0 = np.clip(lay.pack(tf, X, U), lbx, ubx)
+    solver = _build_solver(kind, N, problem["substeps"])
+    ng = solver.size1_out("g")
+    p = [problem["mu"], problem.get("D", 0.0)]
+    sol = solver(x0=w0, lbx=lbx, ubx=ubx, lbg=np.zeros(ng), ubg=np.zeros(ng), p=p)
+    stats = solver.stats()
+    w = np.array(sol["x"]).ravel()
+    g = np.array(sol["g"]).ravel()
+    viol = float(np.max(np.abs(g))) if g.size else 0.0
+    viol = max(viol, float(np.max(lbx - w)), float(np.max(w - ubx)), 0.0)
+    tf, X, U = lay.unpack(w)
+    if kind == "distance":
+        # Eqs (1)-(5) depend on theta_e only through sin and cos: shift the elbow angle by
+        # a multiple of 2 pi so that theta_e0 lies in [-pi, pi)
+        X[:, THETA_E] -= 2.0 * math.pi * math.floor((X[0, THETA_E] + math.pi) / (2.0 * math.pi))
+    status = str(stats.get("return_status", "unknown"))
+    ok = bool(stats.get("success", False)) and viol < 1e-6
+    return CollocationResult(
+        tf=tf,
+        theta_e0=float(X[0, THETA_E]),
+        success=ok,
+        status=status,
+        N=N,
+        seconds=time.perf_counter() - t0,
+        iterations=int(stats.get("iter_count", -1)),
+        t=np.linspace(0.0, tf, N + 1),
+        x=X,
+        u=U,
+        start=name,
+        problem=dict(problem),
+        constraint_violation=viol,
+    )
+
+
+def _scaled(guess: dict[str, Any], factor: float) -> dict[str, Any]:
+    """Stretch the times of a guess by ``factor``."""
+    out = dict(guess)
+    out["tf"] = guess["tf"] * factor
+    out["ts"] = [s * factor for s in guess.get("ts", [])]
+    out["te"] = [s * factor for s in guess.get("te", [])]
+    return out
+
+
+def _solve(
+    problem: dict[str, Any],
+    N: int,
+    guess: dict[str, Any] | None,
+    starts: Sequence[dict[str, Any]] | None,
+) -> CollocationResult:
+    t0 = time.perf_counter()
+    if N < 2:
+        raise ValueError(f"N must be >= 2, got {N}")
+    cands: list[tuple[str, dict[str, Any]]] = []
+    if guess is not None:
+        cands.append((str(guess.get("name", "guess")), guess))
+    for i, s in enumerate(starts or []):
+        cands.append((str(s.get("name", f"starts[{i}]")), s))
+    if not cands:
+        # the default starts are for mu = 1 and unit bounds; stretch their times by
+        # sqrt(inertia / torque): (4/3 + mu) is the shoulder inertia (mass matrix, erratum
+        # 1) and the larger bound sets the pace (the paper: halving only u_s costs ~5%)
+        factor = math.sqrt(
+            (4.0 / 3.0 + problem["mu"]) / (7.0 / 3.0) / max(problem["us_max"], problem["ue_max"])
+        )
+        kw = (
+            {"D": problem["D"]}
+            if problem["kind"] == "distance"
+            else {"theta0": problem["theta0"], "thetaf": problem["thetaf"]}
+        )
+        cands = [(s["name"], _scaled(s, factor)) for s in default_starts(problem["kind"], **kw)]
+    if len(cands) == 1 or N <= N_COARSE:
+        results = [_solve_start(problem, N, name, g) for name, g in cands]
+        summary = [(r.start, r.tf, r.status) for r in results]
+    else:
+        # multi-start: all starts on the coarse mesh, then the best distinct ones refined
+        coarse = [_solve_start(problem, N_COARSE, name, g) for name, g in cands]
+        summary = [(f"{r.start}@N={N_COARSE}", r.tf, r.status) for r in coarse]
+        ok = [r for r in coarse if r.success] or coarse
+        tf_min = min(r.tf for r in ok)
+        chosen: list[CollocationResult] = []
+        for r in ok:  # in start order
+            if r.tf <= tf_min * (1.0 + _REFINE_RTOL) and all(
+                abs(r.tf - c.tf) > _TIE_TOL for c in chosen
+            ):
+                chosen.append(r)
+        chosen = sorted(chosen, key=lambda r: r.tf)[:_REFINE_MAX]
+        chosen = [r for r in ok if any(r is c for c in chosen)]  # start order for ties
+        results = [_solve_start(problem, N, r.start, _warm_from(r)) for r in chosen]
+        summary += [(r.start, r.tf, r.status) for r in results]
+    ok = [r for r in results if r.success]
+    if ok:
+        # ties (mirror images, time-reversed twins) go to the earliest start: stable picks
+        tf_min = min(r.tf for r in ok)
+        best = next(r for r in ok if r.tf <= tf_min + _TIE_TOL)
+    else:
+        best = min(results, key=lambda r: (r.constraint_violation, r.tf))
+    best.seconds = time.perf_counter() - t0
+    best.starts_summary = summary
+    return best
+
+
+def _warm_from(result: CollocationResult) -> dict[str, Any]:
+    """A warm start (internal ``u`` form) from the controls of a previous result."""
+    return {
+        "tf": result.tf,
+        "theta_e0": result.theta_e0,
+        "u": (result.t, result.u),
+        "name": result.start,
+    }
+
+
+def _check_common(mu: float, us_max: float, ue_max: float, substeps: int) -> None:
+    if not mu >= 0.0:
+        raise ValueError(f"mu must be >= 0, got {mu}")
+    if not (us_max > 0.0 and ue_max > 0.0):
+        raise ValueError("control bounds must be positive")
+    if substeps < 1:
+        raise ValueError("substeps must be >= 1")
+
+
+def solve_given_distance(
+    D: float,
+    mu: float = 1.0,
+    us_max: float = 1.0,
+    ue_max: float = 1.0,
+    N: int = DEFAULT_N,
+    guess: dict[str, Any] | None = None,
+    starts: Sequence[dict[str, Any]] | None = None,
+    *,
+    substeps: int = DEFAULT_SUBSTEPS,
+) -> CollocationResult:
+    """Minimum time for the tip to travel the distance ``D``, rest to rest.
+
+    theta_s(0) = 0, theta_e(0) and the final angles are free, and the terminal condition
+    is the corrected Eq. (5) (erratum 2) = ``D``.
+
+    Parameters
+    ----------
+    D : distance in link lengths, 0 < D <= 4 (at D = 4 the terminal condition is
+        degenerate: its gradient vanishes at the fully stretched configurations).
+    mu : tip mass over link mass M/m (erratum 1).
+    us_max, ue_max : bounds of the shoulder and elbow controls.
+    N : number of mesh intervals.
+    guess : warm start, a bang-bang description (see the module docstring). If given,
+        only this start (plus ``starts``) is solved.
+    starts : list of guess dicts to try; the best successful result is returned.
+    substeps : RK4 steps per mesh interval.
+
+    Returns
+    -------
+    CollocationResult
+    """
+    if not 0.0 < D <= 4.0:
+        raise ValueError(f"D must be in (0, 4], got {D}")
+    _check_common(mu, us_max, ue_max, substeps)
+    problem = {
+        "kind": "distance",
+        "D": float(D),
+        "mu": float(mu),
+        "us_max": float(us_max),
+        "ue_max": float(ue_max),
+        "substeps": int(substeps),
+    }
+    return _solve(problem, int(N), guess, starts)
+
+
+def solve_fixed_endpoints(
+    theta0: Sequence[float],
+    thetaf: Sequence[float],
+    mu: float = 1.0,
+    us_max: float = 1.0,
+    ue_max: float = 1.0,
+    N: int = DEFAULT_N,
+    guess: dict[str, Any] | None = None,
+    starts: Sequence[dict[str, Any]] | None = None,
+    *,
+    substeps: int = DEFAULT_SUBSTEPS,
+) -> CollocationResult:
+    """Minimum time between given joint angles, rest to rest.
+
+    Parameters
+    ----------
+    theta0, thetaf : (theta_s, theta_e) in radians at t = 0 and t = tf (the paper's
+        Eq. (36) is ``theta0 = (0, 0)``, ``thetaf = (radians(135), radians(-360))``).
+    mu, us_max, ue_max, N, guess, starts, substeps : as in :func:`solve_given_distance`
+        (``theta_e0`` of a guess is ignored: it is given by ``theta0``).
+
+    Returns
+    -------
+    CollocationResult
+    """
+    if len(theta0) != 2 or len(thetaf) != 2:
+        raise ValueError("theta0 and thetaf must be (theta_s, theta_e) pairs")
+    _check_common(mu, us_max, ue_max, substeps)
+    problem = {
+        "kind": "endpoints",
+        "theta0": (float(theta0[0]), float(theta0[1])),
+        "thetaf": (float(thetaf[0]), float(thetaf[1])),
+        "mu": float(mu),
+        "us_max": float(us_max),
+        "ue_max": float(ue_max),
+        "substeps": int(substeps),
+    }
+    return _solve(problem, int(N), guess, starts)
+
+
+# -- error estimates -----------------------------------------------------------------------
+def mesh_error_estimate(result: CollocationResult, method: str = "halving") -> float:
+    """Estimate of the discretisation error of ``result``.
+
+    Parameters
+    ----------
+    result : a result of :func:`solve_given_distance` or :func:`solve_fixed_endpoints`.
+    method :
+        ``"halving"`` (default): ``|tf_N - tf_{N/2}|``, re-solving the same problem on
+        ``N // 2`` intervals warm-started from ``result``'s controls (one extra, cheap
+        solve). This estimates the control-parametrisation error of ``tf_{N/2}``; at the
+        O(h^2) rate of regular bang-bang switches the error of ``tf_N`` itself is about a
+        third of it, so the value is conservative. NaN if the coarse solve fails.
+
+        ``"resimulate"``: the piecewise constant controls of ``result`` are integrated
+        from ``x(0)`` with 64 RK4 steps per interval (single shooting); returns the max
+        over the nodes of ``|x_fine - x_nlp|`` together with the terminal-condition error
+        of the fine trajectory (rest-to-rest velocities, and distance or end angles). It
+        measures only the integration error, i.e. whether ``tf`` is truly achieved by
+        the computed controls (then it is an upper bound of the continuous optimum).
+
+    Returns
+    -------
+    float
+    """
+    prob = result.problem
+    if not prob:
+        raise ValueError("result carries no problem data")
+    N = result.N
+    if method == "halving":
+        Nc = max(N // 2, 2)
+        warm = _warm_from(result)
+        if prob["kind"] == "distance":
+            coarse = solve_given_distance(
+                prob["D"],
+                prob["mu"],
+                prob["us_max"],
+                prob["ue_max"],
+                N=Nc,
+                guess=warm,
+                substeps=prob["substeps"],
+            )
+        else:
+            coarse = solve_fixed_endpoints(
+                prob["theta0"],
+                prob["thetaf"],
+                prob["mu"],
+                prob["us_max"],
+                prob["ue_max"],
+                N=Nc,
+                guess=warm,
+                substeps=prob["substeps"],
+            )
+        return abs(result.tf - coarse.tf) if coarse.success else math.nan
+    if method == "resimulate":
+        fine = 64
+        sim = _simulator(N, fine)
+        Xf = np.array(sim(result.x[0], result.u.T, result.tf / N, prob["mu"])).T
+        err = float(np.max(np.abs(Xf - result.x)))
+        term = [abs(Xf[-1, OMEGA_S]), abs(Xf[-1, OMEGA_E])]
+        if prob["kind"] == "distance":
+            d = float(distance(Xf[0, THETA_E], Xf[-1, THETA_S], Xf[-1, THETA_E]))
+            term.append(abs(d - prob["D"]))
+        else:
+            term += [
+                abs(Xf[-1, THETA_S] - prob["thetaf"][0]),
+                abs(Xf[-1, THETA_E] - prob["thetaf"][1]),
+            ]
+        return max(err, *term)
+    raise ValueError(f"unknown method {method!r}")

@@ -1,0 +1,443 @@
+"""The planar two-link manipulator of Meier & Bryson (1990), Eqs (1)-(5).
+
+State x = (omega_s, omega_e, theta_e, theta_s): the absolute angular rates of the inner
+and outer link, the relative (elbow) angle and the shoulder angle. Controls u = (u_s,
+u_e): shoulder and elbow torques divided by m L^2, |u_s| <= us_max, |u_e| <= ue_max.
+Time is in units of 1/sqrt(T_max/(m L^2)), lengths in link lengths L.
+
+Erratum 1 (mu): the text says mu = m/M, but Eqs (1)-(2) follow from a Lagrangian
+derivation only with mu = M/m, the tip mass over the link mass. The denominator of
+Eqs (1)-(2), 7/36 + 2/3 mu + (mu + 1/2)^2 sin^2 theta_e, is then the determinant of the
+mass matrix [[4/3 + mu, (1/2 + mu) cos], [(1/2 + mu) cos, 1/3 + mu]] (checked in
+tests/unit/test_model.py against an independent derivation).
+
+Erratum 2 (Eq. 5): the printed distance uses cos/sin(theta_e(tf)) where the geometry,
+and the worked example D/L = 3.6955 of Eqs (34)-(35), need the absolute angle of the
+outer link, theta_s(tf) + theta_e(tf). :func:`distance` implements the corrected form.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numba as nb
+import numpy as np
+
+from .errors import check_number
+from .system import BangBangSystem
+
+__all__ = ["TwoLinkArm", "tip_position", "distance", "mass_matrix"]
+
+OMEGA_S, OMEGA_E, THETA_E, THETA_S = 0, 1, 2, 3
+
+
+# -- Eqs (1)-(4), compiled ---------------------------------------------------------------
+@nb.njit(cache=True, fastmath=False)
+def _rhs(x, us, ue, mu):
+    """Eqs (1)-(4): x' = f(x, u) for one state."""
+    ws, we, the = x[0], x[1], x[2]
+    k = mu + 0.5
+    a = mu + 1.0 / 3.0
+    b = mu + 4.0 / 3.0
+    s = math.sin(the)
+    c = math.cos(the)
+    den = 7.0 / 36.0 + 2.0 / 3.0 * mu + k * k * s * s  # denominator of Eqs (1)-(2)
+    n1 = k * k * s * c * ws * ws + k * a * s * we * we + a * us - (a + k * c) * ue  # Eq. (1)
+    n2 = -k * b * s * ws * ws - k * k * s * c * we * we - k * c * us + (b + k * c) * ue  # (2)
+    out = np.empty(4)
+    out[0] = n1 / den
+    out[1] = n2 / den
+    out[2] = we - ws  # Eq. (3)
+    out[3] = ws  # Eq. (4)
+    return out
+
+
+@nb.njit(cache=True, fastmath=False)
+def _jac(x, us, ue, mu):
+    """f_x of Eqs (1)-(4), analytic."""
+    ws, we, the = x[0], x[1], x[2]
+    k = mu + 0.5
+    a = mu + 1.0 / 3.0
+    b = mu + 4.0 / 3.0
+    s = math.sin(the)
+    c = math.cos(the)
+    c2 = c * c - s * s
+    den = 7.0 / 36.0 + 2.0 / 3.0 * mu + k * k * s * s
+    dden = 2.0 * k * k * s * c
+    n1 = k * k * s * c * ws * ws + k * a * s * we * we + a * us - (a + k * c) * ue
+    n2 = -k * b * s * ws * ws - k * k * s * c * we * we - k * c * us + (b + k * c) * ue
+    dn1 = k * k * c2 * ws * ws + k * a * c * we * we + k * s * ue
+    dn2 = -k * b * c * ws * ws - k * k * c2 * we * we + k * s * us - k * s * ue
+    J = np.zeros((4, 4))
+    J[0, 0] = 2.0 * k * k * s * c * ws / den
+    J[0, 1] = 2.0 * k * a * s * we / den
+    J[0, 2] = (dn1 * den - n1 * dden) / (den * den)
+    J[1, 0] = -2.0 * k * b * s * ws / den
+    J[1, 1] = -2.0 * k * k * s * c * we / den
+    J[1, 2] = (dn2 * den - n2 * dden) / (den * den)
+    J[2, 0] = -1.0
+    J[2, 1] = 1.0
+    J[3, 0] = 1.0
+    return J
+
+
+@nb.njit(cache=True)
+def _aug_rhs(y, us, ue, mu, out, stm):
+    """Eqs (1)-(4) for y[:4] and, if ``stm``, the variational equation P' = f_x P for the
+    row-major 4x4 matrix y[4:20]. Allocation-free: this is the hot path."""
+    ws, we, the = y[0], y[1], y[2]
+    k = mu + 0.5
+    a = mu + 1.0 / 3.0
+    b = mu + 4.0 / 3.0
+    s = math.sin(the)
+    c = math.cos(the)
+    den = 7.0 / 36.0 + 2.0 / 3.0 * mu + k * k * s * s  # denominator of Eqs (1)-(2)
+    n1 = k * k * s * c * ws * ws + k * a * s * we * we + a * us - (a + k * c) * ue  # Eq. (1)
+    n2 = -k * b * s * ws * ws - k * k * s * c * we * we - k * c * us + (b + k * c) * ue  # (2)
+    out[0] = n1 / den
+    out[1] = n2 / den
+    out[2] = we - ws  # Eq. (3)
+    out[3] = ws  # Eq. (4)
+    if stm:
+        c2 = c * c - s * s
+        dden = 2.0 * k * k * s * c
+        dn1 = k * k * c2 * ws * ws + k * a * c * we * we + k * s * ue
+        dn2 = -k * b * c * ws * ws - k * k * c2 * we * we + k * s * us - k * s * ue
+        j00 = 2.0 * k * k * s * c * ws / den
+        j01 = 2.0 * k * a * s * we / den
+        j02 = (dn1 * den - n1 * dden) / (den * den)
+        j10 = -2.0 * k * b * s * ws / den
+        j11 = -2.0 * k * k * s * c * we / den
+        j12 = (dn2 * den - n2 * dden) / (den * den)
+        for col in range(4):
+            p0 = y[4 + col]
+            p1 = y[8 + col]
+            p2 = y[12 + col]
+            out[4 + col] = j00 * p0 + j01 * p1 + j02 * p2
+            out[8 + col] = j10 * p0 + j11 * p1 + j12 * p2
+            out[12 + col] = p1 - p0
+            out[16 + col] = p0
+
+
+@nb.njit(cache=True)
+def _rk4(y, h, us, ue, mu, stm, k1, k2, k3, k4, tmp):
+    """One classical RK4 step of length h (negative: backward) on y, in place."""
+    n = 20 if stm else 4
+    _aug_rhs(y, us, ue, mu, k1, stm)
+    for i in range(n):
+        tmp[i] = y[i] + 0.5 * h * k1[i]
+    _aug_rhs(tmp, us, ue, mu, k2, stm)
+    for i in range(n):
+        tmp[i] = y[i] + 0.5 * h * k2[i]
+    _aug_rhs(tmp, us, ue, mu, k3, stm)
+    for i in range(n):
+        tmp[i] = y[i] + h * k3[i]
+    _aug_rhs(tmp, us, ue, mu, k4, stm)
+    for i in range(n):
+        y[i] += h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
+
+
+@nb.njit(cache=True)
+def _next_node(t, b, hgrid):
+    """End of the substep that starts at t inside an arc ending at b.
+
+    Steps end on the nodes of the uniform grid j * hgrid and on the switch times, so the
+    discrete flow is a smooth function of the switch times (no step count that jumps).
+    """
+    g = (math.floor(t / hgrid) + 1.0) * hgrid
+    if g - t < 1e-9 * hgrid:
+        g += hgrid
+    return min(g, b)
+
+
+@nb.njit(cache=True)
+def _flow_arcs(x0, times, U, hgrid, mu):
+    K = times.shape[0] - 1
+    X = np.empty((K + 1, 4))
+    PHI = np.empty((K, 4, 4))
+    y = np.zeros(20)
+    k1 = np.empty(20)
+    k2 = np.empty(20)
+    k3 = np.empty(20)
+    k4 = np.empty(20)
+    tmp = np.empty(20)
+    y[:4] = x0
+    X[0] = x0
+    for kk in range(K):
+        for i in range(16):
+            y[4 + i] = 0.0
+        y[4] = y[9] = y[14] = y[19] = 1.0
+        a = times[kk]
+        b = times[kk + 1]
+        t = a
+        while t < b:
+            nxt = _next_node(t, b, hgrid)
+            _rk4(y, nxt - t, U[kk, 0], U[kk, 1], mu, True, k1, k2, k3, k4, tmp)
+            t = nxt
+        X[kk + 1] = y[:4]
+        for i in range(4):
+            for j in range(4):
+                PHI[kk, i, j] = y[4 + 4 * i + j]
+    return X, PHI
+
+
+@nb.njit(cache=True)
+def _count_nodes(times, hgrid):
+    total = 1
+    for kk in range(times.shape[0] - 1):
+        t = times[kk]
+        b = times[kk + 1]
+        while t < b:
+            t = _next_node(t, b, hgrid)
+            total += 1
+    return total
+
+
+@nb.njit(cache=True)
+def _nodes_arcs(x0, times, U, hgrid, mu):
+    M = _count_nodes(times, hgrid)
+    T = np.empty(M)
+    X = np.empty((M, 4))
+    A = np.zeros(M, dtype=np.int64)
+    y = np.zeros(20)
+    k1 = np.empty(20)
+    k2 = np.empty(20)
+    k3 = np.empty(20)
+    k4 = np.empty(20)
+    tmp = np.empty(20)
+    y[:4] = x0
+    T[0] = 0.0
+    X[0] = x0
+    i = 1
+    for kk in range(times.shape[0] - 1):
+        t = times[kk]
+        b = times[kk + 1]
+        while t < b:
+            nxt = _next_node(t, b, hgrid)
+            _rk4(y, nxt - t, U[kk, 0], U[kk, 1], mu, False, k1, k2, k3, k4, tmp)
+            t = nxt
+            T[i] = t
+            X[i] = y[:4]
+            A[i] = kk
+            i += 1
+    return T, X, A
+
+
+@nb.njit(cache=True)
+def _costate_rhs(y, us, ue, mu, out, f):
+    """State and costate: x' = f(x, u), Lambda' = -f_x^T Lambda (Eq. 10)."""
+    _aug_rhs(y, us, ue, mu, f, False)
+    ws, we, the = y[0], y[1], y[2]
+    k = mu + 0.5
+    a = mu + 1.0 / 3.0
+    b = mu + 4.0 / 3.0
+    s = math.sin(the)
+    c = math.cos(the)
+    c2 = c * c - s * s
+    den = 7.0 / 36.0 + 2.0 / 3.0 * mu + k * k * s * s
+    dden = 2.0 * k * k * s * c
+    n1 = k * k * s * c * ws * ws + k * a * s * we * we + a * us - (a + k * c) * ue
+    n2 = -k * b * s * ws * ws - k * k * s * c * we * we - k * c * us + (b + k * c) * ue
+    dn1 = k * k * c2 * ws * ws + k * a * c * we * we + k * s * ue
+    dn2 = -k * b * c * ws * ws - k * k * c2 * we * we + k * s * us - k * s * ue
+    j00 = 2.0 * k * k * s * c * ws / den
+    j01 = 2.0 * k * a * s * we / den
+    j02 = (dn1 * den - n1 * dden) / (den * den)
+    j10 = -2.0 * k * b * s * ws / den
+    j11 = -2.0 * k * k * s * c * we / den
+    j12 = (dn2 * den - n2 * dden) / (den * den)
+    l0, l1, l2, l3 = y[4], y[5], y[6], y[7]
+    for i in range(4):
+        out[i] = f[i]
+    out[4] = -(j00 * l0 + j10 * l1 - l2 + l3)
+    out[5] = -(j01 * l0 + j11 * l1 + l2)
+    out[6] = -(j02 * l0 + j12 * l1)
+    out[7] = 0.0
+
+
+@nb.njit(cache=True)
+def _costate_arcs(xf, lamf, times, U, hgrid, mu):
+    M = _count_nodes(times, hgrid)
+    T = np.empty(M)
+    Y = np.empty((M, 8))
+    y = np.empty(8)
+    y[:4] = xf
+    y[4:] = lamf
+    k1 = np.empty(8)
+    k2 = np.empty(8)
+    k3 = np.empty(8)
+    k4 = np.empty(8)
+    tmp = np.empty(8)
+    f = np.empty(20)
+    K = times.shape[0] - 1
+    i = M - 1
+    T[i] = times[K]
+    Y[i] = y
+    nodes = np.empty(M)
+    for kk in range(K - 1, -1, -1):
+        # substep nodes of arc kk, forward order, then walked backward
+        a = times[kk]
+        b = times[kk + 1]
+        nn = 0
+        t = a
+        nodes[0] = a
+        while t < b:
+            t = _next_node(t, b, hgrid)
+            nn += 1
+            nodes[nn] = t
+        us, ue = U[kk, 0], U[kk, 1]
+        for j in range(nn, 0, -1):
+            h = nodes[j - 1] - nodes[j]  # negative: backward in time
+            _costate_rhs(y, us, ue, mu, k1, f)
+            for q in range(8):
+                tmp[q] = y[q] + 0.5 * h * k1[q]
+            _costate_rhs(tmp, us, ue, mu, k2, f)
+            for q in range(8):
+                tmp[q] = y[q] + 0.5 * h * k2[q]
+            _costate_rhs(tmp, us, ue, mu, k3, f)
+            for q in range(8):
+                tmp[q] = y[q] + h * k3[q]
+            _costate_rhs(tmp, us, ue, mu, k4, f)
+            for q in range(8):
+                y[q] += h / 6.0 * (k1[q] + 2.0 * k2[q] + 2.0 * k3[q] + k4[q])
+            i -= 1
+            T[i] = nodes[j - 1]
+            Y[i] = y
+    return T, Y[:, :4].copy(), Y[:, 4:].copy()
+
+
+# -- the arm as a bang-bang system -------------------------------------------------------
+def mass_matrix(theta_e: float, mu: float) -> np.ndarray:
+    """Mass matrix in (omega_s, omega_e), in units of m L^2 (erratum 1: mu = M/m)."""
+    c = math.cos(theta_e)
+    return np.array([[4.0 / 3.0 + mu, (0.5 + mu) * c], [(0.5 + mu) * c, 1.0 / 3.0 + mu]])
+
+
+class TwoLinkArm(BangBangSystem):
+    """Two rigid links of length L and mass m with a tip mass M = mu m, Eqs (1)-(4).
+
+    Parameters
+    ----------
+    mu : tip mass over link mass, M/m (erratum 1), > 0.
+    us_max, ue_max : torque bounds of shoulder and elbow (units of m L^2 / time^2).
+    """
+
+    state_names = ("omega_s", "omega_e", "theta_e", "theta_s")
+    control_names = ("u_s", "u_e")
+
+    def __init__(self, mu: float = 1.0, us_max: float = 1.0, ue_max: float = 1.0):
+        self.mu = check_number("mu", mu, lo=0.0, lo_open=True)
+        self.us_max = check_number("us_max", us_max, lo=0.0, lo_open=True)
+        self.ue_max = check_number("ue_max", ue_max, lo=0.0, lo_open=True)
+        self.bounds = np.array([self.us_max, self.ue_max])
+
+    def __repr__(self) -> str:
+        return f"TwoLinkArm(mu={self.mu:g}, us_max={self.us_max:g}, ue_max={self.ue_max:g})"
+
+    def rhs(self, x, u):
+        return _rhs(np.asarray(x, float), float(u[0]), float(u[1]), self.mu)
+
+    def jac_x(self, x, u):
+        return _jac(np.asarray(x, float), float(u[0]), float(u[1]), self.mu)
+
+    def jac_u(self, x, u):
+        """f_u: the columns multiplying u_s and u_e in Eqs (1)-(2) (f is affine in u)."""
+        mu = self.mu
+        k, a, b = mu + 0.5, mu + 1.0 / 3.0, mu + 4.0 / 3.0
+        s, c = math.sin(x[THETA_E]), math.cos(x[THETA_E])
+        den = 7.0 / 36.0 + 2.0 / 3.0 * mu + k * k * s * s
+        return np.array(
+            [
+                [a / den, -(a + k * c) / den],
+                [-k * c / den, (b + k * c) / den],
+                [0.0, 0.0],
+                [0.0, 0.0],
+            ]
+        )
+
+    def rhs_many(self, X, U):
+        X = np.asarray(X, float)
+        U = np.asarray(U, float)
+        fu = self.jac_u_many(X, U)
+        k, a, b = self.mu + 0.5, self.mu + 1.0 / 3.0, self.mu + 4.0 / 3.0
+        ws, we, the = X[:, 0], X[:, 1], X[:, 2]
+        s, c = np.sin(the), np.cos(the)
+        den = 7.0 / 36.0 + 2.0 / 3.0 * self.mu + k * k * s * s
+        out = np.empty_like(X)
+        out[:, 0] = (k * k * s * c * ws**2 + k * a * s * we**2) / den  # Eq. (1), drift
+        out[:, 1] = (-k * b * s * ws**2 - k * k * s * c * we**2) / den  # Eq. (2), drift
+        out[:, :2] += np.einsum("knm,km->kn", fu[:, :2, :], U)
+        out[:, 2] = we - ws  # Eq. (3)
+        out[:, 3] = ws  # Eq. (4)
+        return out
+
+    def jac_u_many(self, X, U=None):
+        X = np.asarray(X, float)
+        mu = self.mu
+        k, a, b = mu + 0.5, mu + 1.0 / 3.0, mu + 4.0 / 3.0
+        s, c = np.sin(X[:, 2]), np.cos(X[:, 2])
+        den = 7.0 / 36.0 + 2.0 / 3.0 * mu + k * k * s * s
+        out = np.zeros((len(X), 4, 2))
+        out[:, 0, 0] = a / den
+        out[:, 0, 1] = -(a + k * c) / den
+        out[:, 1, 0] = -k * c / den
+        out[:, 1, 1] = (b + k * c) / den
+        return out
+
+    def flow_arcs(self, x0, times, U, hgrid):
+        return _flow_arcs(
+            np.asarray(x0, float),
+            np.asarray(times, float),
+            np.ascontiguousarray(U, dtype=float),
+            float(hgrid),
+            self.mu,
+        )
+
+    def nodes_arcs(self, x0, times, U, hgrid):
+        return _nodes_arcs(
+            np.asarray(x0, float),
+            np.asarray(times, float),
+            np.ascontiguousarray(U, dtype=float),
+            float(hgrid),
+            self.mu,
+        )
+
+    def costate_arcs(self, xf, lamf, times, U, hgrid):
+        return _costate_arcs(
+            np.asarray(xf, float),
+            np.asarray(lamf, float),
+            np.asarray(times, float),
+            np.ascontiguousarray(U, dtype=float),
+            float(hgrid),
+            self.mu,
+        )
+
+    def kinetic_energy(self, x: np.ndarray) -> float:
+        """T = 1/2 w^T M(theta_e) w with w = (omega_s, omega_e)."""
+        w = np.array([x[OMEGA_S], x[OMEGA_E]])
+        return 0.5 * float(w @ mass_matrix(x[THETA_E], self.mu) @ w)
+
+    def joint_power(self, x: np.ndarray, u: np.ndarray) -> float:
+        """Power of the joint torques: u_s omega_s + u_e (omega_e - omega_s)."""
+        return float(u[0] * x[OMEGA_S] + u[1] * (x[OMEGA_E] - x[OMEGA_S]))
+
+
+def tip_position(theta_s, theta_e):
+    """Tip (x, y) in link lengths for shoulder angle theta_s and elbow angle theta_e."""
+    theta_s = np.asarray(theta_s, float)
+    theta_e = np.asarray(theta_e, float)
+    return (
+        np.cos(theta_s) + np.cos(theta_s + theta_e),
+        np.sin(theta_s) + np.sin(theta_s + theta_e),
+    )
+
+
+def distance(theta_e0: float, theta_sf: float, theta_ef: float) -> float:
+    """Tip travel with theta_s(t0) = 0: Eq. (5) corrected by erratum 2.
+
+    D = {[1 + cos theta_e0 - cos theta_sf - cos(theta_sf + theta_ef)]^2
+         + [sin theta_e0 - sin theta_sf - sin(theta_sf + theta_ef)]^2}^(1/2)
+    """
+    dx = 1.0 + math.cos(theta_e0) - math.cos(theta_sf) - math.cos(theta_sf + theta_ef)
+    dy = math.sin(theta_e0) - math.sin(theta_sf) - math.sin(theta_sf + theta_ef)
+    return math.hypot(dx, dy)

@@ -1,0 +1,195 @@
+"""Pontryagin's conditions, Eqs (10)-(21), checked on a switch-time solution.
+
+Given a converged z, the multipliers nu of the terminal conditions come from the
+stationarity of dJ^1 (Eq. 27) in the least-squares sense; the costates are then
+integrated *backward* from Lambda(tf) = Psi_x^T nu (Eq. 15, phi = tf has no x part), and
+every condition is evaluated on them:
+
+- terminal residual |Psi|,
+- switching functions H_ui = Lambda^T f_ui and the bang-bang law u_i = -bound_i sign(H_ui)
+  (Eq. 21) away from the switches,
+- H = 1 + Lambda^T f, the Hamiltonian with the time state of Eq. (9), which must vanish
+  along the whole trajectory (Eqs 17 and 20),
+- the transversality of the free initial states (Eq. 16),
+- H_ui = 0 at every switch time (the switch-time gradient of Eq. 27),
+- intervals where |H_ui| stays near zero: candidates for singular arcs.
+"""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass, field
+
+import numpy as np
+
+from .problems import Problem
+from .simulate import Evaluation, Structure
+
+__all__ = ["Certificate", "Tolerances", "certify", "costates", "multipliers"]
+
+
+@dataclass(frozen=True)
+class Tolerances:
+    """Pass marks of the certificate (nondimensional units)."""
+
+    terminal: float = 1e-8  # max |Psi|
+    switching: float = 1e-3  # max violation of Eq. (21), relative to max |H_ui|
+    hamiltonian: float = 1e-5  # max |H| along the trajectory, Eq. (20)
+    transversality: float = 1e-6  # Eq. (16), and H_ui at the switch times
+    singular: float = 2e-2  # |H_ui| below this fraction of max |H_ui| counts as near zero
+    singular_min_length: float = 0.05  # shortest singular candidate, fraction of tf
+
+
+@dataclass
+class Certificate:
+    """Optimality evidence of one solution; ``passed`` only if every check passes."""
+
+    terminal_residual: float
+    switching_violation: float
+    hamiltonian_spread: float
+    hamiltonian_max_abs: float
+    transversality_residual: float
+    switch_gradient: float
+    singular_arcs: list = field(default_factory=list)  # [(control, t_start, t_end)]
+    singular_violation: float = 0.0  # Eq. (21) violation inside the singular candidates
+    nu: list = field(default_factory=list)
+    failed: list = field(default_factory=list)
+
+    @property
+    def passed(self) -> bool:
+        return not self.failed
+
+    def to_dict(self) -> dict:
+        d = asdict(self)
+        d["passed"] = self.passed
+        return d
+
+
+def multipliers(ev: Evaluation) -> tuple[np.ndarray, np.ndarray]:
+    """nu minimising |e_tf + A^T nu|: the KKT residual of min tf s.t. Psi = 0 (Eq. 27)."""
+    g = np.zeros(ev.A.shape[1])
+    g[-1] = 1.0
+    nu, *_ = np.linalg.lstsq(ev.A.T, -g, rcond=None)
+    return nu, g + ev.A.T @ nu
+
+
+def costates(problem: Problem, ev: Evaluation, nu: np.ndarray):
+    """Backward costate integration (Eq. 10) from Lambda(tf) = Psi_x^T nu (Eq. 15).
+
+    Returns node times (M,), states (M, n), costates (M, n) and the arc index (M,) of
+    each node (the arc that ends there; node 0 belongs to arc 0).
+    """
+    system = problem.system
+    _, Px, _ = problem.terminal(ev.xf, ev.p0)
+    lamf = Px.T @ nu
+    U = ev.sched.signs * system.bounds
+    hgrid = ev.tf / ev.extra["n_grid"]
+    T, X, L = system.costate_arcs(ev.xf, lamf, ev.sched.times, U, hgrid)
+    arc = np.clip(np.searchsorted(ev.sched.times, T, side="left") - 1, 0, len(U) - 1)
+    return T, X, L, arc
+
+
+def switching_functions(problem: Problem, X: np.ndarray, L: np.ndarray, U) -> np.ndarray:
+    """H_ui = Lambda^T df/du_i at every node, shape (M, m)."""
+    return np.einsum("kn,knm->km", L, problem.system.jac_u_many(X, U))
+
+
+def hamiltonian(problem: Problem, X, L, U) -> np.ndarray:
+    """H = 1 + Lambda^T f(x, u) (Eq. 11 with the time state of Eq. 9)."""
+    return 1.0 + np.einsum("kn,kn->k", L, problem.system.rhs_many(X, U))
+
+
+def _runs(mask: np.ndarray):
+    """Index ranges [i0, i1] of consecutive True entries."""
+    out, i, n = [], 0, len(mask)
+    while i < n:
+        if mask[i]:
+            j = i
+            while j + 1 < n and mask[j + 1]:
+                j += 1
+            out.append((i, j))
+            i = j + 1
+        else:
+            i += 1
+    return out
+
+
+def certify(
+    problem: Problem, structure: Structure, ev: Evaluation, tol: Tolerances = Tolerances()
+) -> tuple[Certificate, dict]:
+    """Evaluate every optimality condition on the solution of ``ev``.
+
+    Returns the certificate and the time histories it was computed on (``t``, ``x``,
+    ``lam``, ``u``, ``H_u``, ``H``), which the plots reuse.
+    """
+    system = problem.system
+    nu, _ = multipliers(ev)
+    T, X, L, arc = costates(problem, ev, nu)
+    tf = ev.tf
+    signs = ev.sched.signs[arc]
+    Uk = signs * system.bounds
+    Hu = switching_functions(problem, X, L, Uk)
+    H = hamiltonian(problem, X, L, Uk)
+
+    singular = []
+    for i in range(system.m):
+        scale = max(np.max(np.abs(Hu[:, i])), 1e-300)
+        for i0, i1 in _runs(np.abs(Hu[:, i]) < tol.singular * scale):
+            if T[i1] - T[i0] >= tol.singular_min_length * tf:
+                singular.append((system.control_names[i], float(T[i0]), float(T[i1])))
+
+    # Eq. (21) away from the switches of each control, sign(u_i) H_ui <= 0, and outside
+    # the singular candidates, where |H_ui| ~ 0 and a bang-bang law is only approximate
+    # (their largest violation is reported as singular_violation).
+    switches, p0, tf = structure.split(ev.z)
+    margin = 2.0 * tf / ev.extra["n_grid"]
+    viol = sing_viol = 0.0
+    for i in range(system.m):
+        scale = max(np.max(np.abs(Hu[:, i])), 1e-300)
+        far = np.ones(len(T), bool)
+        for ts in switches[i]:
+            far &= np.abs(T - ts) > margin
+        in_sing = np.zeros(len(T), bool)
+        for name, t0, t1 in singular:
+            if name == system.control_names[i]:
+                in_sing |= (T >= t0) & (T <= t1)
+        v = np.maximum(signs[:, i] * Hu[:, i], 0.0) / scale
+        if np.any(far & ~in_sing):
+            viol = max(viol, float(np.max(v[far & ~in_sing])))
+        if np.any(far & in_sing):
+            sing_viol = max(sing_viol, float(np.max(v[far & in_sing])))
+
+    # H_ui at the switch times: the switch-time gradient, Eq. (27), = 0 at an optimum.
+    sw_grad = 0.0
+    for i in range(system.m):
+        for ts in switches[i]:
+            sw_grad = max(sw_grad, abs(float(np.interp(ts, T, Hu[:, i]))))
+
+    # Eq. (16): Lambda^(k1)(t0) + nu^T dPsi/dx0^(k1) = 0 (phi = tf has no x0 part).
+    x0, dx0 = problem.initial_state(p0)
+    _, _, Pp = problem.terminal(ev.xf, p0)
+    transv = L[0] @ dx0 + nu @ Pp if problem.k1 else np.zeros(0)
+    transv_res = float(np.max(np.abs(transv))) if problem.k1 else 0.0
+
+    cert = Certificate(
+        terminal_residual=float(np.max(np.abs(ev.psi))),
+        switching_violation=viol,
+        hamiltonian_spread=float(np.max(H) - np.min(H)),
+        hamiltonian_max_abs=float(np.max(np.abs(H))),
+        transversality_residual=transv_res,
+        switch_gradient=sw_grad,
+        singular_arcs=singular,
+        singular_violation=sing_viol,
+        nu=[float(v) for v in nu],
+    )
+    if cert.terminal_residual > tol.terminal:
+        cert.failed.append("terminal")
+    if cert.switching_violation > tol.switching:
+        cert.failed.append("switching")
+    if cert.hamiltonian_max_abs > tol.hamiltonian:
+        cert.failed.append("hamiltonian")
+    if cert.transversality_residual > tol.transversality:
+        cert.failed.append("transversality")
+    if cert.switch_gradient > tol.transversality:
+        cert.failed.append("switch_gradient")
+    hist = {"t": T, "x": X, "lam": L, "u": Uk, "H_u": Hu, "H": H, "arc": arc}
+    return cert, hist

@@ -1,0 +1,177 @@
+"""Bang-bang simulation arc by arc and first-order sensitivities of the end state.
+
+The unknowns of a switch-time problem are packed in one vector
+
+    z = (t_11 .. t_1st(1), t_21 .. t_2st(2), ..., x0^(k1), tf)
+
+(switch times of each control in ascending order, then the free initial states, then
+the final time). :func:`evaluate` integrates the arcs between the exact switch times and
+returns Psi(z) with its Jacobian dPsi/dz, using
+
+    d x(tf) / d t_ij  = Phi(tf, t_ij) [f(x, u^-) - f(x, u^+)]     (Eq. 27, the jump
+                                                                    Delta u_i of Eq. 26)
+    d x(tf) / d x0    = Phi(tf, t0) d x0 / d x0^(k1)               (Eq. 23)
+    d x(tf) / d tf    = f(x(tf), u(tf))                            (Eq. 23)
+
+with Phi the state transition matrices of the arcs. The same quantities appear in the
+paper through the adjoints R of Eq. (24); :mod:`sto.pontryagin` computes those by
+backward integration as an independent check.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .problems import Problem
+
+__all__ = ["Structure", "Schedule", "Evaluation", "evaluate", "schedule", "grid_count", "H_MAX"]
+
+H_MAX = 0.01  # largest RK4 step (time units); see tests/unit/test_simulate.py for accuracy
+
+
+def grid_count(tf: float, h_max: float = H_MAX) -> int:
+    """Number N = ceil(tf / h_max) of steps of the uniform grid of spacing tf / N.
+
+    A solve fixes N from its starting tf, so the grid scales with tf and the discrete
+    map z -> Psi stays smooth while tf moves.
+    """
+    return max(4, int(np.ceil(tf / h_max - 1e-12)))
+
+
+@dataclass(frozen=True)
+class Structure:
+    """Control structure: the initial sign of each control and its number of switches."""
+
+    signs0: tuple[int, ...]
+    counts: tuple[int, ...]
+    k1: int
+
+    @property
+    def n_switch(self) -> int:
+        return int(sum(self.counts))
+
+    @property
+    def nz(self) -> int:
+        return self.n_switch + self.k1 + 1
+
+    def split(self, z: np.ndarray) -> tuple[list[np.ndarray], np.ndarray, float]:
+        """Switch times per control, free initial states, tf."""
+        out, i = [], 0
+        for c in self.counts:
+            out.append(np.asarray(z[i : i + c], float))
+            i += c
+        return out, np.asarray(z[i : i + self.k1], float), float(z[-1])
+
+    @staticmethod
+    def pack(switches, p0, tf) -> np.ndarray:
+        parts = [np.asarray(s, float).ravel() for s in switches]
+        return np.concatenate(parts + [np.asarray(p0, float).ravel(), [float(tf)]])
+
+
+@dataclass
+class Schedule:
+    """Arcs of constant control between consecutive switches (of any control).
+
+    ``times`` (K + 1,) arc boundaries from 0 to tf; ``signs`` (K, m) control signs on each
+    arc; ``event_control`` / ``event_z`` (K - 1,): the control that switches at interior
+    boundary k + 1 and the index of that switch time in z.
+    """
+
+    times: np.ndarray
+    signs: np.ndarray
+    event_control: np.ndarray
+    event_z: np.ndarray
+
+    @property
+    def taus(self) -> np.ndarray:
+        return np.maximum(np.diff(self.times), 0.0)
+
+
+def schedule(structure: Structure, z: np.ndarray) -> Schedule:
+    switches, _, tf = structure.split(z)
+    ev_t, ev_i, ev_z = [], [], []
+    iz = 0
+    for i, s in enumerate(switches):
+        for t in s:
+            ev_t.append(min(max(float(t), 0.0), tf))
+            ev_i.append(i)
+            ev_z.append(iz)
+            iz += 1
+    order = np.lexsort((np.array(ev_i, dtype=int), np.array(ev_t))) if ev_t else np.array([], int)
+    ev_t = np.asarray(ev_t, float)[order]
+    ev_i = np.asarray(ev_i, int)[order]
+    ev_z = np.asarray(ev_z, int)[order]
+    K = len(ev_t) + 1
+    signs = np.empty((K, len(switches)))
+    cur = np.array(structure.signs0, float)
+    signs[0] = cur
+    for k, i in enumerate(ev_i):
+        cur = cur.copy()
+        cur[i] = -cur[i]
+        signs[k + 1] = cur
+    times = np.concatenate([[0.0], ev_t, [tf]])
+    return Schedule(times, signs, ev_i, ev_z)
+
+
+@dataclass
+class Evaluation:
+    """Psi(z), its Jacobian and what was integrated to get them."""
+
+    z: np.ndarray
+    psi: np.ndarray
+    A: np.ndarray | None  # (q, nz) dPsi/dz
+    X: np.ndarray  # (K + 1, n) states at the arc boundaries
+    sched: Schedule
+    p0: np.ndarray
+    extra: dict = field(default_factory=dict)
+
+    @property
+    def tf(self) -> float:
+        return float(self.z[-1])
+
+    @property
+    def xf(self) -> np.ndarray:
+        return self.X[-1]
+
+
+def evaluate(
+    problem: Problem,
+    structure: Structure,
+    z: np.ndarray,
+    n_grid: int | None = None,
+    jacobian: bool = True,
+) -> Evaluation:
+    """Integrate the bang-bang trajectory of ``z`` and differentiate Psi, Eq. (8).
+
+    ``n_grid`` is the number of steps of the uniform grid over [0, tf] (default
+    :func:`grid_count` of this tf); hold it fixed while z changes for a smooth map.
+    """
+    system = problem.system
+    z = np.asarray(z, float)
+    sched = schedule(structure, z)
+    _, p0, tf = structure.split(z)
+    x0, dx0 = problem.initial_state(p0)
+    U = sched.signs * system.bounds
+    if n_grid is None:
+        n_grid = grid_count(tf)
+    X, PHI = system.flow_arcs(x0, sched.times, U, tf / n_grid)
+    psi, Px, Pp = problem.terminal(X[-1], p0)
+    if not jacobian:
+        return Evaluation(z, psi, None, X, sched, p0, {"n_grid": n_grid})
+    n, K = system.n, len(sched.taus)
+    dxf = np.zeros((n, structure.nz))
+    P = np.eye(n)
+    for k in range(K - 1, 0, -1):
+        P = P @ PHI[k]  # Phi(tf, t_k)
+        # Eqs (26)-(27): delaying the switch at t_k keeps u^- on [t_k, t_k + dt].
+        dfk = system.rhs(X[k], U[k - 1]) - system.rhs(X[k], U[k])
+        dxf[:, sched.event_z[k - 1]] = P @ dfk
+    P = P @ PHI[0]  # Phi(tf, t0)
+    nsw = structure.n_switch
+    dxf[:, nsw : nsw + structure.k1] = P @ dx0
+    dxf[:, -1] = system.rhs(X[-1], U[-1])
+    A = Px @ dxf
+    A[:, nsw : nsw + structure.k1] += Pp
+    return Evaluation(z, psi, A, X, sched, p0, {"dxf": dxf, "Phi_tf_t0": P, "n_grid": n_grid})

@@ -1,0 +1,375 @@
+"""Switch Time Optimization (STO), Eqs (22)-(30), and a second-order method.
+
+The unknowns are the switch times t_ij of the bang-bang controls, the free initial
+states x0^(k1) and the final time tf (packed as in :mod:`sto.simulate`). Two methods
+drive dJ^1 (Eq. 27) and Psi to zero:
+
+``method="gradient"``
+    The paper's first-order method: simultaneous improvements of all switch times
+    (Eq. 30), of x0^(k1) (Eq. 28) and of tf (Eq. 29), with the multipliers nu solved at
+    every iteration so that the linearised terminal errors vanish (the step of Eq. 24 with
+    the integral replaced by a sum over the dt_ij). Weights W (per control), V and b are
+    parameters; the step along the projected gradient is adapted by a merit test.
+
+``method="newton"``
+    Sequential quadratic programming (scipy's SLSQP: quasi-Newton Hessian of the
+    Lagrangian, exact first derivatives from the sensitivities of
+    :func:`sto.simulate.evaluate`) with the switch ordering as linear inequalities.
+
+Around either method, :func:`solve_structure` manages the switches (Sec. "Singular
+Regions"): a pair of switches that coalesces, or a switch that leaves [0, tf], is
+removed; where a switching function has the wrong sign on an arc without a switch
+(Eq. 21 violated), a pair of switches is inserted there and the solve goes on.
+"""
+
+from __future__ import annotations
+
+import itertools
+import time
+import warnings
+from dataclasses import dataclass, field
+
+import numpy as np
+from scipy.optimize import minimize
+
+from .pontryagin import Certificate, Tolerances, _runs, certify
+from .problems import Problem
+from .simulate import H_MAX, Evaluation, Structure, evaluate, grid_count
+
+__all__ = [
+    "StructureResult",
+    "solve_structure",
+    "gradient_method",
+    "newton_method",
+    "METHODS",
+    "DEFAULT_METHOD",
+]
+
+METHODS = ("newton", "gradient")
+DEFAULT_METHOD = "newton"  # reaches the same optimum as "gradient" in fewer evaluations
+MERGE_TOL = 1e-6  # switches closer than this (time units) coalesce
+MAX_ROUNDS = 25  # rounds of solve -> remove/insert switches -> solve
+
+
+@dataclass
+class StepResult:
+    z: np.ndarray
+    iterations: int
+    evaluations: int
+    message: str
+    coalesced: bool = False
+
+
+@dataclass
+class StructureResult:
+    """Outcome of :func:`solve_structure` for one initial sign pattern."""
+
+    problem: Problem
+    structure: Structure
+    z: np.ndarray
+    evaluation: Evaluation
+    certificate: Certificate
+    history: dict
+    iterations: int
+    evaluations: int
+    rounds: int
+    method: str
+    message: str
+    log: list = field(default_factory=list)
+
+    @property
+    def tf(self) -> float:
+        return float(self.z[-1])
+
+
+# -- ordering constraints: 0 <= t_i1 <= ... <= t_i,st(i) <= tf -----------------------------
+def ordering_matrix(structure: Structure) -> np.ndarray:
+    """G with G z >= 0 for the ordering of each control's switches within [0, tf]."""
+    rows, off, nz = [], 0, structure.nz
+    for c in structure.counts:
+        for j in range(c):
+            r = np.zeros(nz)
+            r[off + j] = 1.0
+            if j > 0:
+                r[off + j - 1] = -1.0
+            rows.append(r)
+        if c:
+            r = np.zeros(nz)
+            r[-1] = 1.0
+            r[off + c - 1] = -1.0
+            rows.append(r)
+        off += c
+    r = np.zeros(nz)
+    r[-1] = 1.0  # tf >= 0
+    rows.append(r)
+    return np.array(rows)
+
+
+def _weights(problem: Problem, structure: Structure, W, V, b) -> np.ndarray:
+    """Diagonal metric of Eqs (28)-(30): W_ii Delta u_i^2 per switch, V, b."""
+    bounds = problem.system.bounds
+    W = np.broadcast_to(np.asarray(W, float), (len(bounds),))
+    w = []
+    for i, c in enumerate(structure.counts):
+        du = 2.0 * bounds[i]  # Delta u_i of Eq. (26)
+        w += [W[i] * du * du] * c
+    w += list(np.broadcast_to(np.asarray(V, float), (structure.k1,)))
+    w.append(float(b))
+    return np.array(w)
+
+
+def gradient_method(
+    problem: Problem,
+    structure: Structure,
+    z0: np.ndarray,
+    n_grid: int,
+    W=1.0,
+    V=1.0,
+    b=1.0,
+    maxiter: int = 3000,
+    tol_psi: float = 1e-10,
+    tol_grad: float = 1e-8,
+    rho: float = 10.0,
+    memory: int = 5,
+) -> StepResult:
+    """The paper's first-order STO iteration, Eqs (28)-(30).
+
+    Each iteration takes dz = -W^-1 (g + A^T nu), g = d tf / dz, with nu such that the
+    linearised terminal error vanishes, A dz = -Psi (Eq. 24 with the integral replaced by
+    the sum over the dt_ij). It is split into the restoration -W^-1 A^T (A W^-1 A^T)^-1 Psi,
+    taken whole, and the descent along the projected gradient, scaled by a step alpha.
+
+    Step control (the paper leaves it to the user's choice of W, V and b): alpha is the
+    Barzilai-Borwein step of the projected gradient in the W metric, accepted by a
+    non-monotone Armijo test on the merit tf + nu^T Psi + rho |Psi|^2 and halved until
+    it passes.
+    """
+    w = _weights(problem, structure, W, V, b)
+    winv = 1.0 / w
+    G = ordering_matrix(structure)
+    g = np.zeros(structure.nz)
+    g[-1] = 1.0
+    z = np.array(z0, float)
+    ev = evaluate(problem, structure, z, n_grid)
+    nev = 1
+    alpha = 1.0
+    merits: list[float] = []
+    prev = None  # (z, pg) of the previous accepted iterate
+    for it in range(1, maxiter + 1):
+        A, psi = ev.A, ev.psi
+        AW = A * winv
+        M = AW @ A.T
+        try:
+            nu0 = -np.linalg.solve(M, AW @ g)
+            rest = -winv * (A.T @ np.linalg.solve(M, psi))
+        except np.linalg.LinAlgError:
+            return StepResult(z, it, nev, "singular constraint Jacobian (A W^-1 A^T)")
+        pg = g + A.T @ nu0  # the gradient of dJ^1, Eq. (27), at the projected nu
+        if np.max(np.abs(psi)) < tol_psi and np.max(np.sqrt(winv) * np.abs(pg)) < tol_grad:
+            return StepResult(z, it, nev, "converged")
+        if prev is not None:
+            s_, y_ = z - prev[0], pg - prev[1]
+            sy = s_ @ y_
+            alpha = float(np.clip((s_ @ (w * s_)) / sy, 1e-6, 1e6)) if sy > 0 else 2.0 * alpha
+        merit0 = z[-1] + nu0 @ psi + rho * psi @ psi
+        merits = (merits + [merit0])[-memory:]
+        ref = max(merits)
+        decrease = pg @ (winv * pg)
+        accepted = False
+        for _ in range(40):
+            dz = rest - alpha * winv * pg  # Eqs (28)-(30)
+            # keep the switches ordered: stop at the first coalescence
+            Gz, Gd = G @ z, G @ dz
+            hits = [-Gz[r] / Gd[r] for r in range(len(Gd)) if Gd[r] < 0 and Gz[r] + Gd[r] < 0]
+            frac = min(hits) if hits else 1.0
+            z1 = z + frac * dz
+            ev1 = evaluate(problem, structure, z1, n_grid)
+            nev += 1
+            merit1 = z1[-1] + nu0 @ ev1.psi + rho * ev1.psi @ ev1.psi
+            if merit1 <= ref - 1e-4 * alpha * frac * decrease + 1e-13:
+                accepted = True
+                break
+            alpha *= 0.5
+        if not accepted:
+            return StepResult(z, it, nev, "line search failed")
+        prev = (z, pg)
+        z, ev = z1, ev1
+        if frac < 1.0:
+            return StepResult(z, it, nev, "switches coalesced", coalesced=True)
+    return StepResult(z, maxiter, nev, "iteration limit")
+
+
+def newton_method(
+    problem: Problem,
+    structure: Structure,
+    z0: np.ndarray,
+    n_grid: int,
+    maxiter: int = 200,
+    tol: float = 1e-13,
+) -> StepResult:
+    """SQP (SLSQP) on min tf s.t. Psi(z) = 0, G z >= 0, with exact Jacobians."""
+    cache: dict = {}
+
+    def ev(z):
+        key = z.tobytes()
+        if key not in cache:
+            cache.clear()
+            cache[key] = evaluate(problem, structure, z, n_grid)
+            cache["n"] = cache.get("n", 0)
+            counter[0] += 1
+        return cache[key]
+
+    counter = [0]
+    G = ordering_matrix(structure)
+    g = np.zeros(structure.nz)
+    g[-1] = 1.0
+    cons = [
+        {"type": "eq", "fun": lambda z: ev(z).psi, "jac": lambda z: ev(z).A},
+        {"type": "ineq", "fun": lambda z: G @ z, "jac": lambda z: G},
+    ]
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        res = minimize(
+            lambda z: z[-1],
+            np.array(z0, float),
+            jac=lambda z: g,
+            method="SLSQP",
+            constraints=cons,
+            options={"maxiter": maxiter, "ftol": tol},
+        )
+    z = np.asarray(res.x, float)
+    return StepResult(z, int(res.nit), counter[0], "converged" if res.success else res.message)
+
+
+# -- switch management ----------------------------------------------------------------
+def prune(structure: Structure, z: np.ndarray, tol: float = MERGE_TOL):
+    """Remove coalesced switch pairs and switches that left [0, tf].
+
+    A switch at (or before) t0 flips the initial sign of its control; one at (or after)
+    tf disappears. Returns (structure, z, changed).
+    """
+    switches, p0, tf = structure.split(z)
+    signs = list(structure.signs0)
+    changed = False
+    new = []
+    for i, s in enumerate(switches):
+        s = list(np.sort(s))
+        while s and s[0] <= tol:
+            s.pop(0)
+            signs[i] = -signs[i]
+            changed = True
+        while s and s[-1] >= tf - tol:
+            s.pop()
+            changed = True
+        j = 0
+        while j < len(s) - 1:
+            if s[j + 1] - s[j] <= tol:
+                del s[j : j + 2]
+                changed = True
+            else:
+                j += 1
+        new.append(s)
+    st = Structure(tuple(signs), tuple(len(s) for s in new), structure.k1)
+    return st, Structure.pack(new, p0, tf), changed
+
+
+def insert_pairs(
+    structure: Structure, z: np.ndarray, history: dict, tol: float, min_length: float = 0.01
+):
+    """Insert a switch pair where Eq. (21) is violated on an arc without a switch.
+
+    For each control, the longest run of nodes with sign(u_i) H_ui > tol max|H_ui| that
+    lies inside one of its arcs, and lasts at least ``min_length`` tf, becomes a pulse of
+    the opposite sign (one pair per control and round: the solve that follows moves it).
+    Shorter runs are left to the certificate: in a singular region they would only add
+    ever narrower pulses. Returns (structure, z, number of pairs inserted).
+    """
+    switches, p0, tf = structure.split(z)
+    T, Hu, U = history["t"], history["H_u"], history["u"]
+    added = 0
+    new = []
+    for i, s in enumerate(switches):
+        s = list(s)
+        scale = max(np.max(np.abs(Hu[:, i])), 1e-300)
+        bad = np.sign(U[:, i]) * Hu[:, i] > tol * scale
+        best = None
+        for i0, i1 in _runs(bad):
+            ta, tb = T[i0], T[i1]
+            inside = not any(ta - 1e-9 <= t <= tb + 1e-9 for t in s)
+            if (
+                inside
+                and tb - ta >= min_length * tf
+                and ta > MERGE_TOL
+                and tb < tf - MERGE_TOL
+                and (best is None or tb - ta > best[1] - best[0])
+            ):
+                best = (ta, tb)
+        if best is not None:
+            s += list(best)
+            added += 1
+        new.append(sorted(s))
+    st = Structure(structure.signs0, tuple(len(s) for s in new), structure.k1)
+    return st, Structure.pack(new, p0, tf), added
+
+
+def solve_structure(
+    problem: Problem,
+    structure: Structure,
+    z0: np.ndarray,
+    method: str = DEFAULT_METHOD,
+    tol: Tolerances = Tolerances(),
+    h_max: float = H_MAX,
+    max_rounds: int = MAX_ROUNDS,
+    insert: bool = True,
+    options: dict | None = None,
+) -> StructureResult:
+    """Solve for one initial sign pattern, adding and removing switches as needed."""
+    if method not in METHODS:
+        raise ValueError(f"method: must be one of {METHODS} (got {method!r})")
+    step = newton_method if method == "newton" else gradient_method
+    options = options or {}
+    z = np.array(z0, float)
+    st = structure
+    iters = nevs = 0
+    log = []
+    msg = ""
+    rounds = 0
+    for rounds in range(1, max_rounds + 1):
+        st, z, _ = prune(st, z)
+        n_grid = grid_count(z[-1], h_max)
+        r = step(problem, st, z, n_grid, **options)
+        iters += r.iterations
+        nevs += r.evaluations
+        z, msg = r.z, r.message
+        log.append(f"round {rounds}: {st.counts} signs {st.signs0}: {msg}, tf={z[-1]:.6f}")
+        st2, z2, changed = prune(st, z)
+        if changed or r.coalesced:
+            st, z = st2, z2
+            continue
+        ev = evaluate(problem, st, z, n_grid)
+        cert, hist = certify(problem, st, ev, tol)
+        if insert and "switching" in cert.failed and np.max(np.abs(ev.psi)) < 1e-6:
+            st2, z2, added = insert_pairs(st, z, hist, tol.switching)
+            if added:
+                log.append(f"round {rounds}: inserted {added} switch pair(s)")
+                st, z = st2, z2
+                continue
+        break
+    else:
+        ev = evaluate(problem, st, z, grid_count(z[-1], h_max))
+        cert, hist = certify(problem, st, ev, tol)
+        msg = f"{msg}; switch management did not settle in {max_rounds} rounds"
+    if msg != "converged" and "optimizer" not in cert.failed:
+        cert.failed.append("optimizer")
+    return StructureResult(problem, st, z, ev, cert, hist, iters, nevs, rounds, method, msg, log)
+
+
+def sign_patterns(m: int):
+    """All 2^m initial sign patterns (+1/-1 per control)."""
+    return [tuple(p) for p in itertools.product((-1, 1), repeat=m)]
+
+
+def timed(fn, *args, **kwargs):
+    t0 = time.perf_counter()
+    out = fn(*args, **kwargs)
+    return out, time.perf_counter() - t0

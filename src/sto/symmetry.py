@@ -1,0 +1,66 @@
+"""Symmetries of the given-distance problem and the canonical form of its solutions.
+
+Two exact symmetries map optimal solutions to optimal solutions of the same problem:
+
+- mirror: (theta, omega, u) -> (-theta, -omega, -u); Eqs (1)-(4) are odd in
+  (theta_e, omega, u) and the distance of Eq. (5) is even;
+- time reversal: x(t) -> x(tf - t) with the velocities negated; the same torques
+  u(tf - t) produce it (no dissipation), and the rotation theta_s -> theta_s - theta_s(tf)
+  brings the new start back to theta_s(t0) = 0. The new theta_e0 is theta_e(tf).
+
+So every solution stands for four. The canonical form reported everywhere is the one with
+u_s(0) = -1 and u_e(0) = +1 where one of the four has it (the printed theta_e0 of
+Figs 5-14 all fit this choice: tests/unit/test_paper_cases.py), and, between a solution
+and its time-reversed mirror image when both have these signs, the one whose first elbow
+switch comes first (Fig. 5: t_e1 = 0.56 rather than tf - 0.56 = 1.60).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from .problems import GivenDistance
+from .simulate import Structure
+
+__all__ = ["variants", "canonical"]
+
+
+def _wrap(a: float) -> float:
+    return (a + math.pi) % (2.0 * math.pi) - math.pi
+
+
+def variants(problem, structure: Structure, z: np.ndarray, xf: np.ndarray):
+    """The four images (name, structure, z) of a given-distance solution."""
+    switches, p0, tf = structure.split(z)
+    signs = np.array(structure.signs0)
+    final_signs = signs * (-1) ** np.array(structure.counts)
+    rev = [np.sort(tf - np.asarray(s)) for s in switches]
+    the_f = _wrap(float(xf[2]))
+    out = []
+    for name, sw, sg, th in (
+        ("identity", switches, signs, p0[0]),
+        ("mirror", switches, -signs, -p0[0]),
+        ("reversal", rev, final_signs, the_f),
+        ("reversal+mirror", rev, -final_signs, -the_f),
+    ):
+        st = Structure(tuple(int(v) for v in sg), structure.counts, structure.k1)
+        out.append((name, st, Structure.pack(sw, [th], tf)))
+    return out
+
+
+def canonical(problem, structure: Structure, z: np.ndarray, xf: np.ndarray):
+    """(name, structure, z) of the canonical image; identity for other problems."""
+    if not isinstance(problem, GivenDistance) or problem.system.m != 2:
+        return "identity", structure, z
+
+    def key(v):
+        name, st, zz = v
+        sw, _, tf = st.split(zz)
+        te1 = sw[1][0] if len(sw[1]) else tf
+        ts1 = sw[0][0] if len(sw[0]) else tf
+        # ties (time-symmetric solutions) keep the first variant, the identity
+        return (st.signs0[0] != -1, st.signs0[1] != 1, round(te1, 6), round(ts1, 6))
+
+    return min(variants(problem, structure, z, xf), key=key)

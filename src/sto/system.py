@@ -1,0 +1,210 @@
+"""Generic bang-bang systems: x' = f(x, u) with |u_i| <= bound_i, Eq. (6).
+
+The STO machinery (``sto.simulate``, ``sto.sto``, ``sto.pontryagin``) only sees this
+interface: a right-hand side, its Jacobians f_x and f_u, and the control bounds. The
+two-link arm (``sto.model``) is one instance, the double integrator below a second one
+with a known answer ("the STO algorithm is applicable to any bang-bang system").
+
+A system integrates *arcs*: intervals of constant control between consecutive switch
+times, never a fixed grid that would smear a switch. Classical Runge-Kutta (RK4) steps
+end on the nodes of a uniform grid of spacing ``hgrid`` and on every switch time. The
+state transition matrix (STM) Phi = dx(end)/dx(start) is integrated with the same
+steps (variational equation Phi' = f_x Phi), so it is the exact derivative of the
+discrete flow.
+
+Subclasses may override the three ``*_arcs`` kernels with compiled versions (the arm
+does, with numba); the defaults here are plain numpy and serve small or user systems.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+__all__ = ["BangBangSystem", "DoubleIntegrator", "substeps"]
+
+
+def substeps(a: float, b: float, hgrid: float) -> list[float]:
+    """Step nodes of the arc [a, b]: a, the grid nodes j * hgrid inside, b.
+
+    Steps end on a uniform grid and on the switch times, so the discrete flow is a
+    smooth function of the switch times (a step count per arc would jump).
+    """
+    nodes = [a]
+    t = a
+    while t < b:
+        g = (math.floor(t / hgrid) + 1.0) * hgrid
+        if g - t < 1e-9 * hgrid:
+            g += hgrid
+        t = min(g, b)
+        nodes.append(t)
+    return nodes
+
+
+class BangBangSystem:
+    """Interface of a bang-bang system x' = f(x, u), |u_i| <= bounds[i].
+
+    Subclasses set ``state_names``, ``control_names`` and ``bounds`` and implement
+    :meth:`rhs`, :meth:`jac_x` and :meth:`jac_u` for one state ``x`` (shape (n,)) and one
+    control ``u`` (shape (m,), the actual control values, not their signs).
+    """
+
+    state_names: tuple[str, ...] = ()
+    control_names: tuple[str, ...] = ()
+    bounds: np.ndarray = np.ones(0)
+
+    @property
+    def n(self) -> int:
+        return len(self.state_names)
+
+    @property
+    def m(self) -> int:
+        return len(self.control_names)
+
+    # -- model -------------------------------------------------------------------------
+    def rhs(self, x: np.ndarray, u: np.ndarray) -> np.ndarray:  # Eq. (6)
+        raise NotImplementedError
+
+    def jac_x(self, x: np.ndarray, u: np.ndarray) -> np.ndarray:
+        raise NotImplementedError
+
+    def jac_u(self, x: np.ndarray, u: np.ndarray) -> np.ndarray:
+        raise NotImplementedError
+
+    def rhs_many(self, X: np.ndarray, U: np.ndarray) -> np.ndarray:
+        """f at many points: X (M, n), U (M, m) -> (M, n)."""
+        return np.array([self.rhs(x, u) for x, u in zip(X, U, strict=True)])
+
+    def jac_u_many(self, X: np.ndarray, U: np.ndarray) -> np.ndarray:
+        """f_u at many points: (M, n, m)."""
+        return np.array([self.jac_u(x, u) for x, u in zip(X, U, strict=True)])
+
+    # -- arc kernels (numpy defaults) ---------------------------------------------------
+    def flow_arcs(
+        self, x0: np.ndarray, times: np.ndarray, U: np.ndarray, hgrid: float
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """Integrate consecutive arcs with the state transition matrix of each arc.
+
+        Parameters
+        ----------
+        x0 : (n,) initial state.
+        times : (K + 1,) arc boundaries, non-decreasing, from t0 = 0 to tf.
+        U : (K, m) control values on each arc.
+        hgrid : spacing of the uniform step grid (tf / N); steps end on grid nodes and
+            on the arc boundaries.
+
+        Returns
+        -------
+        X : (K + 1, n) states at the arc boundaries.
+        PHI : (K, n, n) state transition matrix of each arc.
+        """
+        n = self.n
+        K = len(times) - 1
+        X = np.empty((K + 1, n))
+        PHI = np.empty((K, n, n))
+        X[0] = x0
+        x = np.array(x0, dtype=float)
+        for k in range(K):
+            P = np.eye(n)
+            nodes = substeps(times[k], times[k + 1], hgrid)
+            for t0, t1 in zip(nodes[:-1], nodes[1:], strict=True):
+                x, P = self._rk4_stm(x, P, U[k], t1 - t0)
+            X[k + 1] = x
+            PHI[k] = P
+        return X, PHI
+
+    def nodes_arcs(
+        self, x0: np.ndarray, times: np.ndarray, U: np.ndarray, hgrid: float
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """States at every step node: times (M,), states (M, n), arc index (M,)."""
+        ts, xs, ks = [0.0], [np.array(x0, dtype=float)], [0]
+        x = np.array(x0, dtype=float)
+        for k in range(len(times) - 1):
+            nodes = substeps(times[k], times[k + 1], hgrid)
+            for t0, t1 in zip(nodes[:-1], nodes[1:], strict=True):
+                x = self._rk4(x, U[k], t1 - t0)
+                ts.append(t1)
+                xs.append(x)
+                ks.append(k)
+        return np.array(ts), np.array(xs), np.array(ks)
+
+    def costate_arcs(
+        self, xf: np.ndarray, lamf: np.ndarray, times: np.ndarray, U: np.ndarray, hgrid: float
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Backward integration of state and costate, Eq. (10): Lambda' = -f_x^T Lambda.
+
+        Starts from x(tf), Lambda(tf) and runs the arcs in reverse on the same step nodes
+        as the forward pass; returns node times (ascending), states and costates. The
+        state is re-integrated backward rather than read from the forward pass, so the
+        costates are an independent check of the forward sensitivities.
+        """
+        n = self.n
+        ts, xs, ls = [float(times[-1])], [np.array(xf, float)], [np.array(lamf, float)]
+        y = np.concatenate([xf, lamf]).astype(float)
+        for k in range(len(times) - 2, -1, -1):
+            u = U[k]
+
+            def F(yy, u=u):
+                x, lam = yy[:n], yy[n:]
+                return np.concatenate([self.rhs(x, u), -self.jac_x(x, u).T @ lam])
+
+            nodes = substeps(times[k], times[k + 1], hgrid)
+            for t0, t1 in zip(nodes[-2::-1], nodes[:0:-1], strict=True):
+                h = t0 - t1  # negative
+                k1 = F(y)
+                k2 = F(y + 0.5 * h * k1)
+                k3 = F(y + 0.5 * h * k2)
+                k4 = F(y + h * k3)
+                y = y + h / 6.0 * (k1 + 2 * k2 + 2 * k3 + k4)
+                ts.append(t0)
+                xs.append(y[:n].copy())
+                ls.append(y[n:].copy())
+        return np.array(ts[::-1]), np.array(xs[::-1]), np.array(ls[::-1])
+
+    def _rk4(self, x, u, h):
+        k1 = self.rhs(x, u)
+        k2 = self.rhs(x + 0.5 * h * k1, u)
+        k3 = self.rhs(x + 0.5 * h * k2, u)
+        k4 = self.rhs(x + h * k3, u)
+        return x + h / 6.0 * (k1 + 2 * k2 + 2 * k3 + k4)
+
+    def _rk4_stm(self, x, P, u, h):
+        f, J = self.rhs, self.jac_x
+        x1 = x
+        k1, K1 = f(x1, u), J(x1, u) @ P
+        x2 = x + 0.5 * h * k1
+        k2, K2 = f(x2, u), J(x2, u) @ (P + 0.5 * h * K1)
+        x3 = x + 0.5 * h * k2
+        k3, K3 = f(x3, u), J(x3, u) @ (P + 0.5 * h * K2)
+        x4 = x + h * k3
+        k4, K4 = f(x4, u), J(x4, u) @ (P + h * K3)
+        return (
+            x + h / 6.0 * (k1 + 2 * k2 + 2 * k3 + k4),
+            P + h / 6.0 * (K1 + 2 * K2 + 2 * K3 + K4),
+        )
+
+
+class DoubleIntegrator(BangBangSystem):
+    """x'' = u, |u| <= u_max: state (position, velocity).
+
+    The rest-to-rest transfer over a distance d has the known optimum
+    tf = 2 sqrt(d / u_max) with one switch at tf / 2; the tests use it as an analytic
+    reference for every part of the STO machinery. RK4 is exact for this system.
+    """
+
+    state_names = ("position", "velocity")
+    control_names = ("u",)
+
+    def __init__(self, u_max: float = 1.0):
+        self.u_max = float(u_max)
+        self.bounds = np.array([self.u_max])
+
+    def rhs(self, x, u):
+        return np.array([x[1], u[0]])
+
+    def jac_x(self, x, u):
+        return np.array([[0.0, 1.0], [0.0, 0.0]])
+
+    def jac_u(self, x, u):
+        return np.array([[0.0], [1.0]])
