@@ -19,11 +19,19 @@ Errors. The integration error of one interval is O(h^5) (O(h^4) globally, with
 h = tf / N / substeps, about 1e-8 in the state at N = 100), so any converged NLP point is,
 to that accuracy, a *feasible* piecewise constant control of the continuous problem; its
 ``tf`` is therefore an upper bound of the continuous minimum time of the same local
-minimum. The dominant error is the control parametrisation: a bang-bang switch that falls
-inside an interval is replaced by an intermediate control value on that interval (a
-"pulse-width" average), which costs O(h^2) in ``tf`` at regular switches; singular arcs
-(D about 2.1 to 2.6) converge more slowly. :func:`mesh_error_estimate` reports
-``|tf_N - tf_{N/2}|`` (or, optionally, the defect of a fine re-simulation).
+minimum (a one-sided check of the switch-time solver: its tf may not exceed this one for
+the same trajectory type). The dominant error is the control parametrisation: a
+bang-bang switch inside an interval becomes an intermediate control value on that
+interval (the pulse-width average), which costs O(h^2) in the state of that interval;
+singular arcs (D about 2.1 to 2.6) come out as intermediate controls over many intervals.
+Observed at D = 1.4: tf_N - tf_1600 = 1.3e-5, 8.8e-6, 4.0e-6, 1.0e-6 for N = 100, 200,
+400, 800 (pre-asymptotic, roughly first order here; the switches drift slowly with N
+because theta_e0 is only weakly determined). :func:`mesh_error_estimate` offers
+``|tf_N - tf_{N/2}|``, ``|tf_N - tf_{2N}|`` and the defect of a fine re-simulation.
+
+Multi-start (no ``guess``, or a list of ``starts``) runs every start on ``N_COARSE``
+intervals and refines the best one or two on ``N`` intervals, so the choice of the local
+minimum does not depend on ``N``.
 
 Problems (both rest to rest: omega_s = omega_e = 0 at t = 0 and tf)
 ----------------------------------------------------------------------
@@ -35,9 +43,14 @@ Starts
 ------
 Without a ``guess`` a small, fixed (deterministic) set of bang-bang starts is solved and
 the best successful result returned, see :func:`default_starts`. A start (or ``guess``)
-is a dict with keys ``tf``, ``theta_e0`` (optional), ``ts`` and ``te`` (shoulder and
-elbow switch times), ``us0`` and ``ue0`` (initial control signs, +-1): the control
-profile is averaged onto the mesh and simulated with RK4 to initialise the states.
+is a dict with keys ``tf``, ``theta_e0`` (optional, default 0.2; ignored for fixed end
+points), ``ts`` and ``te`` (shoulder and elbow switch times), ``us0`` and ``ue0`` (initial
+control signs, +-1, default +1) and optionally ``name``: the control profile is averaged
+exactly onto the mesh and simulated with RK4 to initialise the states.
+
+Optimal trajectories come in twins of equal tf: the mirror image (theta, u) -> (-theta,
+-u) and the time-reversed motion (the arm is a Lagrangian system). Which twin is returned
+depends on the start; the returned theta_e0 is shifted into [-pi, pi).
 """
 
 from __future__ import annotations
@@ -51,6 +64,8 @@ from typing import Any
 
 import casadi as ca
 import numpy as np
+
+from .errors import InputError, check_number
 
 __all__ = [
     "CollocationResult",
@@ -75,7 +90,7 @@ _IPOPT_OPTIONS: dict[str, Any] = {
     "ipopt.print_level": 0,
     "ipopt.sb": "yes",
     "ipopt.max_iter": 1000,
-    "ipopt.tol": 1e-9,
+    "ipopt.tol": 1e-10,  # 1e-9 leaves a few unsaturated intervals away from the switches
     "ipopt.acceptable_tol": 1e-6,
     "print_time": False,
     "record_time": True,
@@ -521,8 +536,6 @@ def _solve(
     starts: Sequence[dict[str, Any]] | None,
 ) -> CollocationResult:
     t0 = time.perf_counter()
-    if N < 2:
-        raise ValueError(f"N must be >= 2, got {N}")
     cands: list[tuple[str, dict[str, Any]]] = []
     if guess is not None:
         cands.append((str(guess.get("name", "guess")), guess))
@@ -582,13 +595,15 @@ def _warm_from(result: CollocationResult) -> dict[str, Any]:
     }
 
 
-def _check_common(mu: float, us_max: float, ue_max: float, substeps: int) -> None:
-    if not mu >= 0.0:
-        raise ValueError(f"mu must be >= 0, got {mu}")
-    if not (us_max > 0.0 and ue_max > 0.0):
-        raise ValueError("control bounds must be positive")
-    if substeps < 1:
-        raise ValueError("substeps must be >= 1")
+def _check_common(mu: float, us_max: float, ue_max: float, N: int, substeps: int) -> None:
+    """Validate the common inputs (:class:`sto.errors.InputError`, a ValueError)."""
+    check_number("mu", mu, lo=0.0, lo_open=True)
+    check_number("us_max", us_max, lo=0.0, lo_open=True)
+    check_number("ue_max", ue_max, lo=0.0, lo_open=True)
+    if isinstance(N, bool) or int(N) != N or N < 2:
+        raise InputError("N", "must be an integer >= 2", N)
+    if isinstance(substeps, bool) or int(substeps) != substeps or substeps < 1:
+        raise InputError("substeps", "must be an integer >= 1", substeps)
 
 
 def solve_given_distance(
@@ -611,9 +626,11 @@ def solve_given_distance(
     ----------
     D : distance in link lengths, 0 < D <= 4 (at D = 4 the terminal condition is
         degenerate: its gradient vanishes at the fully stretched configurations).
-    mu : tip mass over link mass M/m (erratum 1).
-    us_max, ue_max : bounds of the shoulder and elbow controls.
-    N : number of mesh intervals.
+    mu : tip mass over link mass M/m (erratum 1), > 0.
+    us_max, ue_max : bounds of the shoulder and elbow controls, > 0.
+    N : number of mesh intervals (>= 2). With several starts and ``N > N_COARSE`` the
+        starts are solved on ``N_COARSE`` intervals and the best (up to two distinct ones
+        within 0.5% of the best tf) are refined on ``N``.
     guess : warm start, a bang-bang description (see the module docstring). If given,
         only this start (plus ``starts``) is solved.
     starts : list of guess dicts to try; the best successful result is returned.
@@ -622,10 +639,16 @@ def solve_given_distance(
     Returns
     -------
     CollocationResult
+        The best successful start (ties within 1e-6 go to the earliest start); if none
+        succeeded, the one with the smallest constraint violation (``success`` False).
+
+    Raises
+    ------
+    sto.errors.InputError
+        (a ValueError) for D outside (0, 4], non-positive mu or bounds, bad N.
     """
-    if not 0.0 < D <= 4.0:
-        raise ValueError(f"D must be in (0, 4], got {D}")
-    _check_common(mu, us_max, ue_max, substeps)
+    D = check_number("D", D, lo=0.0, hi=4.0, lo_open=True)
+    _check_common(mu, us_max, ue_max, N, substeps)
     problem = {
         "kind": "distance",
         "D": float(D),
@@ -663,8 +686,11 @@ def solve_fixed_endpoints(
     CollocationResult
     """
     if len(theta0) != 2 or len(thetaf) != 2:
-        raise ValueError("theta0 and thetaf must be (theta_s, theta_e) pairs")
-    _check_common(mu, us_max, ue_max, substeps)
+        raise InputError("theta0/thetaf", "must be (theta_s, theta_e) pairs", (theta0, thetaf))
+    for name, pair in (("theta0", theta0), ("thetaf", thetaf)):
+        for v in pair:
+            check_number(name, v)
+    _check_common(mu, us_max, ue_max, N, substeps)
     problem = {
         "kind": "endpoints",
         "theta0": (float(theta0[0]), float(theta0[1])),
@@ -687,50 +713,57 @@ def mesh_error_estimate(result: CollocationResult, method: str = "halving") -> f
     method :
         ``"halving"`` (default): ``|tf_N - tf_{N/2}|``, re-solving the same problem on
         ``N // 2`` intervals warm-started from ``result``'s controls (one extra, cheap
-        solve). This estimates the control-parametrisation error of ``tf_{N/2}``; at the
-        O(h^2) rate of regular bang-bang switches the error of ``tf_N`` itself is about a
-        third of it, so the value is conservative. NaN if the coarse solve fails.
+        solve). In the asymptotic regime this over-estimates the error of ``tf_N``, but
+        it is an indicator, not a bound: when the free theta_e0 and tf let both meshes
+        put the switches on nodes it can be far too small (D = 1.4, N = 100: 1.5e-7,
+        while tf_100 - tf_1600 = 1.3e-5).
+
+        ``"doubling"``: ``|tf_N - tf_{2N}|`` (one solve on 2N intervals). On nested
+        meshes ``tf_{2N} <= tf_N`` up to the integration error, so this is the part of
+        the error of ``tf_N`` that the finer mesh already recovers (a lower estimate;
+        D = 1.4, N = 100: 4.4e-6).
 
         ``"resimulate"``: the piecewise constant controls of ``result`` are integrated
         from ``x(0)`` with 64 RK4 steps per interval (single shooting); returns the max
         over the nodes of ``|x_fine - x_nlp|`` together with the terminal-condition error
         of the fine trajectory (rest-to-rest velocities, and distance or end angles). It
         measures only the integration error, i.e. whether ``tf`` is truly achieved by
-        the computed controls (then it is an upper bound of the continuous optimum).
+        the computed controls (then ``tf`` is an upper bound of the continuous optimum).
 
     Returns
     -------
     float
+        NaN if the re-solve of ``"halving"`` or ``"doubling"`` fails.
     """
     prob = result.problem
     if not prob:
-        raise ValueError("result carries no problem data")
+        raise InputError("result", "must carry its problem data (result.problem)")
     N = result.N
-    if method == "halving":
-        Nc = max(N // 2, 2)
+    if method in ("halving", "doubling"):
+        N2 = max(N // 2, 2) if method == "halving" else 2 * N
         warm = _warm_from(result)
         if prob["kind"] == "distance":
-            coarse = solve_given_distance(
+            other = solve_given_distance(
                 prob["D"],
                 prob["mu"],
                 prob["us_max"],
                 prob["ue_max"],
-                N=Nc,
+                N=N2,
                 guess=warm,
                 substeps=prob["substeps"],
             )
         else:
-            coarse = solve_fixed_endpoints(
+            other = solve_fixed_endpoints(
                 prob["theta0"],
                 prob["thetaf"],
                 prob["mu"],
                 prob["us_max"],
                 prob["ue_max"],
-                N=Nc,
+                N=N2,
                 guess=warm,
                 substeps=prob["substeps"],
             )
-        return abs(result.tf - coarse.tf) if coarse.success else math.nan
+        return abs(result.tf - other.tf) if other.success else math.nan
     if method == "resimulate":
         fine = 64
         sim = _simulator(N, fine)
@@ -746,4 +779,4 @@ def mesh_error_estimate(result: CollocationResult, method: str = "halving") -> f
                 abs(Xf[-1, THETA_E] - prob["thetaf"][1]),
             ]
         return max(err, *term)
-    raise ValueError(f"unknown method {method!r}")
+    raise InputError("method", "must be 'halving', 'doubling' or 'resimulate'", method)

@@ -1,17 +1,50 @@
-"""Figures in the paper's layout. Each function returns a Figure and does no I/O."""
+"""Figures in the paper's layout. Each function returns a Figure and does no I/O.
+
+:func:`trajectory_figure` draws a :class:`~sto.Solution`; the paper's figures
+(:data:`PAPER_FIGURES`, one function each: :func:`fig03` ... :func:`fig15`) draw the
+pipeline's tables (:mod:`sto.tables`): the cases table, the sweeps table and the time
+histories of the cases, so re-plotting re-runs no optimisation.
+"""
 
 from __future__ import annotations
+
+from collections.abc import Callable, Mapping, Sequence
 
 import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
+import pandas as pd  # noqa: E402
 
+from .errors import InputError  # noqa: E402
 from .model import THETA_E, THETA_S, tip_position  # noqa: E402
 from .solution import Solution  # noqa: E402
 
-__all__ = ["trajectory_figure", "draw_arm", "draw_controls"]
+__all__ = [
+    "trajectory_figure",
+    "draw_arm",
+    "draw_controls",
+    "draw_arm_path",
+    "case_panels",
+    "sweep_axes",
+    "PAPER_FIGURES",
+    "TRAJECTORY_FIGURES",
+    "SWEEP_FIGURES",
+    "fig03",
+    "fig04",
+    "fig05",
+    "fig06",
+    "fig07",
+    "fig08",
+    "fig09",
+    "fig10",
+    "fig11",
+    "fig12",
+    "fig13",
+    "fig14",
+    "fig15",
+]
 
 ARM_COLOR = "#1f3a5f"
 PATH_COLOR = "#d1495b"
@@ -22,12 +55,17 @@ def draw_arm(ax, sol: Solution, instants: int = 11) -> None:
     """The arm at ``instants`` equally spaced times and the path of the tip."""
     t = np.linspace(0.0, sol.tf, 400)
     x = sol.trajectory(t)
-    tx, ty = tip_position(x[:, THETA_S], x[:, THETA_E])
+    xi = sol.trajectory(np.linspace(0.0, sol.tf, instants))
+    draw_arm_path(ax, x[:, THETA_S], x[:, THETA_E], xi[:, THETA_S], xi[:, THETA_E])
+
+
+def draw_arm_path(ax, theta_s, theta_e, theta_s_i, theta_e_i) -> None:
+    """Tip path of the joint angle histories ``theta_s``, ``theta_e`` (rad, shape (M,)) and
+    the arm drawn at the instants ``theta_s_i``, ``theta_e_i`` (shape (K,))."""
+    tx, ty = tip_position(np.asarray(theta_s), np.asarray(theta_e))
     ax.plot(tx, ty, color=PATH_COLOR, lw=1.8, zorder=3, label="tip path")
-    ti = np.linspace(0.0, sol.tf, instants)
-    xi = sol.trajectory(ti)
-    for j, s in enumerate(xi):
-        ths, the = s[THETA_S], s[THETA_E]
+    instants = len(theta_s_i)
+    for j, (ths, the) in enumerate(zip(theta_s_i, theta_e_i, strict=True)):
         ex, ey = np.cos(ths), np.sin(ths)
         px, py = tip_position(ths, the)
         alpha = 0.25 + 0.75 * j / max(instants - 1, 1)
@@ -114,3 +152,528 @@ def trajectory_figure(sol: Solution, title: str | None = None, published: dict |
     )
     fig.suptitle(f"{head}\n{sub}", fontsize=10)
     return fig
+
+
+# -- the paper's figures, drawn from the pipeline's tables ----------------------------------
+TIME_UNIT = r"$1/\sqrt{T_{max}/mL^2}$"
+TIME_LABEL = rf"time $t$ ({TIME_UNIT})"
+TF_LABEL = rf"minimum time $t_f$ ({TIME_UNIT})"
+D_LABEL = r"given distance $D/L$ (link lengths)"
+REGIME_COLORS = {
+    "one_switch": "#4c72b0",
+    "two_shoulder": "#dd8452",
+    "singular": "#c44e52",
+    "symmetric": "#55a868",
+    "other": "#8c8c8c",
+}
+REGIME_LABELS = {
+    "one_switch": "one switch per control",
+    "two_shoulder": "two shoulder switches",
+    "singular": "singular shoulder arc",
+    "symmetric": r"symmetric about $t_f/2$",
+    "other": "other",
+}
+PRINTED = {"marker": "D", "mfc": "none", "mec": "k", "ms": 8, "mew": 1.4, "ls": "none"}
+_CONTROLS = (
+    # name, switch column, initial sign column, H_u column, axis label
+    ("u_s", "ts", "us0", "H_us", "shoulder"),
+    ("u_e", "te", "ue0", "H_ue", "elbow"),
+)
+
+
+def _present(v) -> bool:
+    """A table value that is neither null nor NaN."""
+    if v is None:
+        return False
+    try:
+        return not bool(pd.isna(v))
+    except (TypeError, ValueError):  # list-like values are present
+        return True
+
+
+def _case_row(cases: pd.DataFrame, figure: str) -> pd.Series:
+    sel = cases[cases["figure"] == figure]
+    if sel.empty:
+        raise InputError("cases", f"has no row for figure {figure}")
+    return sel.iloc[0]
+
+
+def _problem_text(row: Mapping) -> str:
+    """One line describing the case's problem, for titles."""
+    bounds = ""
+    if _present(row.get("mu")):
+        bounds = (
+            rf"$\mu$ = {row['mu']:g}, $|u_s| \leq$ {row['us_max']:g}, "
+            rf"$|u_e| \leq$ {row['ue_max']:g}"
+        )
+    if row["problem"] == "fixed_endpoints":
+        return (
+            rf"$\theta_s$: {row['ths0_deg']:g}$\degree$ $\to$ {row['ths_f_deg']:g}$\degree$, "
+            rf"$\theta_e$: {row['the0_deg']:g}$\degree$ $\to$ {row['the_f_deg']:g}$\degree$ "
+            rf"($D/L$ = {row['D']:.4f}); {bounds}"
+        )
+    if _present(row.get("D")):
+        return rf"$D/L$ = {row['D']:g}; {bounds}"
+    return bounds
+
+
+def _values_text(row: Mapping) -> str:
+    """Reproduced tf (and theta_e0) beside the printed ones, and the status."""
+    txt = rf"$t_f$ = {row['tf']:.3f}"
+    if _present(row.get("tf_printed")):
+        txt += f" (printed {row['tf_printed']:.2f})"
+    if _present(row.get("theta_e0")):
+        txt += rf", $\theta_{{e0}}$ = {row['theta_e0']:+.3f} rad"
+        if _present(row.get("the0_printed")):
+            txt += f" (printed {row['the0_printed']:+.2f})"
+    return txt + f"; {row['status']}"
+
+
+def case_panels(fig, row: Mapping, history: pd.DataFrame, instants: int = 11) -> tuple:
+    """The paper's layout for one case in ``fig`` (a Figure or SubFigure).
+
+    Left: both controls (exact switch times of ``row``) with the scaled switching functions
+    of ``history`` superimposed, the printed switch times (triangles) and printed tf
+    (dotted); right: the arm at ``instants`` times and the tip path. ``row`` is one row of
+    the cases table, ``history`` one history table (:data:`sto.tables.HISTORY_SCHEMA`).
+    Returns the axes (shoulder, elbow, arm).
+    """
+    gs = fig.add_gridspec(2, 2, width_ratios=[1.55, 1.0])
+    ax_s = fig.add_subplot(gs[0, 0])
+    ax_e = fig.add_subplot(gs[1, 0], sharex=ax_s)
+    ax_arm = fig.add_subplot(gs[:, 1])
+    tf = float(row["tf"])
+    t = history["t"].to_numpy()
+    arcs = row.get("singular_arcs")
+    arcs = list(arcs) if _present(arcs) else []
+    for i, (ax, (name, key, skey, hkey, label)) in enumerate(
+        zip((ax_s, ax_e), _CONTROLS, strict=True)
+    ):
+        sw = [float(v) for v in row[key]]
+        sign0 = int(row[skey]) if _present(row.get(skey)) else 1
+        values = sign0 * (-1.0) ** np.arange(len(sw) + 1)
+        sub = name[2]
+        ax.stairs(
+            values,
+            [0.0, *sw, tf],
+            baseline=None,
+            color=CONTROL_COLORS[i],
+            lw=2.0,
+            label="control (bang-bang)",
+        )
+        Hu = history[hkey].to_numpy()
+        scale = max(float(np.max(np.abs(Hu))), 1e-300)
+        ax.plot(
+            t,
+            -Hu / scale,
+            color="0.3",
+            lw=1.1,
+            ls="--",
+            label=r"$-H_{u}$ / max$|H_{u}|$ (switching function, Eq. 21)",
+        )
+        shaded = False
+        for arc in arcs:
+            if arc["control"] == name:
+                ax.axvspan(
+                    arc["t_start"],
+                    arc["t_end"],
+                    color="0.88",
+                    zorder=0,
+                    label=None if shaded else r"$|H_u| \approx 0$ (singular)",
+                )
+                shaded = True
+        printed = row.get(f"{key}_printed")
+        if _present(printed):
+            vals = [float(v) for v in printed]
+            ax.plot(vals, np.zeros(len(vals)), "v", color="k", ms=6, label="printed switch")
+        if _present(row.get("tf_printed")):
+            ax.axvline(float(row["tf_printed"]), color="k", ls=":", lw=1.2, label="printed $t_f$")
+        ax.axhline(0.0, color="k", lw=0.5)
+        ax.set_ylim(-1.35, 1.35)
+        ax.set_xlim(
+            0.0, max(tf, float(row["tf_printed"]) if _present(row.get("tf_printed")) else tf)
+        )
+        ax.set_ylabel(rf"{label} $u_{sub} / u_{{{sub},max}}$")
+        ax.grid(alpha=0.3)
+    handles = {}
+    for ax in (ax_s, ax_e):
+        for h, lab in zip(*ax.get_legend_handles_labels(), strict=True):
+            handles.setdefault(lab, h)
+    ax_s.legend(
+        handles.values(),
+        handles.keys(),
+        loc="lower left",
+        bbox_to_anchor=(0.0, 1.01),
+        ncol=3,
+        fontsize=7,
+        frameon=False,
+    )
+    ax_s.tick_params(labelbottom=False)
+    ax_e.set_xlabel(TIME_LABEL)
+    ti = np.linspace(0.0, tf, instants)
+    ths, the = history["theta_s"].to_numpy(), history["theta_e"].to_numpy()
+    draw_arm_path(ax_arm, ths, the, np.interp(ti, t, ths), np.interp(ti, t, the))
+    return ax_s, ax_e, ax_arm
+
+
+def _history(histories: Mapping[str, pd.DataFrame], figure: str) -> pd.DataFrame:
+    try:
+        return histories[figure]
+    except KeyError:
+        raise InputError("histories", f"has no time history of figure {figure}") from None
+
+
+def _trajectories(
+    cases: pd.DataFrame,
+    histories: Mapping[str, pd.DataFrame],
+    figures: Sequence[str],
+    caption: str,
+    subtitles: Sequence[str] = (),
+):
+    """One or more cases, stacked, each in the layout of :func:`case_panels`."""
+    n = len(figures)
+    fig = plt.figure(figsize=(10.5, 4.9 * n + 0.4), layout="constrained")
+    subs = [fig] if n == 1 else list(fig.subfigures(n, 1, hspace=0.02))
+    for k, (sub, figure) in enumerate(zip(subs, figures, strict=True)):
+        row = _case_row(cases, figure)
+        case_panels(sub, row, _history(histories, figure))
+        if n == 1:
+            text = f"{caption}\n{_problem_text(row)}\n{_values_text(row)}"
+        else:
+            head = subtitles[k] if k < len(subtitles) else f"Fig. {figure}"
+            text = f"{head}: {_problem_text(row)}\n{_values_text(row)}"
+        sub.suptitle(text, fontsize=10)
+    if n > 1:
+        fig.suptitle(caption, fontsize=12, fontweight="bold")
+    return fig
+
+
+def fig03(cases: pd.DataFrame, histories: Mapping[str, pd.DataFrame]):
+    """Fig. 3: the fixed end points of Eq. (35) (3a) and Eq. (36) (3b), stacked."""
+    return _trajectories(
+        cases,
+        histories,
+        ["3a", "3b"],
+        r"Fig. 3  Comparison of trajectories for different $\theta_e(t_f)$",
+        [r"3a, $\theta_e(t_f)$ = 0 deg (Eq. 35)", r"3b, $\theta_e(t_f)$ = -360 deg (Eq. 36)"],
+    )
+
+
+def fig05(cases: pd.DataFrame, histories: Mapping[str, pd.DataFrame]):
+    """Fig. 5: a typical short maneuver, one switch per control."""
+    return _trajectories(cases, histories, ["5"], "Fig. 5  Trajectory and controls, D/L = 1.4")
+
+
+def fig06(cases: pd.DataFrame, histories: Mapping[str, pd.DataFrame]):
+    """Fig. 6: two shoulder switches."""
+    return _trajectories(
+        cases, histories, ["6"], "Fig. 6  Optimal trajectory and controls, D/L = 1.5"
+    )
+
+
+def fig07(cases: pd.DataFrame, histories: Mapping[str, pd.DataFrame]):
+    """Fig. 7: a singular shoulder arc approximated by many switches."""
+    return _trajectories(cases, histories, ["7"], "Fig. 7  Trajectory and controls, D/L = 2.6")
+
+
+def fig08(cases: pd.DataFrame, histories: Mapping[str, pd.DataFrame]):
+    """Fig. 8: the shortest symmetric trajectory."""
+    return _trajectories(cases, histories, ["8"], "Fig. 8  Optimal trajectory, D/L = 2.7")
+
+
+def fig09(cases: pd.DataFrame, histories: Mapping[str, pd.DataFrame]):
+    """Fig. 9: a typical long symmetric maneuver."""
+    return _trajectories(
+        cases, histories, ["9"], "Fig. 9  Optimal trajectory and controls, D/L = 3.9"
+    )
+
+
+def fig11(cases: pd.DataFrame, histories: Mapping[str, pd.DataFrame]):
+    """Fig. 11: the suboptimal local minimum for mu = 2, D/L = 3.8."""
+    return _trajectories(
+        cases, histories, ["11"], r"Fig. 11  Suboptimal trajectory, $\mu$ = 2, D/L = 3.8"
+    )
+
+
+def fig12(cases: pd.DataFrame, histories: Mapping[str, pd.DataFrame]):
+    """Fig. 12: the optimum for mu = 2, D/L = 3.8."""
+    return _trajectories(
+        cases, histories, ["12"], r"Fig. 12  Optimal trajectory, $\mu$ = 2, D/L = 3.8"
+    )
+
+
+def fig14(cases: pd.DataFrame, histories: Mapping[str, pd.DataFrame]):
+    """Fig. 14: weak shoulder (us_max = 0.5), an extra elbow switch pair."""
+    return _trajectories(
+        cases,
+        histories,
+        ["14"],
+        r"Fig. 14  Trajectory and controls, D/L = 3.8, $|u_s| \leq 0.5$",
+    )
+
+
+def fig15(cases: pd.DataFrame, histories: Mapping[str, pd.DataFrame]):
+    """Fig. 15: time-optimal and 'conventional' trajectories, stacked."""
+    return _trajectories(
+        cases,
+        histories,
+        ["15opt", "15conv"],
+        "Fig. 15  Comparison of time-optimal and \u201cconventional\u201d trajectories",
+        ["15opt, time-optimal", "15conv, conventional"],
+    )
+
+
+# -- sweeps: tf against D ---------------------------------------------------------------------
+def _sweep_set(sweeps: pd.DataFrame, mu: float, us_max: float, ue_max: float) -> pd.DataFrame:
+    """The rows of one sweep set, sorted by D."""
+    sel = sweeps[
+        np.isclose(sweeps["mu"].astype(float), mu)
+        & np.isclose(sweeps["us_max"].astype(float), us_max)
+        & np.isclose(sweeps["ue_max"].astype(float), ue_max)
+    ]
+    if sel.empty:
+        raise InputError(
+            "sweeps", f"has no sweep with mu = {mu:g}, us_max = {us_max:g}, ue_max = {ue_max:g}"
+        )
+    return sel.sort_values("D")
+
+
+def sweep_axes(ax, sweep: pd.DataFrame, color: str | None = None, label: str | None = None) -> None:
+    """tf against D of one sweep set: a thin line through the certified points, each point
+    coloured by its regime (``color=None``) or in ``color``; uncertified points hollow."""
+    conv = sweep["converged"].to_numpy(bool)
+    D, tf = sweep["D"].to_numpy(float), sweep["tf"].to_numpy(float)
+    ax.plot(D[conv], tf[conv], "-", color=color or "0.55", lw=1.0, zorder=1, label=label)
+    groups = (
+        [
+            (REGIME_COLORS[r], REGIME_LABELS[r], (sweep["regime"] == r).to_numpy())
+            for r in REGIME_COLORS
+        ]
+        if color is None
+        else [(color, None, np.ones(len(D), bool))]
+    )
+    for c, lab, sel in groups:
+        if not sel.any():
+            continue
+        ax.plot(D[sel & conv], tf[sel & conv], "o", color=c, ms=5, zorder=2, label=lab)
+        ax.plot(D[sel & ~conv], tf[sel & ~conv], "o", mfc="white", mec=c, ms=5, zorder=2)
+
+
+def _uncertified_legend(ax, sweeps: Sequence[pd.DataFrame]) -> None:
+    """One legend entry for hollow (uncertified) points, if any are drawn."""
+    if any((~s["converged"].to_numpy(bool)).any() for s in sweeps):
+        ax.plot([], [], "o", mfc="white", mec="0.4", ms=5, ls="none", label="not certified")
+
+
+def _printed_markers(ax, cases: pd.DataFrame, figures: Sequence[str]) -> None:
+    """The printed tf of ``figures`` as open diamonds, labelled with the figure number
+    (labels alternately left and right, so neighbours do not overlap)."""
+    rows = cases[cases["figure"].isin(list(figures))]
+    rows = rows[rows["tf_printed"].notna() & rows["D"].notna()]
+    name = "Fig. " + figures[0] if len(figures) == 1 else "Figs " + ", ".join(figures)
+    for k, (_, r) in enumerate(rows.iterrows()):
+        ax.plot(
+            r["D"],
+            r["tf_printed"],
+            **PRINTED,
+            zorder=4,
+            label=f"printed $t_f$ ({name})" if k == 0 else None,
+        )
+        left = k % 2 == 0
+        ax.annotate(
+            f"Fig. {r['figure']}",
+            (r["D"], r["tf_printed"]),
+            xytext=(-7 if left else 7, 9),
+            textcoords="offset points",
+            fontsize=8,
+            ha="right" if left else "left",
+        )
+
+
+def _regime_sketch(ax, row: Mapping) -> None:
+    """A small sketch of the controls of one sweep point (shoulder above, elbow below)."""
+    tf = float(row["tf"])
+    for offset, (_, key, skey, _, _), color in zip(
+        (0.6, -0.6), _CONTROLS, CONTROL_COLORS, strict=True
+    ):
+        sw = [float(v) / tf for v in row[key]]
+        s0 = int(row[skey]) if _present(row.get(skey)) else 1
+        ax.stairs(
+            offset + 0.4 * s0 * (-1.0) ** np.arange(len(sw) + 1),
+            [0.0, *sw, 1.0],
+            baseline=None,
+            color=color,
+            lw=1.3,
+        )
+    ax.set_xlim(0, 1)
+    ax.set_ylim(-1.15, 1.15)
+    ax.set_xticks([0, 0.5, 1], ["0", "", "$t_f$"], fontsize=6)
+    ax.set_yticks([0.6, -0.6], ["$u_s$", "$u_e$"], fontsize=6)
+    ax.tick_params(length=2, pad=1)
+    ax.axvline(0.5, color="0.7", lw=0.5, ls=":")
+
+
+def fig04(sweeps: pd.DataFrame, cases: pd.DataFrame):
+    """Fig. 4: minimum tf against D for mu = 1, us_max = ue_max = 1, by regime, with a
+    sketch of the controls of each regime and the printed tf of Figs 5-9."""
+    s = _sweep_set(sweeps, 1.0, 1.0, 1.0)
+    fig, ax = plt.subplots(figsize=(9.5, 6.0), layout="constrained")
+    regs = s["regime"].to_numpy()
+    D = s["D"].to_numpy(float)
+    half = 0.5 * float(np.min(np.diff(D))) if len(D) > 1 else 0.05
+    start = 0
+    for k in range(1, len(D) + 1):  # shade contiguous runs of one regime
+        if k == len(D) or regs[k] != regs[start]:
+            ax.axvspan(
+                D[start] - half,
+                D[k - 1] + half,
+                color=REGIME_COLORS[regs[start]],
+                alpha=0.09,
+                lw=0,
+                zorder=0,
+            )
+            start = k
+    sweep_axes(ax, s)
+    _uncertified_legend(ax, [s])
+    _printed_markers(ax, cases, ["5", "6", "7", "8", "9"])
+    order = [r for r in REGIME_COLORS if r in set(regs) and r != "other"]
+    slots = [(0.40, 0.29), (0.70, 0.29), (0.40, 0.05), (0.70, 0.05)]
+    for reg, (x0, y0) in zip(order, slots, strict=False):
+        g = s[s["regime"] == reg]
+        rep = g.iloc[len(g) // 2]
+        ins = ax.inset_axes([x0, y0, 0.27, 0.19])
+        _regime_sketch(ins, rep)
+        for spine in ins.spines.values():
+            spine.set_edgecolor(REGIME_COLORS[reg])
+            spine.set_linewidth(1.6)
+        ins.set_title(
+            f"{REGIME_LABELS[reg]}, D/L = {rep['D']:.1f}",
+            fontsize=7,
+            pad=2,
+            color=REGIME_COLORS[reg],
+        )
+    ax.set_xlabel(D_LABEL)
+    ax.set_ylabel(TF_LABEL)
+    ax.set_xlim(0.0, 4.1)
+    ax.set_ylim(0.0, max(3.6, float(s["tf"].max()) * 1.12))
+    ax.grid(alpha=0.3)
+    ax.legend(loc="upper left", fontsize=8, frameon=True, framealpha=0.9)
+    ax.set_title(
+        r"Fig. 4  Minimum times for given distances, $\mu$ = 1, $u_s = u_e$ = 1", fontsize=11
+    )
+    return fig
+
+
+def _comparison(
+    sweeps: pd.DataFrame,
+    cases: pd.DataFrame,
+    sets: Sequence[tuple[str, float, float, float, str]],
+    printed: Sequence[str],
+    references: Sequence[tuple[float, str, str]],
+    ratio_label: str,
+    title: str,
+):
+    """Two sweep sets: tf against D (top) and the ratio of the second to the first
+    (bottom) with the reference ratios ``(value, label, linestyle)``."""
+    fig, (ax, axr) = plt.subplots(
+        2, 1, figsize=(9.0, 6.6), sharex=True, height_ratios=[3, 1.3], layout="constrained"
+    )
+    data = []
+    for label, mu, us, ue, color in sets:
+        s = _sweep_set(sweeps, mu, us, ue)
+        sweep_axes(ax, s, color=color, label=label)
+        data.append(s)
+    _uncertified_legend(ax, data)
+    _printed_markers(ax, cases, printed)
+    a, b = [d[d["converged"].astype(bool)][["D", "tf"]] for d in data]
+    m = a.assign(key=a["D"].round(9)).merge(
+        b.assign(key=b["D"].round(9)), on="key", suffixes=("_1", "_2")
+    )
+    m = m.sort_values("D_1")
+    ratio = (m["tf_2"] / m["tf_1"]).to_numpy()
+    axr.plot(m["D_1"], ratio, "o-", color="k", ms=3.5, lw=1.0, label="reproduced (certified)")
+    for value, rlabel, ls in references:
+        axr.axhline(value, color="0.45", ls=ls, lw=1.0, label=rlabel)
+    values = [v for v, _, _ in references] + list(ratio)
+    axr.set_ylim(min(values) - 0.08, max(values) + 0.12)
+    ax.set_ylabel(TF_LABEL)
+    ax.set_ylim(bottom=0.0)
+    ax.grid(alpha=0.3)
+    ax.legend(loc="upper left", fontsize=8, frameon=True, framealpha=0.9)
+    ax.set_title(title, fontsize=11)
+    axr.set_xlabel(D_LABEL)
+    axr.set_ylabel(ratio_label)
+    axr.set_xlim(0.0, 4.1)
+    axr.grid(alpha=0.3)
+    axr.legend(loc="upper left", fontsize=7, frameon=True, framealpha=0.9, ncol=3)
+    return fig
+
+
+def fig10(sweeps: pd.DataFrame, cases: pd.DataFrame):
+    """Fig. 10: tf against D for mu = 1 and mu = 2, the printed tf of Figs 11 and 12."""
+    return _comparison(
+        sweeps,
+        cases,
+        [
+            (r"$\mu$ = 1", 1.0, 1.0, 1.0, "#4c72b0"),
+            (r"$\mu$ = 2", 2.0, 1.0, 1.0, "#c44e52"),
+        ],
+        ["11", "12"],
+        [(1.2, "about 20% higher (text)", "--")],
+        r"$t_f(\mu{=}2)\,/\,t_f(\mu{=}1)$",
+        "Fig. 10  Comparison of final times for different tip masses",
+    )
+
+
+def fig13(sweeps: pd.DataFrame, cases: pd.DataFrame):
+    """Fig. 13: tf against D for us_max = 1 and 0.5, the printed tf of Fig. 14."""
+    return _comparison(
+        sweeps,
+        cases,
+        [
+            (r"$|u_s| \leq 1$", 1.0, 1.0, 1.0, "#4c72b0"),
+            (r"$|u_s| \leq 0.5$", 1.0, 0.5, 1.0, "#dd8452"),
+        ],
+        ["14"],
+        [
+            (1.05, "about 5% higher (text)", "--"),
+            (float(np.sqrt(2.0)), r"both bounds halved: $\sqrt{2}$ (exact)", ":"),
+        ],
+        r"$t_f(0.5)\,/\,t_f(1)$",
+        r"Fig. 13  Final times against given distance, $|u_s|$ = 0.5 and 1.0 ($\mu$ = 1)",
+    )
+
+
+TrajectoryFigure = Callable[[pd.DataFrame, Mapping[str, pd.DataFrame]], plt.Figure]
+SweepFigure = Callable[[pd.DataFrame, pd.DataFrame], plt.Figure]
+
+#: figures of single cases: ``f(cases, histories)``; histories maps figure -> history
+TRAJECTORY_FIGURES: dict[str, TrajectoryFigure] = {
+    "fig03": fig03,
+    "fig05": fig05,
+    "fig06": fig06,
+    "fig07": fig07,
+    "fig08": fig08,
+    "fig09": fig09,
+    "fig11": fig11,
+    "fig12": fig12,
+    "fig14": fig14,
+    "fig15": fig15,
+}
+#: figures of sweeps: ``f(sweeps, cases)``
+SWEEP_FIGURES: dict[str, SweepFigure] = {"fig04": fig04, "fig10": fig10, "fig13": fig13}
+#: every figure of the paper reproduced, by output name
+PAPER_FIGURES: dict[str, Callable] = dict(sorted({**TRAJECTORY_FIGURES, **SWEEP_FIGURES}.items()))
+#: the cases whose time histories each trajectory figure draws
+FIGURE_CASES: dict[str, tuple[str, ...]] = {
+    "fig03": ("3a", "3b"),
+    "fig05": ("5",),
+    "fig06": ("6",),
+    "fig07": ("7",),
+    "fig08": ("8",),
+    "fig09": ("9",),
+    "fig11": ("11",),
+    "fig12": ("12",),
+    "fig14": ("14",),
+    "fig15": ("15opt", "15conv"),
+}

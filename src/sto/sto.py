@@ -49,6 +49,7 @@ METHODS = ("newton", "gradient")
 DEFAULT_METHOD = "newton"  # reaches the same optimum as "gradient" in fewer evaluations
 MERGE_TOL = 1e-6  # switches closer than this (time units) coalesce
 MAX_ROUNDS = 25  # rounds of solve -> remove/insert switches -> solve
+STALL_ITERATIONS = 100  # gradient method: give up when |Psi| has not halved for this long
 
 
 @dataclass
@@ -155,8 +156,14 @@ def gradient_method(
     alpha = 1.0
     merits: list[float] = []
     prev = None  # (z, pg) of the previous accepted iterate
+    best_psi, best_it = np.inf, 0
     for it in range(1, maxiter + 1):
         A, psi = ev.A, ev.psi
+        npsi = float(np.max(np.abs(psi)))
+        if npsi < 0.5 * best_psi:
+            best_psi, best_it = npsi, it
+        elif it - best_it > STALL_ITERATIONS and npsi > 1e-3:
+            return StepResult(z, it, nev, "terminal conditions not reached (stalled)")
         AW = A * winv
         M = AW @ A.T
         try:
@@ -176,27 +183,71 @@ def gradient_method(
         ref = max(merits)
         decrease = pg @ (winv * pg)
         accepted = False
+        dz = rest - alpha * winv * pg  # Eqs (28)-(30)
+        lam = _fraction_to_boundary(G, z, dz)
+        frac = lam
         for _ in range(40):
-            dz = rest - alpha * winv * pg  # Eqs (28)-(30)
-            # keep the switches ordered: stop at the first coalescence
-            Gz, Gd = G @ z, G @ dz
-            hits = [-Gz[r] / Gd[r] for r in range(len(Gd)) if Gd[r] < 0 and Gz[r] + Gd[r] < 0]
-            frac = min(hits) if hits else 1.0
-            z1 = z + frac * dz
+            z1 = z + lam * dz
             ev1 = evaluate(problem, structure, z1, n_grid)
             nev += 1
             merit1 = z1[-1] + nu0 @ ev1.psi + rho * ev1.psi @ ev1.psi
-            if merit1 <= ref - 1e-4 * alpha * frac * decrease + 1e-13:
+            if merit1 <= ref - 1e-4 * lam * (alpha * decrease + rho * psi @ psi) + 1e-13:
                 accepted = True
                 break
-            alpha *= 0.5
+            lam *= 0.5
         if not accepted:
             return StepResult(z, it, nev, "line search failed")
+        alpha *= lam / frac if frac > 0 else 1.0
         prev = (z, pg)
         z, ev = z1, ev1
-        if frac < 1.0:
+        if lam == frac < 1.0:
             return StepResult(z, it, nev, "switches coalesced", coalesced=True)
     return StepResult(z, maxiter, nev, "iteration limit")
+
+
+def _fraction_to_boundary(G: np.ndarray, z: np.ndarray, dz: np.ndarray) -> float:
+    """Largest step fraction <= 1 that keeps G (z + frac dz) >= 0 (switches ordered)."""
+    Gz, Gd = G @ z, G @ dz
+    hits = [-Gz[r] / Gd[r] for r in range(len(Gd)) if Gd[r] < 0 and Gz[r] + Gd[r] < 0]
+    return max(min(hits), 0.0) if hits else 1.0
+
+
+def restore(
+    problem: Problem,
+    structure: Structure,
+    z0: np.ndarray,
+    n_grid: int,
+    tol: float = 1e-6,
+    maxiter: int = 50,
+    max_step: float = 0.25,
+):
+    """Damped minimum-norm Newton steps on Psi(z) = 0 (the restoration part of Eq. 24).
+
+    Brings a poor guess near the constraint surface before the SQP iteration, whose
+    quasi-Newton model is only trusted near it. Steps are limited to ``max_step`` tf and
+    halved until |Psi| decreases. Returns (z, iterations, evaluations).
+    """
+    G = ordering_matrix(structure)
+    z = np.array(z0, float)
+    ev = evaluate(problem, structure, z, n_grid)
+    nev = 1
+    for it in range(maxiter):
+        r0 = float(np.linalg.norm(ev.psi))
+        if r0 < tol:
+            return z, it, nev
+        dz = -np.linalg.lstsq(ev.A, ev.psi, rcond=None)[0]
+        size = np.max(np.abs(dz)) / (max_step * z[-1])
+        lam = min(1.0, 1.0 / size if size > 0 else 1.0, _fraction_to_boundary(G, z, dz))
+        for _ in range(30):
+            ev1 = evaluate(problem, structure, z + lam * dz, n_grid)
+            nev += 1
+            if np.linalg.norm(ev1.psi) < (1.0 - 1e-4 * lam) * r0:
+                break
+            lam *= 0.5
+        else:
+            return z, it, nev
+        z, ev = z + lam * dz, ev1
+    return z, maxiter, nev
 
 
 def newton_method(
@@ -215,11 +266,11 @@ def newton_method(
         if key not in cache:
             cache.clear()
             cache[key] = evaluate(problem, structure, z, n_grid)
-            cache["n"] = cache.get("n", 0)
             counter[0] += 1
         return cache[key]
 
     counter = [0]
+    z0, it0, nev0 = restore(problem, structure, z0, n_grid)
     G = ordering_matrix(structure)
     g = np.zeros(structure.nz)
     g[-1] = 1.0
@@ -238,7 +289,9 @@ def newton_method(
             options={"maxiter": maxiter, "ftol": tol},
         )
     z = np.asarray(res.x, float)
-    return StepResult(z, int(res.nit), counter[0], "converged" if res.success else res.message)
+    return StepResult(
+        z, it0 + int(res.nit), nev0 + counter[0], "converged" if res.success else res.message
+    )
 
 
 # -- switch management ----------------------------------------------------------------

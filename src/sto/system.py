@@ -208,3 +208,15 @@ class DoubleIntegrator(BangBangSystem):
 
     def jac_u(self, x, u):
         return np.array([[0.0], [1.0]])
+
+    def flow_arcs(self, x0, times, U, hgrid):
+        """Exact flow (what RK4 gives for this system, without the steps)."""
+        taus = np.maximum(np.diff(times), 0.0)
+        X = np.empty((len(taus) + 1, 2))
+        PHI = np.empty((len(taus), 2, 2))
+        X[0] = x0
+        for k, (tau, u) in enumerate(zip(taus, U[:, 0], strict=True)):
+            p, v = X[k]
+            X[k + 1] = (p + v * tau + 0.5 * u * tau * tau, v + u * tau)
+            PHI[k] = ((1.0, tau), (0.0, 1.0))
+        return X, PHI

@@ -1,0 +1,91 @@
+"""The paper's printed numbers (packaged copy of shared/paper/published_values.csv)."""
+
+from __future__ import annotations
+
+import csv
+import math
+from dataclasses import dataclass
+from importlib.resources import files
+
+from .errors import InputError
+
+__all__ = ["PublishedCase", "published_cases", "published_case"]
+
+
+@dataclass(frozen=True)
+class PublishedCase:
+    figure: str
+    problem: str
+    mu: float | None
+    us_max: float | None
+    ue_max: float | None
+    D: float | None
+    ths_f_deg: float | None
+    the_f_deg: float | None
+    tf: float
+    the0_rad: float | None
+    ts: tuple[float, ...]
+    te: tuple[float, ...]
+    note: str
+
+    def build_problem(self):
+        """The sto problem of this row (None for the unstated case of Fig. 15)."""
+        from .model import TwoLinkArm
+        from .problems import FixedEndpoints, GivenDistance
+
+        if self.problem == "unstated":
+            return None
+        arm = TwoLinkArm(self.mu, self.us_max, self.ue_max)
+        if self.problem == "given_distance":
+            return GivenDistance(arm, self.D)
+        return FixedEndpoints(
+            arm, (0.0, 0.0), (math.radians(self.ths_f_deg), math.radians(self.the_f_deg))
+        )
+
+    def guess(self):
+        """The printed switch times as a guess, with u_s(0) = -1, u_e(0) = +1 (the
+        canonical form of sto.symmetry, which the printed theta_e0 values fit)."""
+        from .solution import Guess
+
+        return Guess(
+            ts=list(self.ts), te=list(self.te), tf=self.tf, theta_e0=self.the0_rad, us0=-1, ue0=1
+        )
+
+
+def _num(s: str) -> float | None:
+    return float(s) if s.strip() else None
+
+
+def _times(s: str) -> tuple[float, ...]:
+    return tuple(float(v) for v in s.split(";")) if s.strip() else ()
+
+
+def published_cases() -> list[PublishedCase]:
+    """Every row of the printed table, in the order of the paper."""
+    text = files("sto").joinpath("data/published_values.csv").read_text()
+    rows = csv.DictReader(text.splitlines())
+    return [
+        PublishedCase(
+            figure=r["figure"],
+            problem=r["problem"],
+            mu=_num(r["mu"]),
+            us_max=_num(r["us_max"]),
+            ue_max=_num(r["ue_max"]),
+            D=_num(r["D"]),
+            ths_f_deg=_num(r["ths_f_deg"]),
+            the_f_deg=_num(r["the_f_deg"]),
+            tf=float(r["tf"]),
+            the0_rad=_num(r["the0_rad"]),
+            ts=_times(r["ts"]),
+            te=_times(r["te"]),
+            note=r["note"],
+        )
+        for r in rows
+    ]
+
+
+def published_case(figure: str) -> PublishedCase:
+    cases = {c.figure: c for c in published_cases()}
+    if figure not in cases:
+        raise InputError("figure", f"must be one of {', '.join(cases)}", figure)
+    return cases[figure]

@@ -1,0 +1,192 @@
+"""The STO machinery: derivatives, the double integrator, switch management."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+import sto
+from sto.pontryagin import certify, costates, multipliers
+from sto.problems import GivenDistance, RestToRest
+from sto.simulate import Structure, evaluate, grid_count
+from sto.sto import gradient_method, newton_method, prune
+
+FD_EPS = 1e-6
+FD_RTOL = 1e-6
+
+
+def fd_jacobian(problem, st, z, n_grid):
+    cols = []
+    for j in range(len(z)):
+        dz = np.zeros(len(z))
+        dz[j] = FD_EPS * max(1.0, abs(z[j]))
+        cols.append(
+            (evaluate(problem, st, z + dz, n_grid).psi - evaluate(problem, st, z - dz, n_grid).psi)
+            / (2 * dz[j])
+        )
+    return np.column_stack(cols)
+
+
+CASES = [  # (problem, structure, z): away from the optimum, so no derivative vanishes
+    (
+        GivenDistance(sto.TwoLinkArm(1.0), 1.4),
+        Structure((-1, 1), (1, 1), 1),
+        np.array([1.03, 0.61, 0.2, 2.2]),
+    ),
+    (
+        GivenDistance(sto.TwoLinkArm(2.0, 0.5, 1.0), 3.8),
+        Structure((-1, 1), (3, 1), 1),
+        np.array([0.93, 1.71, 2.53, 1.83, -0.3, 3.6]),
+    ),
+    (RestToRest(1.7), Structure((1,), (1,), 0), np.array([1.2, 2.5])),
+]
+
+
+@pytest.mark.parametrize("problem,st,z", CASES, ids=["fig5", "mu2-weak", "double-int"])
+def test_sensitivities_match_finite_differences(problem, st, z):
+    """dPsi/d(t_ij, theta_e0, tf) used by both methods (Eqs 23-27)."""
+    n_grid = grid_count(z[-1])
+    A = evaluate(problem, st, z, n_grid).A
+    fd = fd_jacobian(problem, st, z, n_grid)
+    scale = np.max(np.abs(fd), axis=0)
+    assert np.all(np.abs(A - fd) <= FD_RTOL * scale + 1e-9)
+
+
+@pytest.mark.parametrize("problem,st,z", CASES[:2], ids=["fig5", "mu2-weak"])
+def test_costate_gradient_matches_sensitivities(problem, st, z):
+    """Backward costates (Eq. 10) give the same switch-time gradient H_ui Delta u (Eq. 27)
+    and transversality term (Eq. 16) as the forward sensitivities."""
+    ev = evaluate(problem, st, z)
+    nu = np.array([0.3, -0.2, 0.5])
+    T, X, L, arc = costates(problem, ev, nu)
+    grad = ev.A.T @ nu  # d(nu^T Psi)/dz from the sensitivities
+    sched = ev.sched
+    for k, (i, iz) in enumerate(zip(sched.event_control, sched.event_z, strict=True)):
+        t_sw = sched.times[k + 1]
+        j = int(np.argmin(np.abs(T - t_sw)))
+        assert abs(T[j] - t_sw) < 1e-12
+        du = (sched.signs[k] - sched.signs[k + 1])[i] * problem.system.bounds[i]
+        H_ui = L[j] @ problem.system.jac_u(X[j], None)[:, i]
+        assert H_ui * du == pytest.approx(grad[iz], rel=1e-6, abs=1e-9)
+    x0, dx0 = problem.initial_state(ev.p0)
+    _, _, Pp = problem.terminal(ev.xf, ev.p0)
+    assert L[0] @ dx0 + nu @ Pp == pytest.approx(grad[st.n_switch : st.n_switch + 1], rel=1e-6)
+    np.testing.assert_allclose(X[0], x0, atol=1e-7)  # back home, to the RK4 error
+
+
+@pytest.mark.parametrize("method", ["newton", "gradient"])
+@pytest.mark.parametrize("d,u_max", [(1.0, 1.0), (2.5, 1.0), (0.3, 0.5)])
+def test_double_integrator_known_answer(method, d, u_max):
+    problem = RestToRest(d, u_max)
+    guess = sto.Guess(switches=[[0.4 * d + 0.2]], tf=1.5 * d + 1.0)
+    sol = sto.solve(problem, guess, method=method)
+    tf = 2.0 * math.sqrt(d / u_max)
+    assert sol.converged, sol.status
+    assert sol.tf == pytest.approx(tf, abs=1e-8)
+    assert sol.switches[0] == pytest.approx([tf / 2], abs=1e-8)
+    assert sol.structure.signs0 == (1,)
+
+
+def test_methods_agree_on_fig9():
+    problem = GivenDistance(sto.TwoLinkArm(1.0), 3.9)
+    g = sto.Guess(ts=[1.13, 1.44, 1.77], te=[1.46], tf=2.91, theta_e0=-0.21, us0=-1, ue0=1)
+    a = sto.solve(problem, g, method="newton")
+    b = sto.solve(problem, g, method="gradient")
+    assert a.converged and b.converged
+    assert a.tf == pytest.approx(b.tf, abs=1e-8)
+    np.testing.assert_allclose(a.ts, b.ts, atol=1e-5)
+    assert a.evaluations < b.evaluations  # why "newton" is the default
+
+
+def test_paper_weights_change_path_not_answer():
+    """W, V, b of Eqs (28)-(30) are a metric: they move the iterates, not the optimum."""
+    problem = GivenDistance(sto.TwoLinkArm(1.0), 1.4)
+    g = sto.Guess(ts=[1.0], te=[0.6], tf=2.2, theta_e0=0.1, us0=-1, ue0=1)
+    a = sto.solve(problem, g, method="gradient")
+    b = sto.solve(problem, g, method="gradient", options={"W": [4.0, 0.5], "V": 3.0, "b": 0.2})
+    assert a.converged and b.converged
+    assert a.tf == pytest.approx(b.tf, abs=1e-8)
+
+
+def test_coalescing_pair_is_removed():
+    """A superfluous shoulder pulse on Fig. 5 shrinks to nothing and is pruned."""
+    problem = GivenDistance(sto.TwoLinkArm(1.0), 1.4)
+    g = sto.Guess(ts=[0.2, 0.25, 1.08], te=[0.56], tf=2.16, theta_e0=0.16, us0=-1, ue0=1)
+    sol = sto.solve(problem, g)
+    assert sol.converged
+    assert len(sol.ts) == 1 and len(sol.te) == 1
+    assert sol.tf == pytest.approx(2.15886, abs=1e-4)
+
+
+def test_switch_leaving_the_interval_flips_initial_sign():
+    st = Structure((-1, 1), (2, 1), 1)
+    z = Structure.pack([[0.0, 1.0], [0.5]], [0.1], 2.0)
+    st2, z2, changed = prune(st, z)
+    assert changed and st2.signs0 == (1, 1) and st2.counts == (1, 1)
+    np.testing.assert_allclose(z2, [1.0, 0.5, 0.1, 2.0])
+
+
+def test_missing_switch_pair_is_inserted():
+    """Fig. 9 started from one shoulder switch: the SQP converges on that structure, but
+    H_us changes sign on a shoulder arc without a switch (Eq. 21 violated), so a pair is
+    inserted and the solve ends on the printed three-switch optimum."""
+    problem = GivenDistance(sto.TwoLinkArm(1.0), 3.9)
+    g = sto.Guess(ts=[1.44], te=[1.46], tf=2.91, theta_e0=-0.21, us0=-1, ue0=1)
+    sol = sto.solve(problem, g)
+    assert sol.converged, sol.log
+    assert any("inserted" in line for line in sol.log)
+    assert len(sol.ts) == 3
+    assert sol.tf == pytest.approx(2.91389, abs=1e-4)
+
+
+def test_one_switch_local_minimum_at_d15_is_certified():
+    """D = 1.5 with Fig. 5's structure is a genuine (certified) local minimum, slower than
+    the two-shoulder-switch optimum of Fig. 6 (2.2371): a reason for the global search."""
+    problem = GivenDistance(sto.TwoLinkArm(1.0), 1.5)
+    g = sto.Guess(ts=[1.1], te=[0.6], tf=2.24, theta_e0=0.08, us0=-1, ue0=1)
+    sol = sto.solve(problem, g)
+    assert sol.converged
+    assert sol.tf == pytest.approx(2.24293, abs=1e-4) and sol.tf > 2.2371
+
+
+def test_stationary_point_violating_the_minimum_principle_is_not_certified():
+    """us_max = 0.5, D = 3.8 with one switch per control: the SQP finds a KKT point, but
+    the elbow control has the sign that maximises H all along (Eq. 18 violated)."""
+    problem = GivenDistance(sto.TwoLinkArm(1.0, 0.5), 3.8)
+    g = sto.Guess(ts=[1.59], te=[1.57], tf=3.18, theta_e0=0.03, us0=-1, ue0=1)
+    sol = sto.solve(problem, g)
+    assert sol.status == "not converged: switching"
+    assert sol.certificate.switching_violation > 0.5
+    assert sol.certificate.terminal_residual < 1e-10
+
+
+def test_certificate_rejects_a_non_optimal_point():
+    problem = GivenDistance(sto.TwoLinkArm(1.0), 1.4)
+    st = Structure((-1, 1), (1, 1), 1)
+    z = np.array([1.03, 0.61, 0.2, 2.2])
+    ev = evaluate(problem, st, z)
+    cert, _ = certify(problem, st, ev)
+    assert not cert.passed and "terminal" in cert.failed
+    nu, kkt = multipliers(ev)
+    assert np.max(np.abs(kkt)) > 1e-3
+
+
+def test_newton_and_gradient_steps_report_iterations():
+    problem = RestToRest(1.0)
+    st = Structure((1,), (1,), 0)
+    z0 = np.array([0.7, 1.7])
+    for step in (newton_method, gradient_method):
+        r = step(problem, st, z0, grid_count(1.7))
+        assert r.message == "converged" and r.iterations >= 1 and r.evaluations >= 1
+
+
+def test_trajectory_interpolation_is_accurate_and_rest_to_rest():
+    problem = GivenDistance(sto.TwoLinkArm(1.0), 1.4)
+    sol = sto.solve(problem, sto.Guess(ts=[1.08], te=[0.56], tf=2.16, theta_e0=0.16, us0=-1, ue0=1))
+    x = sol.trajectory([0.0, sol.tf])
+    np.testing.assert_allclose(x[0], [0, 0, sol.theta_e0, 0], atol=1e-12)
+    np.testing.assert_allclose(x[1][:2], [0, 0], atol=1e-8)
+    th0, thf = x[0][2], x[1]
+    assert sto.distance(th0, thf[3], thf[2]) == pytest.approx(1.4, abs=1e-9)
