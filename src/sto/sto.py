@@ -12,9 +12,12 @@ drive dJ^1 (Eq. 27) and Psi to zero:
     parameters; the step along the projected gradient is adapted by a merit test.
 
 ``method="newton"``
-    Sequential quadratic programming (scipy's SLSQP: quasi-Newton Hessian of the
-    Lagrangian, exact first derivatives from the sensitivities of
-    :func:`sto.simulate.evaluate`) with the switch ordering as linear inequalities.
+    A second-order method: sequential quadratic programming (scipy's SLSQP, a
+    quasi-Newton Hessian of the Lagrangian) with exact first derivatives from the
+    sensitivities of :func:`sto.simulate.evaluate`, the switch ordering as linear
+    inequalities, after damped minimum-norm Newton steps that restore Psi = 0. (A Newton
+    iteration with a finite-difference Hessian of the exact gradient was tried and was
+    slower on every printed case: nz extra evaluations per iteration.)
 
 Around either method, :func:`solve_structure` manages the switches (Sec. "Singular
 Regions"): a pair of switches that coalesces, or a switch that leaves [0, tf], is

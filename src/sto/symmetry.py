@@ -39,9 +39,10 @@ def variants(problem, structure: Structure, z: np.ndarray, xf: np.ndarray):
     rev = [np.sort(tf - np.asarray(s)) for s in switches]
     the_f = _wrap(float(xf[2]))
     out = []
+    th0 = _wrap(float(p0[0]))  # theta_e enters only through sin and cos: wrap it
     for name, sw, sg, th in (
-        ("identity", switches, signs, p0[0]),
-        ("mirror", switches, -signs, -p0[0]),
+        ("identity", switches, signs, th0),
+        ("mirror", switches, -signs, -th0),
         ("reversal", rev, final_signs, the_f),
         ("reversal+mirror", rev, -final_signs, -the_f),
     ):

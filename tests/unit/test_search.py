@@ -1,0 +1,98 @@
+"""Global search with no guess (issue: Seed and global search)."""
+
+from __future__ import annotations
+
+import math
+
+import pytest
+
+import sto
+from sto.published import published_case
+
+PRINTED_TOL = 0.01
+
+
+@pytest.fixture(scope="module")
+def searched():
+    cache = {}
+
+    def get(figure):
+        if figure not in cache:
+            cache[figure] = sto.solve(published_case(figure).build_problem())
+        return cache[figure]
+
+    return get
+
+
+def shape(sol) -> str:
+    """The paper's four regimes (Fig. 4) from a solution's switch structure."""
+    sym = len(sol.te) == 1 and len(sol.ts) == 3 and abs(sol.ts[0] + sol.ts[2] - sol.tf) < 1e-4
+    if sym:
+        return "symmetric"
+    if sol.certificate.singular_arcs and len(sol.ts) > 3:
+        return "singular"
+    return {(1, 1): "one_switch", (2, 1): "two_shoulder"}.get((len(sol.ts), len(sol.te)), "other")
+
+
+@pytest.mark.parametrize(
+    "figure,regime",
+    [
+        ("5", "one_switch"),
+        ("6", "two_shoulder"),
+        ("7", "singular"),
+        ("8", "symmetric"),
+        ("9", "symmetric"),
+        ("12", None),
+        ("14", None),
+    ],
+)
+def test_no_guess_finds_the_printed_optimum(searched, figure, regime):
+    case = published_case(figure)
+    sol = searched(figure)
+    assert sol.converged, sol.status
+    assert sol.tf == pytest.approx(case.tf, abs=PRINTED_TOL)
+    if regime:
+        assert shape(sol) == regime
+    if figure == "14":  # weak shoulder: one shoulder switch, an extra elbow pair
+        assert (len(sol.ts), len(sol.te)) == (1, 3)
+    assert sol.local_minima and sol.local_minima[0]["tf"] == pytest.approx(sol.tf)
+
+
+def test_fig11_found_beside_fig12(searched):
+    sol = searched("12")
+    tfs = [m["tf"] for m in sol.local_minima]
+    assert min(tfs) == pytest.approx(3.57, abs=PRINTED_TOL)
+    fig11 = [m for m in sol.local_minima if abs(m["tf"] - 3.58) <= PRINTED_TOL]
+    assert fig11, tfs
+    assert fig11[0]["ts"][0] < 1.1 and fig11[0]["ts"][-1] > 2.5  # spread shoulder switches
+    assert fig11[0]["tf"] - min(tfs) > 5e-3
+
+
+def test_fig3_two_end_point_choices_give_two_optima():
+    arm = sto.TwoLinkArm()
+    a = sto.solve(sto.FixedEndpoints(arm, (0, 0), (math.radians(135), 0.0)))
+    b = sto.solve(sto.FixedEndpoints(arm, (0, 0), (math.radians(135), math.radians(-360))))
+    assert a.converged and b.converged
+    assert a.tf == pytest.approx(3.99, abs=PRINTED_TOL)
+    assert b.tf == pytest.approx(2.95, abs=PRINTED_TOL)
+    assert (len(b.ts), len(b.te)) == (3, 1)
+    assert b.ts[0] + b.ts[2] == pytest.approx(b.tf, abs=1e-6)  # symmetric about tf/2
+    assert b.te[0] == pytest.approx(b.tf / 2, abs=1e-6)
+    assert 1 - b.tf / a.tf == pytest.approx(0.26, abs=0.01)  # "a 26% improvement"
+
+
+def test_search_is_deterministic():
+    p = sto.GivenDistance(sto.TwoLinkArm(), 1.4)
+    a, b = sto.solve(p), sto.solve(p)
+    assert a.tf == b.tf and a.ts == b.ts and a.local_minima == b.local_minima
+
+
+def test_cli_search_json_lists_local_minima(capsys):
+    import json
+
+    from sto.cli import main
+
+    assert main(["solve", "--distance", "1.4", "--json", "--quiet"]) == 0
+    d = json.loads(capsys.readouterr().out)
+    assert abs(d["tf"] - 2.1589) < 1e-3
+    assert {"tf", "ts", "te", "theta_e0", "status"} <= set(d["local_minima"][0])
