@@ -51,19 +51,7 @@ def _sign(field: str, v) -> int | None:
     return int(x)
 
 
-def build_parser() -> argparse.ArgumentParser:
-    p = argparse.ArgumentParser(
-        prog="sto", description=DESCRIPTION, formatter_class=argparse.RawDescriptionHelpFormatter
-    )
-    sub = p.add_subparsers(dest="command", metavar="COMMAND")
-    s = sub.add_parser(
-        "solve",
-        help="solve one minimum-time problem",
-        description="Solve one minimum-time problem and certify the result "
-        "with Pontryagin's conditions (Eqs 15-21).",
-        epilog=SOLVE_EPILOG,
-        formatter_class=argparse.RawDescriptionHelpFormatter,
-    )
+def _add_problem_args(s) -> None:
     g = s.add_argument_group("problem")
     g.add_argument(
         "--distance",
@@ -83,6 +71,22 @@ def build_parser() -> argparse.ArgumentParser:
     g.add_argument("--mu", default="1", help="tip mass / link mass, > 0 (default 1)")
     g.add_argument("--us-max", default="1", help="shoulder torque bound, > 0 (default 1)")
     g.add_argument("--ue-max", default="1", help="elbow torque bound, > 0 (default 1)")
+
+
+def build_parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(
+        prog="sto", description=DESCRIPTION, formatter_class=argparse.RawDescriptionHelpFormatter
+    )
+    sub = p.add_subparsers(dest="command", metavar="COMMAND")
+    s = sub.add_parser(
+        "solve",
+        help="solve one minimum-time problem",
+        description="Solve one minimum-time problem and certify the result "
+        "with Pontryagin's conditions (Eqs 15-21).",
+        epilog=SOLVE_EPILOG,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    _add_problem_args(s)
     g = s.add_argument_group("guess (omit --ts/--te/--tf to run the global search)")
     g.add_argument("--ts", nargs="+", metavar="T", help="shoulder switch times, ascending")
     g.add_argument("--te", nargs="+", metavar="T", help="elbow switch times, ascending")
@@ -102,6 +106,67 @@ def build_parser() -> argparse.ArgumentParser:
     g.add_argument("--json", action="store_true", help="print one JSON object")
     g.add_argument("--plot", metavar="FILE", help="draw the trajectory (PNG, PDF, SVG)")
     g.add_argument("--quiet", "-q", action="store_true", help="no progress on stderr")
+    g.add_argument("--out", metavar="FILE", help="also write the JSON record to FILE")
+
+    s = sub.add_parser(
+        "seed",
+        help="run the Seed program (Eqs 31-32) for a first guess",
+        description="Solve the penalised continuous problem of Eq. (31) from "
+        "zero controls; its control zero crossings are the STO "
+        "first guess.",
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    _add_problem_args(s)
+    s.add_argument("--B", default="100", help="penalty weight of Eq. (31), >= 0 (default 100)")
+    s.add_argument("--N", default="100", help="control intervals, 10..2000 (default 100)")
+    s.add_argument(
+        "--method",
+        default="fcnopt",
+        choices=("fcnopt", "fast"),
+        help="fcnopt: the paper's steepest descent in function space; fast: SQP",
+    )
+    s.add_argument(
+        "--start",
+        default="zero",
+        choices=("zero", "symmetric"),
+        help="initial controls: zero (the paper) or the symmetric long-maneuver pattern",
+    )
+    s.add_argument("--out", metavar="FILE", help="write the JSON record to FILE")
+    s.add_argument("--quiet", "-q", action="store_true", help="no progress on stderr")
+
+    s = sub.add_parser(
+        "case",
+        help="solve one printed case of the paper by figure",
+        description="Solve the trajectory printed in figure FIGURE (see "
+        "shared/paper/published_values.csv): the global search, "
+        "plus the Seed guess of --seed as one more start.",
+    )
+    s.add_argument("figure", help="3a, 3b, 5, 6, 7, 8, 9, 11, 12, 14, 15opt or 15conv")
+    s.add_argument("--seed", metavar="JSON", help="output of `sto seed` for this case")
+    s.add_argument("--out", metavar="FILE", required=True, help="JSON record")
+    s.add_argument("--quiet", "-q", action="store_true", help="no progress on stderr")
+
+    s = sub.add_parser(
+        "sweep",
+        help="minimum tf against D (Figs 4, 10, 13)",
+        description="Anchors (global search every 0.5 in D), continuation "
+        "along every minimum found, best certified tf per point.",
+    )
+    s.add_argument("--mu", default="1", help="tip mass / link mass, > 0")
+    s.add_argument("--us-max", default="1", help="shoulder torque bound, > 0")
+    s.add_argument("--ue-max", default="1", help="elbow torque bound, > 0")
+    s.add_argument("--d-start", default="0.1", help="first D, 0 < D <= 4")
+    s.add_argument("--d-stop", default="4.0", help="last D, d_start <= D <= 4")
+    s.add_argument("--d-step", default="0.1", help="step in D, > 0")
+    s.add_argument("--anchor-step", default="0.5", help="global searches every this in D")
+    s.add_argument("--out", metavar="FILE", required=True, help="JSON list of records")
+    s.add_argument("--quiet", "-q", action="store_true", help="no progress on stderr")
+    try:
+        from .cli_pipeline import add_parsers as add_pipeline_parsers
+    except ImportError:  # pragma: no cover
+        pass
+    else:
+        add_pipeline_parsers(sub)
     return p
 
 
@@ -212,10 +277,12 @@ def cmd_solve(a) -> int:
     guess = _guess(a, problem)
     kwargs = {} if guess is not None else {"progress": not a.quiet}
     sol = solve(problem, guess, method=a.method, **kwargs)
+    d = sol.to_dict()
+    if sol.local_minima:
+        d["local_minima"] = sol.local_minima
+    if a.out:
+        write_json(a.out, d)
     if a.json:
-        d = sol.to_dict()
-        if sol.local_minima:
-            d["local_minima"] = sol.local_minima
         print(json.dumps(d, indent=None, default=float))
     else:
         print(_summary(sol))
@@ -227,6 +294,115 @@ def cmd_solve(a) -> int:
     return 0 if sol.converged else EXIT_NOT_CONVERGED
 
 
+def write_json(path: str, obj) -> None:
+    """Write JSON atomically (a temporary file renamed), so no half-written result."""
+    import os
+    import tempfile
+    from pathlib import Path
+
+    p = Path(path)
+    p.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=p.parent, prefix=f".{p.name}.", suffix=".tmp")
+    with os.fdopen(fd, "w") as fh:
+        json.dump(obj, fh, indent=1, default=float)
+    os.replace(tmp, p)
+
+
+def cmd_seed(a) -> int:
+    import numpy as np
+
+    from .seed import seed, symmetric_u0
+
+    problem = _problem(a)
+    B = check_number("B", a.B, lo=0.0)
+    N = int(check_number("N", a.N, lo=10, hi=2000))
+    u0 = symmetric_u0(N) * problem.system.bounds if a.start == "symmetric" else None
+    if not a.quiet:
+        print(
+            f"[sto seed] {problem!r}: B = {B:g}, N = {N}, {a.method}, start {a.start}",
+            file=sys.stderr,
+            flush=True,
+        )
+    r = seed(problem, B=B, N=N, method=a.method, u0=u0)
+    g = r.guess()
+    rec = dict(problem.describe())
+    rec.update(
+        {
+            "seed": {
+                "tf": r.tf,
+                "J": r.J,
+                "terminal_residual": r.terminal_residual,
+                "iterations": r.iterations,
+                "seconds": r.seconds,
+                "converged": r.converged,
+                "message": r.message,
+                "method": r.method,
+                "B": r.B,
+                "N": N,
+                "start": a.start,
+                "free0": [float(v) for v in np.atleast_1d(r.free0)],
+                "zero_crossings": r.zero_crossings(),
+            },
+            "guess": {
+                "ts": list(g.ts),
+                "te": list(g.te),
+                "tf": g.tf,
+                "theta_e0": g.theta_e0,
+                "us0": g.us0,
+                "ue0": g.ue0,
+            },
+        }
+    )
+    if not a.quiet:
+        print(
+            f"[sto seed] tf = {r.tf:.4f}, zero crossings {rec['seed']['zero_crossings']}, "
+            f"{r.message} ({r.seconds:.2f} s)",
+            file=sys.stderr,
+            flush=True,
+        )
+    if a.out:
+        write_json(a.out, rec)
+    else:
+        print(json.dumps(rec, default=float))
+    return 0
+
+
+def cmd_case(a) -> int:
+    from .cases import solve_case
+
+    rec = solve_case(a.figure, seed_json=a.seed, progress=not a.quiet)
+    write_json(a.out, rec)
+    if not a.quiet:
+        print(
+            f"[sto case] figure {a.figure}: tf = {rec['tf']:.5f} ({rec['status']})",
+            file=sys.stderr,
+            flush=True,
+        )
+    return 0 if rec["status"] == "converged" else EXIT_NOT_CONVERGED
+
+
+def cmd_sweep(a) -> int:
+    from .sweep import grid, stderr_progress, sweep
+
+    mu = check_number("mu", a.mu, lo=0.0, lo_open=True)
+    us = check_number("us_max", a.us_max, lo=0.0, lo_open=True)
+    ue = check_number("ue_max", a.ue_max, lo=0.0, lo_open=True)
+    d0 = check_number("d_start", a.d_start, lo=0.0, hi=4.0, lo_open=True)
+    d1 = check_number("d_stop", a.d_stop, lo=d0, hi=4.0)
+    step = check_number("d_step", a.d_step, lo=0.0, lo_open=True)
+    anchor = check_number("anchor_step", a.anchor_step, lo=0.0, lo_open=True)
+    recs = sweep(
+        mu,
+        us,
+        ue,
+        grid(d0, d1, step),
+        anchor_step=anchor,
+        progress=None if a.quiet else stderr_progress(),
+    )
+    write_json(a.out, recs)
+    return 0
+
+
 def main(argv=None) -> int:
     parser = build_parser()
     a = parser.parse_args(argv)
@@ -234,7 +410,12 @@ def main(argv=None) -> int:
         parser.print_help()
         return EXIT_INPUT
     try:
-        return {"solve": cmd_solve}[a.command](a)
+        handlers = {"solve": cmd_solve, "seed": cmd_seed, "case": cmd_case, "sweep": cmd_sweep}
+        try:
+            from .cli_pipeline import HANDLERS as PIPELINE_HANDLERS
+        except ImportError:  # pragma: no cover
+            PIPELINE_HANDLERS = {}
+        return {**handlers, **PIPELINE_HANDLERS}[a.command](a)
     except InputError as err:
         print(f"sto: error: {err}", file=sys.stderr)
         return EXIT_INPUT

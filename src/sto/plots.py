@@ -595,7 +595,8 @@ def _comparison(
     for value, rlabel, ls in references:
         axr.axhline(value, color="0.45", ls=ls, lw=1.0, label=rlabel)
     values = [v for v, _, _ in references] + list(ratio)
-    axr.set_ylim(min(values) - 0.08, max(values) + 0.12)
+    lo, hi = min(values), max(values)
+    axr.set_ylim(lo - 0.08, hi + 0.4 * (hi - lo + 0.1))  # headroom for the legend
     ax.set_ylabel(TF_LABEL)
     ax.set_ylim(bottom=0.0)
     ax.grid(alpha=0.3)

@@ -102,13 +102,36 @@ def template_starts(problem: Problem) -> list[Start]:
     return out
 
 
+SEED_STARTS = ("zero", "symmetric")  # Seed from zero controls (the paper) and from the
+# symmetric long-maneuver pattern (sto.seed.symmetric_u0), which the zero start misses
+# at D = 2.7 and 3.0
+
+
 def seed_starts(problem: Problem, progress=None) -> list[Start]:
-    """Starts from the Seed program (Eqs 31-32), at the documented initial elbow angles."""
-    try:
-        from .seed import seed_starts as _seed_starts
-    except ImportError:  # pragma: no cover - Seed not available
-        return []
-    return _seed_starts(problem, progress=progress)
+    """Starts from the Seed program (Eqs 31-32): its control zero crossings."""
+    from .seed import seed, symmetric_u0
+
+    out = []
+    for kind in SEED_STARTS:
+        u0 = None
+        if kind == "symmetric":
+            if problem.system.m != 2:
+                continue
+            u0 = symmetric_u0(100) * problem.system.bounds
+        try:
+            r = seed(problem, u0=u0, tf0=rough_tf(problem) if u0 is not None else None)
+        except (np.linalg.LinAlgError, ValueError, FloatingPointError):
+            continue
+        g = r.guess()
+        sw = (tuple(g.ts), tuple(g.te)) if g.switches is None else tuple(map(tuple, g.switches))
+        if not any(sw):
+            continue
+        free = (g.theta_e0,) if problem.k1 and g.theta_e0 is not None else ()
+        signs = ((g.us0, g.ue0),) if g.us0 is not None else None
+        out.append(Start(f"seed-{kind}", sw, float(g.tf), free, signs))
+        if progress:
+            progress(f"Seed ({kind} start): tf = {r.tf:.4f}, crossings {r.zero_crossings()}")
+    return out
 
 
 def _key(result: StructureResult):

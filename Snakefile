@@ -1,0 +1,46 @@
+# Reproduction of Meier & Bryson (1990): every printed trajectory, the D sweeps of
+# Figs 4, 10 and 13, the paper's figures and the reproduction report.
+#
+#   snakemake -j2                                  # the paper's full run (config/config.yaml)
+#   snakemake -j2 --configfile config/smoke.yaml   # the tiny CI run
+#
+# All logic lives in the package; every rule calls the `sto` command line.
+from snakemake.utils import min_version, validate
+
+from sto.cli_pipeline import FIGURE_NAMES, check_config, seed_flags
+from sto.tables import config_hash
+
+min_version("8.0")
+
+
+configfile: "config/config.yaml"
+
+
+validate(config, "workflow/schemas/config.schema.yaml")
+check_config(config)  # what the schema cannot express (d_stop >= d_start, case names)
+
+CONFIG_HASH = config_hash(config)
+CASES = sorted(config["cases"])
+SWEEPS = sorted(config["sweeps"])
+
+
+wildcard_constraints:
+    case=r"fig[0-9]{2}[a-z]*",
+    sweep=r"[A-Za-z0-9_]+",
+
+
+include: "workflow/rules/cases.smk"
+include: "workflow/rules/sweeps.smk"
+include: "workflow/rules/tables.smk"
+include: "workflow/rules/figures.smk"
+include: "workflow/rules/report.smk"
+
+
+rule all:
+    input:
+        "results/cases.parquet",
+        "results/sweeps.parquet",
+        expand("results/histories/{case}.parquet", case=CASES),
+        expand("paper_figures/{name}.{ext}", name=FIGURE_NAMES, ext=("png", "pdf")),
+        "paper_figures/REPORT.md",
+    default_target: True

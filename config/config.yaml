@@ -1,0 +1,51 @@
+# The paper's full run: every printed trajectory and the three sweeps of Figs 4, 10, 13
+# (D/L = 0.1 to 4.0 in steps of 0.1). Keys: config/README.md; schema:
+# workflow/schemas/config.schema.yaml.
+
+cases:
+  fig03a:  # Eq. (35); erratum 3: posed by joint angles, not by the end points of Eq. (33)
+    figure: "3a"
+    fixed_endpoints: {theta_s0_deg: 0, theta_e0_deg: 0, theta_s_f_deg: 135, theta_e_f_deg: 0}
+    mu: 1
+    us_max: 1
+    ue_max: 1
+  fig03b:  # Eq. (36)
+    figure: "3b"
+    fixed_endpoints: {theta_s0_deg: 0, theta_e0_deg: 0, theta_s_f_deg: 135, theta_e_f_deg: -360}
+    mu: 1
+    us_max: 1
+    ue_max: 1
+  fig05: {figure: "5", distance: 1.4, mu: 1, us_max: 1, ue_max: 1}
+  fig06: {figure: "6", distance: 1.5, mu: 1, us_max: 1, ue_max: 1}
+  fig07: {figure: "7", distance: 2.6, mu: 1, us_max: 1, ue_max: 1}
+  fig08: {figure: "8", distance: 2.7, mu: 1, us_max: 1, ue_max: 1}
+  fig09: {figure: "9", distance: 3.9, mu: 1, us_max: 1, ue_max: 1}
+  fig11: {figure: "11", distance: 3.8, mu: 2, us_max: 1, ue_max: 1}
+  fig12: {figure: "12", distance: 3.8, mu: 2, us_max: 1, ue_max: 1}
+  fig14: {figure: "14", distance: 3.8, mu: 1, us_max: 0.5, ue_max: 1}
+  # Fig. 15: the paper does not state the case (D, mu, end points). The Seed problem below
+  # is an assumption (mu = 1, stretched to stretched; the optimum winds the elbow by -360
+  # deg, the "conventional" one does not); keep it in step with `sto case 15opt/15conv`.
+  fig15opt:
+    figure: "15opt"
+    fixed_endpoints: {theta_s0_deg: 0, theta_e0_deg: 0, theta_s_f_deg: 180, theta_e_f_deg: -360}
+    mu: 1
+    us_max: 1
+    ue_max: 1
+  fig15conv:
+    figure: "15conv"
+    fixed_endpoints: {theta_s0_deg: 0, theta_e0_deg: 0, theta_s_f_deg: 180, theta_e_f_deg: 0}
+    mu: 1
+    us_max: 1
+    ue_max: 1
+
+sweeps:
+  mu1_us1: {mu: 1, us_max: 1, ue_max: 1, d_start: 0.1, d_stop: 4.0, d_step: 0.1}  # Figs 4, 10, 13
+  mu2_us1: {mu: 2, us_max: 1, ue_max: 1, d_start: 0.1, d_stop: 4.0, d_step: 0.1}  # Fig. 10
+  mu1_us05: {mu: 1, us_max: 0.5, ue_max: 1, d_start: 0.1, d_stop: 4.0, d_step: 0.1}  # Fig. 13
+
+figures:
+  dpi: 200
+
+report:
+  tolerance: 0.01

@@ -1,0 +1,71 @@
+"""The printed cases of the paper, solved by the chain Seed -> STO (``sto case``).
+
+Each case is solved by the global search of :mod:`sto.search` with the Seed guess (the
+output of ``sto seed``) as one more start. The record is the global optimum, except for
+Fig. 11, which the paper presents as a *suboptimal* local minimum beside Fig. 12: there
+the record is the local minimum nearest the printed tf with a structure other than the
+optimum's. Fig. 15's case is not stated in the paper; :mod:`sto.fig15` identifies it.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import sys
+
+from .api import solve
+from .published import published_case
+from .search import Start, as_guess, global_search, template_starts
+
+__all__ = ["solve_case"]
+
+
+def _seed_start(seed_json: str | None) -> list[Start]:
+    if not seed_json:
+        return []
+    with open(seed_json) as fh:
+        g = json.load(fh)["guess"]
+    free = (g["theta_e0"],) if g.get("theta_e0") is not None else ()
+    return [
+        Start(
+            "seed",
+            (tuple(g["ts"]), tuple(g["te"])),
+            float(g["tf"]),
+            free,
+            ((int(g["us0"]), int(g["ue0"])),),
+        )
+    ]
+
+
+def solve_case(figure: str, seed_json: str | None = None, progress: bool = False) -> dict:
+    """Solve printed case ``figure``; the JSON record (``Solution.to_dict`` + extras)."""
+    case = published_case(figure)
+    if case.problem == "unstated":
+        from .fig15 import solve_fig15_case
+
+        return solve_fig15_case(figure, progress=progress)
+    problem = case.build_problem()
+    starts = _seed_start(seed_json) + template_starts(problem)
+    sol = global_search(problem, seed=False, starts=starts, progress=progress)
+    chosen = "global optimum"
+    if "suboptimal" in case.note and sol.local_minima:
+        others = [m for m in sol.local_minima if m["tf"] > sol.tf + 1e-3]
+        if others:
+            m = min(others, key=lambda m: abs(m["tf"] - case.tf))
+            local = solve(problem, as_guess(m))
+            local.local_minima = sol.local_minima
+            sol, chosen = local, "local minimum nearest the printed tf (printed: suboptimal)"
+    rec = sol.to_dict()
+    rec.update(
+        {
+            "figure": figure,
+            "local_minima": sol.local_minima,
+            "chosen": chosen,
+            "seed_start": bool(seed_json),
+        }
+    )
+    if progress:
+        print(f"[sto case] {figure}: {chosen}, tf = {sol.tf:.5f}", file=sys.stderr)
+    if rec.get("theta_e0") is not None and not math.isfinite(rec["theta_e0"]):
+        rec["theta_e0"] = None
+    return rec

@@ -1,0 +1,292 @@
+"""Pipeline subcommands of the ``sto`` command line: ``table``, ``history``, ``figure``,
+``report``.
+
+``cli.py`` wires them in with :func:`add_parsers` (on its subparsers) and :data:`HANDLERS`
+(command name -> handler taking the parsed arguments and returning the exit status). Bad
+input raises :class:`sto.errors.InputError`, which ``cli.main`` turns into exit status 2 and
+one line naming the field. For the workflow, :func:`seed_flags` builds the ``sto seed``
+flags of one config case (``workflow/rules/cases.smk``) and :func:`check_config` checks
+what the config schema cannot (``Snakefile``).
+
+Examples::
+
+    sto table cases --in results/cases/*.json --config-hash H --out results/cases.parquet
+    sto table sweeps --in results/sweeps/*.json --config-hash H --out results/sweeps.parquet
+    sto history --case results/cases/fig05.json --out results/histories/fig05.parquet
+    sto figure fig05 --cases results/cases.parquet --histories-dir results/histories \\
+        --out paper_figures/fig05.png
+    sto figure fig04 --cases results/cases.parquet --sweeps results/sweeps.parquet \\
+        --out paper_figures/fig04.png
+    sto report --cases results/cases.parquet --sweeps results/sweeps.parquet \\
+        --out paper_figures/REPORT.md
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from collections.abc import Callable, Iterator, Mapping
+from pathlib import Path
+
+from .errors import InputError, check_number
+
+__all__ = ["add_parsers", "HANDLERS", "seed_flags", "check_config", "FIGURE_NAMES"]
+
+HISTORY_TF_TOL = 1e-6  # re-solved tf must equal the recorded tf within this
+DEFAULT_DPI = 200
+DEFAULT_TOLERANCE = 0.01  # printed values have two decimals
+FIGURE_NAMES = (
+    "fig03",
+    "fig04",
+    "fig05",
+    "fig06",
+    "fig07",
+    "fig08",
+    "fig09",
+    "fig10",
+    "fig11",
+    "fig12",
+    "fig13",
+    "fig14",
+    "fig15",
+)
+_SEED_FLAGS = (("mu", "--mu"), ("us_max", "--us-max"), ("ue_max", "--ue-max"))
+_FIXED_FLAGS = (
+    ("theta_s0_deg", "--theta-s0-deg"),
+    ("theta_e0_deg", "--theta-e0-deg"),
+    ("theta_s_f_deg", "--theta-s-f-deg"),
+    ("theta_e_f_deg", "--theta-e-f-deg"),
+)
+
+
+def seed_flags(case: Mapping) -> str:
+    """``sto seed`` flags of one entry of the config's ``cases`` section.
+
+    ``{"distance": 1.4, "mu": 1, ...}`` -> ``"--distance 1.4 --mu 1 ..."``;
+    ``{"fixed_endpoints": {"theta_s0_deg": 0, ...}, "mu": 1, ...}`` ->
+    ``"--fixed-endpoints --theta-s0-deg 0 ... --mu 1 ..."``.
+    """
+    if "fixed_endpoints" in case:
+        fe = case["fixed_endpoints"]
+        parts = ["--fixed-endpoints"] + [f"{flag} {fe[key]:g}" for key, flag in _FIXED_FLAGS]
+    elif "distance" in case:
+        parts = [f"--distance {case['distance']:g}"]
+    else:
+        raise InputError("cases", "each case needs distance or fixed_endpoints", case)
+    parts += [f"{flag} {case[key]:g}" for key, flag in _SEED_FLAGS if key in case]
+    return " ".join(parts)
+
+
+def check_config(config: Mapping) -> None:
+    """Checks of a schema-validated workflow config that JSON-Schema cannot express.
+
+    Raises :class:`InputError` naming the key: a sweep's ``d_stop`` below its ``d_start``,
+    a case key that is not the file stem of its figure (:func:`sto.tables.case_id`), or two
+    cases of one figure.
+    """
+    from .tables import case_id
+
+    for name, s in config.get("sweeps", {}).items():
+        if s["d_stop"] < s["d_start"]:
+            raise InputError(f"sweeps.{name}.d_stop", "must be >= d_start", s["d_stop"])
+    seen: dict[str, str] = {}
+    for key, case in config.get("cases", {}).items():
+        fig = str(case["figure"])
+        if case_id(fig) != key:
+            raise InputError(f"cases.{key}", f"must be named {case_id(fig)} (figure {fig})")
+        if fig in seen:
+            raise InputError(f"cases.{key}.figure", f"duplicates cases.{seen[fig]}", fig)
+        seen[fig] = key
+
+
+# -- handlers --------------------------------------------------------------------------------
+def cmd_table(a) -> int:
+    """``sto table cases|sweeps``: JSON records -> one parquet table."""
+    from . import tables
+
+    records = tables.read_records(a.inputs)
+    if a.kind == "cases":
+        table = tables.cases_table(tables.case_rows(records), a.config_hash)
+    else:
+        table = tables.sweeps_table(tables.sweep_rows(records), a.config_hash)
+    tables.write_table(table, a.out)
+    if not a.quiet:
+        print(f"sto table {a.kind}: {table.num_rows} rows -> {a.out}", file=sys.stderr)
+    return 0
+
+
+def cmd_history(a) -> int:
+    """``sto history``: re-solve one case from its record (warm start) and sample it."""
+    from . import tables
+    from .api import solve
+
+    records = tables.read_records([a.case])
+    if len(records) != 1:
+        raise InputError(a.case, "must hold exactly one case record", f"{len(records)} records")
+    record = records[0]
+    problem = tables.problem_from_record(record)
+    guess = tables.guess_from_record(record)
+    sol = solve(problem, guess, insert=False)
+    dtf = abs(sol.tf - float(record["tf"]))
+    if dtf > HISTORY_TF_TOL:
+        print(
+            f"sto history: warning: re-solved tf = {sol.tf:.6f} differs from the recorded "
+            f"{float(record['tf']):.6f} of {a.case} by {dtf:.1e}",
+            file=sys.stderr,
+        )
+    table = tables.history_table(sol, figure=str(record.get("figure", "")), config=a.config_hash)
+    tables.write_table(table, a.out)
+    if not a.quiet:
+        print(
+            f"sto history: {record.get('figure', '')} tf = {sol.tf:.6f} ({sol.status}, "
+            f"{sol.seconds * 1e3:.1f} ms), {table.num_rows} nodes -> {a.out}",
+            file=sys.stderr,
+        )
+    return 0
+
+
+class _Histories(Mapping):
+    """Time histories of the cases, read on demand from ``<dir>/<case_id>.parquet``."""
+
+    def __init__(self, directory: str | None):
+        self.directory = directory
+        self._cache: dict = {}
+
+    def __getitem__(self, figure: str):
+        from . import tables
+
+        if self.directory is None:
+            raise InputError("--histories-dir", f"is needed to draw the case of figure {figure}")
+        if figure not in self._cache:
+            path = Path(self.directory) / f"{tables.case_id(figure)}.parquet"
+            if not path.exists():
+                raise InputError(str(path), f"missing (time history of figure {figure})")
+            self._cache[figure] = tables.read_table(path, tables.HISTORY_SCHEMA)
+        return self._cache[figure]
+
+    def __iter__(self) -> Iterator[str]:
+        return iter(self._cache)
+
+    def __len__(self) -> int:
+        return len(self._cache)
+
+
+def cmd_figure(a) -> int:
+    """``sto figure NAME``: one paper figure as PNG and PDF."""
+    from . import plots, tables
+
+    out = Path(a.out)
+    if out.suffix.lower() not in (".png", ".pdf"):
+        raise InputError("--out", "must end in .png or .pdf (both are written)", a.out)
+    dpi = check_number("--dpi", a.dpi, lo=10.0, hi=2000.0)
+    cases = tables.read_table(a.cases, tables.CASES_SCHEMA)
+    if a.name in plots.SWEEP_FIGURES:
+        if a.sweeps is None:
+            raise InputError("--sweeps", f"is needed for {a.name}")
+        sweeps = tables.read_table(a.sweeps, tables.SWEEPS_SCHEMA)
+        fig = plots.SWEEP_FIGURES[a.name](sweeps, cases)
+    else:
+        fig = plots.TRAJECTORY_FIGURES[a.name](cases, _Histories(a.histories_dir))
+    out.parent.mkdir(parents=True, exist_ok=True)
+    for path in (out.with_suffix(".png"), out.with_suffix(".pdf")):
+        fig.savefig(path, dpi=dpi)
+    if not a.quiet:
+        print(f"sto figure: {a.name} -> {out.with_suffix('.png')} (+ .pdf)", file=sys.stderr)
+    return 0
+
+
+def cmd_report(a) -> int:
+    """``sto report``: the Markdown reproduction report."""
+    from . import tables
+    from .report import report_markdown
+
+    tol = check_number("--tolerance", a.tolerance, lo=0.0, lo_open=True)
+    cases = tables.read_table(a.cases, tables.CASES_SCHEMA)
+    sweeps = tables.read_table(a.sweeps, tables.SWEEPS_SCHEMA)
+    text = report_markdown(cases, sweeps, tables.table_metadata(a.cases), tolerance=tol)
+    out = Path(a.out)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    out.write_text(text)
+    if not a.quiet:
+        print(f"sto report: -> {out}", file=sys.stderr)
+    return 0
+
+
+HANDLERS: dict[str, Callable[[argparse.Namespace], int]] = {
+    "table": cmd_table,
+    "history": cmd_history,
+    "figure": cmd_figure,
+    "report": cmd_report,
+}
+
+
+# -- parsers ---------------------------------------------------------------------------------
+def add_parsers(sub) -> None:
+    """Add ``table``, ``history``, ``figure`` and ``report`` to argparse subparsers."""
+    fmt = argparse.RawDescriptionHelpFormatter
+    p = sub.add_parser(
+        "table",
+        help="collect JSON solution records into a parquet table",
+        description="Collect the JSON records of `sto case` (cases) or `sto sweep` (sweeps) "
+        "into one parquet table (schemas: sto.tables).",
+        epilog="example:\n  sto table cases --in results/cases/*.json --config-hash H "
+        "--out results/cases.parquet",
+        formatter_class=fmt,
+    )
+    p.add_argument("kind", choices=("cases", "sweeps"), help="which table")
+    p.add_argument("--in", dest="inputs", nargs="+", required=True, metavar="JSON")
+    p.add_argument("--config-hash", default="", metavar="H", help="stored in the file metadata")
+    p.add_argument("--out", required=True, metavar="PARQUET")
+    p.add_argument("--quiet", "-q", action="store_true", help="no summary on stderr")
+
+    p = sub.add_parser(
+        "history",
+        help="time history of one solved case (parquet)",
+        description="Re-solve one case from its JSON record (warm start, no switch "
+        "insertion) and write its states, controls, H_u and H at the RK4 nodes.",
+        epilog="example:\n  sto history --case results/cases/fig05.json "
+        "--out results/histories/fig05.parquet",
+        formatter_class=fmt,
+    )
+    p.add_argument("--case", required=True, metavar="JSON", help="record of `sto case`")
+    p.add_argument("--out", required=True, metavar="PARQUET")
+    p.add_argument("--config-hash", default="", metavar="H", help="stored in the file metadata")
+    p.add_argument("--quiet", "-q", action="store_true", help="no summary on stderr")
+
+    p = sub.add_parser(
+        "figure",
+        help="draw one figure of the paper (PNG and PDF)",
+        description="Draw one figure of the paper from the pipeline's tables; the PNG and "
+        "the PDF are written side by side.",
+        epilog="examples:\n  sto figure fig05 --cases results/cases.parquet "
+        "--histories-dir results/histories --out paper_figures/fig05.png\n"
+        "  sto figure fig04 --cases results/cases.parquet --sweeps results/sweeps.parquet "
+        "--out paper_figures/fig04.png",
+        formatter_class=fmt,
+    )
+    p.add_argument("name", choices=FIGURE_NAMES, help="figure to draw")
+    p.add_argument("--cases", required=True, metavar="PARQUET", help="the cases table")
+    p.add_argument("--sweeps", metavar="PARQUET", help="the sweeps table (figs 4, 10, 13)")
+    p.add_argument("--histories-dir", metavar="DIR", help="time histories (trajectory figures)")
+    p.add_argument("--out", required=True, metavar="PNG", help="output; .pdf written beside")
+    p.add_argument("--dpi", default=str(DEFAULT_DPI), help=f"PNG resolution ({DEFAULT_DPI})")
+    p.add_argument("--quiet", "-q", action="store_true", help="no summary on stderr")
+
+    p = sub.add_parser(
+        "report",
+        help="write the reproduction report (Markdown)",
+        description="Every printed number beside the reproduced one, the errata of the "
+        "printed text, and what is not reproduced and why (certificate values).",
+        epilog="example:\n  sto report --cases results/cases.parquet "
+        "--sweeps results/sweeps.parquet --out paper_figures/REPORT.md",
+        formatter_class=fmt,
+    )
+    p.add_argument("--cases", required=True, metavar="PARQUET")
+    p.add_argument("--sweeps", required=True, metavar="PARQUET")
+    p.add_argument("--out", required=True, metavar="MD")
+    p.add_argument(
+        "--tolerance",
+        default=str(DEFAULT_TOLERANCE),
+        help=f"largest |reproduced - printed| counted as reproduced ({DEFAULT_TOLERANCE})",
+    )
+    p.add_argument("--quiet", "-q", action="store_true", help="no summary on stderr")

@@ -1,0 +1,148 @@
+"""tf against the given distance D (Figs 4, 10, 13): anchors, continuation, best per point.
+
+The paper "made runs ... for the full range of distances in steps of D/L = 0.1". Here:
+
+1. **Anchors**: the global search of :mod:`sto.search` (no guess) at every
+   ``anchor_step`` in D (default 0.5) and at both ends of the grid; each returns every
+   distinct certified local minimum it met.
+2. **Continuation**: every anchor minimum is followed along the grid in both
+   directions, each point warm-started from its neighbour (a few ms a point). A branch
+   ends where its solve no longer certifies, or where it lands on a solution another
+   branch already found at that point.
+3. **Best per point**: the certified solution with the lowest tf at each D. A point with
+   no certified solution keeps its best attempt, marked with its status.
+
+D = 4 (fully stretched at both ends) is degenerate for the distance condition and is
+solved as the equivalent fixed-end-point problems (:func:`sto.problems.stretched_equivalents`);
+its record says so in ``message``.
+"""
+
+from __future__ import annotations
+
+import sys
+import time
+from collections.abc import Callable
+
+import numpy as np
+
+from .api import solve
+from .model import TwoLinkArm
+from .problems import GivenDistance
+from .search import as_guess, global_search
+from .solution import Guess, Solution
+
+__all__ = ["sweep", "grid", "record"]
+
+ANCHOR_STEP = 0.5
+SAME_TF = 1e-7
+
+
+def grid(d_start: float, d_stop: float, d_step: float) -> np.ndarray:
+    """D values d_start, d_start + d_step, ... <= d_stop (rounded to 1e-9)."""
+    n = int(np.floor((d_stop - d_start) / d_step + 1e-9)) + 1
+    return np.round(d_start + d_step * np.arange(n), 9)
+
+
+def record(sol: Solution, D: float, branch: str) -> dict:
+    """The JSON record of one sweep point (``Solution.to_dict`` + the sweep's keys)."""
+    d = sol.to_dict()
+    if d.get("problem") != "given_distance":  # D = 4, solved as fixed end points
+        d.update({"problem": "given_distance", "D": float(D), "theta_e0": 0.0})
+    d["branch"] = branch
+    try:
+        from .tables import regime
+
+        d["regime"] = regime(d)
+    except ImportError:  # pragma: no cover
+        d["regime"] = None
+    return d
+
+
+def _guess(sol: Solution) -> Guess:
+    return Guess(
+        ts=sol.ts, te=sol.te, tf=sol.tf, theta_e0=sol.theta_e0 or 0.0, us0=sol.us0, ue0=sol.ue0
+    )
+
+
+def sweep(
+    mu: float,
+    us_max: float,
+    ue_max: float,
+    Ds,
+    anchor_step: float = ANCHOR_STEP,
+    method: str = "newton",
+    progress: Callable[[str], None] | None = None,
+) -> list[dict]:
+    """Best certified solution at every D of ``Ds`` (ascending), as JSON records."""
+    t0 = time.perf_counter()
+    Ds = [float(d) for d in Ds]
+    arm = TwoLinkArm(mu, us_max, ue_max)
+    say = progress or (lambda msg: None)
+    anchors = sorted(
+        {Ds[0], Ds[-1]} | {d for d in Ds if abs(d / anchor_step - round(d / anchor_step)) < 1e-9}
+    )
+    results: dict[float, list[tuple[Solution, str]]] = {d: [] for d in Ds}
+
+    def known(D: float, sol: Solution) -> bool:
+        return any(abs(s.tf - sol.tf) < SAME_TF * sol.tf and s.converged for s, _ in results[D])
+
+    for ia, Da in enumerate(anchors):
+        found = global_search(GivenDistance(arm, Da), method=method, seed=False)
+        say(
+            f"anchor {ia + 1}/{len(anchors)} D = {Da:g}: {len(found.local_minima)} minima, "
+            f"best tf = {found.tf:.5f} ({time.perf_counter() - t0:.1f} s)"
+        )
+        guesses = [as_guess(m) for m in found.local_minima] or [_guess(found)]
+        ka = Ds.index(Da)
+        for j, g in enumerate(guesses):
+            name = f"anchor D={Da:g} #{j + 1}"
+            start = solve(GivenDistance(arm, Da), g, method=method)
+            if not start.converged or known(Da, start):
+                if not known(Da, start):
+                    results[Da].append((start, name))
+                continue
+            results[Da].append((start, name))
+            for direction in (+1, -1):
+                prev = start
+                k = ka + direction
+                while 0 <= k < len(Ds):
+                    D = Ds[k]
+                    sol = solve(GivenDistance(arm, D), _guess(prev), method=method)
+                    if not sol.converged:
+                        results[D].append((sol, name))
+                        break
+                    if known(D, sol):
+                        break
+                    results[D].append((sol, name))
+                    prev = sol
+                    k += direction
+    out = []
+    for D in Ds:
+        cands = results[D]
+        ok = [c for c in cands if c[0].converged]
+        if ok:
+            sol, name = min(ok, key=lambda c: c[0].tf)
+        elif cands:
+            sol, name = min(cands, key=lambda c: c[0].certificate.terminal_residual)
+        else:  # pragma: no cover - every point is reached from an anchor
+            sol = global_search(GivenDistance(arm, D), method=method, seed=False)
+            name = "search"
+        rec = record(sol, D, name)
+        rec["n_candidates"] = len(cands)
+        out.append(rec)
+        say(
+            f"D = {D:g}: tf = {rec['tf']:.5f} {rec['regime']} ({rec['status']}), "
+            f"{len(cands)} candidates"
+        )
+    say(
+        f"sweep mu = {mu:g}, us_max = {us_max:g}, ue_max = {ue_max:g}: {len(Ds)} points in "
+        f"{time.perf_counter() - t0:.1f} s"
+    )
+    return out
+
+
+def stderr_progress(prefix: str = "[sto sweep]") -> Callable[[str], None]:
+    def say(msg: str) -> None:
+        print(f"{prefix} {msg}", file=sys.stderr, flush=True)
+
+    return say

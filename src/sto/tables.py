@@ -1,0 +1,514 @@
+"""Parquet tables of the pipeline: schemas, rows from JSON records, readers and writers.
+
+Three tables, tidy, with the column names of ``shared/paper/published_values.csv`` where
+they overlap (``figure``, ``problem``, ``mu``, ``us_max``, ``ue_max``, ``D``, ``ths_f_deg``,
+``the_f_deg``, ``tf``, ``ts``, ``te``), switch times as ``list<double>`` columns:
+
+- ``results/cases.parquet`` (:data:`CASES_SCHEMA`): one row per printed trajectory
+  (``figure`` = ``"3a"``, ``"3b"``, ``"5"``, ..., ``"15opt"``, ``"15conv"``), with the
+  printed values beside the reproduced ones (``tf_printed``, ``the0_printed``,
+  ``ts_printed``, ``te_printed``; null where the paper prints nothing);
+- ``results/sweeps.parquet`` (:data:`SWEEPS_SCHEMA`): one row per (mu, us_max, ue_max, D);
+- ``results/histories/<case>.parquet`` (:data:`HISTORY_SCHEMA`): the time history of one
+  case, sampled at the RK4 nodes of its certificate (states, controls, H_u and H).
+
+The input records are the JSON objects of :meth:`sto.Solution.to_dict` plus ``figure``,
+``regime`` and ``local_minima`` where present. Every table carries the package version and
+the config hash in its parquet file metadata (:data:`META_VERSION`, :data:`META_CONFIG`).
+This module and the command line are the only places that read or write files.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import math
+from collections.abc import Iterable, Mapping, Sequence
+from pathlib import Path
+
+import numpy as np
+import pyarrow as pa
+import pyarrow.parquet as pq
+
+from .errors import InputError, check_number
+
+__all__ = [
+    "CASES_SCHEMA",
+    "SWEEPS_SCHEMA",
+    "HISTORY_SCHEMA",
+    "REGIMES",
+    "regime",
+    "config_hash",
+    "case_id",
+    "read_records",
+    "validate_record",
+    "case_rows",
+    "sweep_rows",
+    "cases_table",
+    "sweeps_table",
+    "history_table",
+    "problem_from_record",
+    "guess_from_record",
+    "write_table",
+    "read_table",
+    "table_metadata",
+]
+
+META_VERSION = b"sto_version"
+META_CONFIG = b"config_hash"
+META_TABLE = b"table"
+
+SYMMETRY_TOL = 1e-3  # switch set = its reflection tf - t within this (time units)
+MANY_SWITCHES = 5  # this many switches of one control: a chattering (singular) arc
+REGIMES = ("one_switch", "two_shoulder", "singular", "symmetric", "other")
+
+_SINGULAR_ARC = pa.struct(
+    [("control", pa.string()), ("t_start", pa.float64()), ("t_end", pa.float64())]
+)
+_LOCAL_MIN = pa.struct(
+    [
+        ("tf", pa.float64()),
+        ("ts", pa.list_(pa.float64())),
+        ("te", pa.list_(pa.float64())),
+        ("status", pa.string()),
+    ]
+)
+
+# -- schemas -------------------------------------------------------------------------------
+_SOLUTION_FIELDS = [
+    pa.field("problem", pa.string(), nullable=False),
+    pa.field("mu", pa.float64()),
+    pa.field("us_max", pa.float64()),
+    pa.field("ue_max", pa.float64()),
+    pa.field("D", pa.float64()),
+    pa.field("ths0_deg", pa.float64()),
+    pa.field("the0_deg", pa.float64()),
+    pa.field("ths_f_deg", pa.float64()),
+    pa.field("the_f_deg", pa.float64()),
+    pa.field("tf", pa.float64(), nullable=False),
+    pa.field("theta_e0", pa.float64()),  # rad; the0_rad of published_values.csv
+    pa.field("ts", pa.list_(pa.float64()), nullable=False),
+    pa.field("te", pa.list_(pa.float64()), nullable=False),
+    pa.field("us0", pa.int8()),
+    pa.field("ue0", pa.int8()),
+    pa.field("n_ts", pa.int32(), nullable=False),
+    pa.field("n_te", pa.int32(), nullable=False),
+    pa.field("regime", pa.string(), nullable=False),
+    pa.field("status", pa.string(), nullable=False),
+    pa.field("converged", pa.bool_(), nullable=False),
+    pa.field("terminal_residual", pa.float64(), nullable=False),
+    pa.field("switching_violation", pa.float64(), nullable=False),
+    pa.field("hamiltonian_spread", pa.float64(), nullable=False),
+    pa.field("hamiltonian_max_abs", pa.float64()),
+    pa.field("transversality_residual", pa.float64()),
+    pa.field("switch_gradient", pa.float64()),
+    pa.field("singular_violation", pa.float64()),
+    pa.field("singular_arcs", pa.list_(_SINGULAR_ARC)),
+    pa.field("failed", pa.list_(pa.string())),
+    pa.field("iterations", pa.int32(), nullable=False),
+    pa.field("seconds", pa.float64(), nullable=False),
+    pa.field("method", pa.string()),
+    pa.field("message", pa.string()),
+    pa.field("canonical_transform", pa.string()),
+    pa.field("n_local_minima", pa.int32(), nullable=False),
+    pa.field("local_minima", pa.list_(_LOCAL_MIN)),
+]
+
+_PRINTED_FIELDS = [
+    pa.field("tf_printed", pa.float64()),
+    pa.field("the0_printed", pa.float64()),  # rad
+    pa.field("ts_printed", pa.list_(pa.float64())),  # null: not printed
+    pa.field("te_printed", pa.list_(pa.float64())),
+    pa.field("printed_note", pa.string()),
+]
+
+CASES_SCHEMA = pa.schema(
+    [pa.field("figure", pa.string(), nullable=False), *_SOLUTION_FIELDS, *_PRINTED_FIELDS]
+)
+SWEEPS_SCHEMA = pa.schema(_SOLUTION_FIELDS)
+HISTORY_SCHEMA = pa.schema(
+    [
+        pa.field(name, pa.float64(), nullable=False)
+        for name in (
+            "t",
+            "omega_s",
+            "omega_e",
+            "theta_e",
+            "theta_s",
+            "u_s",
+            "u_e",
+            "H_us",
+            "H_ue",
+            "H",
+        )
+    ]
+)
+
+_CERT_REQUIRED = ("terminal_residual", "switching_violation", "hamiltonian_spread")
+_CERT_OPTIONAL = (
+    "hamiltonian_max_abs",
+    "transversality_residual",
+    "switch_gradient",
+    "singular_violation",
+)
+
+
+# -- small helpers ---------------------------------------------------------------------------
+def config_hash(config: Mapping) -> str:
+    """A short, order-independent hash of a (JSON-serialisable) config mapping."""
+    text = json.dumps(config, sort_keys=True, default=str, separators=(",", ":"))
+    return hashlib.sha256(text.encode()).hexdigest()[:16]
+
+
+def case_id(figure: str) -> str:
+    """File stem of a printed case: ``"5"`` -> ``"fig05"``, ``"15opt"`` -> ``"fig15opt"``."""
+    digits = "".join(ch for ch in figure if ch.isdigit())
+    rest = figure[len(digits) :]
+    if not digits or not figure.startswith(digits):
+        raise InputError("figure", "must start with the figure number, e.g. 5, 3a, 15opt", figure)
+    return f"fig{int(digits):02d}{rest}"
+
+
+def _symmetric(times: Sequence[float], tf: float, tol: float = SYMMETRY_TOL) -> bool:
+    """The switch set equals its reflection tf - t (controls symmetric about tf / 2)."""
+    a = np.sort(np.asarray(times, float))
+    b = np.sort(tf - a)
+    return len(a) == len(b) and bool(np.all(np.abs(a - b) <= tol))
+
+
+def regime(record: Mapping) -> str:
+    """Structure class of a two-link solution, the four regimes of Fig. 4.
+
+    ``"singular"``: more than 3 shoulder switches with a singular-arc candidate in the
+    certificate, or at least :data:`MANY_SWITCHES` switches of one control (a chattering
+    approximation of a singular arc, Fig. 7); ``"symmetric"``: both switch sets equal their
+    reflections ``tf - t`` within :data:`SYMMETRY_TOL` (Figs 3b, 8, 9); ``"one_switch"``: one
+    shoulder and one elbow switch (Fig. 5); ``"two_shoulder"``: two shoulder switches and one
+    elbow switch (Fig. 6); ``"other"`` otherwise. The checks run in this order.
+    """
+    ts, te = list(record.get("ts") or []), list(record.get("te") or [])
+    tf = float(record["tf"])
+    arcs = (record.get("certificate") or {}).get("singular_arcs") or []
+    n_ts, n_te = len(ts), len(te)
+    if (arcs and n_ts > 3) or max(n_ts, n_te) >= MANY_SWITCHES:
+        return "singular"
+    if n_ts + n_te > 0 and _symmetric(ts, tf) and _symmetric(te, tf):
+        return "symmetric"
+    if n_ts == 1 and n_te == 1:
+        return "one_switch"
+    if n_ts == 2 and n_te == 1:
+        return "two_shoulder"
+    return "other"
+
+
+# -- records -----------------------------------------------------------------------------------
+def read_records(paths: Iterable[str | Path]) -> list[dict]:
+    """JSON records from files holding one object or a list of objects.
+
+    Each record gets ``_source`` (its file) for error messages; raises
+    :class:`~sto.errors.InputError` naming the file on unreadable or non-JSON input.
+    """
+    out: list[dict] = []
+    for path in paths:
+        p = Path(path)
+        try:
+            data = json.loads(p.read_text())
+        except OSError as err:
+            raise InputError(str(p), f"cannot be read ({err.strerror})") from None
+        except json.JSONDecodeError as err:
+            raise InputError(str(p), f"is not valid JSON (line {err.lineno})") from None
+        items = data if isinstance(data, list) else [data]
+        for i, rec in enumerate(items):
+            if not isinstance(rec, dict):
+                raise InputError(f"{p}[{i}]", "must be a JSON object (a solution record)")
+            rec = dict(rec)
+            rec["_source"] = f"{p}[{i}]" if isinstance(data, list) else str(p)
+            out.append(rec)
+    return out
+
+
+def _times(where: str, field: str, value, tf: float) -> list[float]:
+    if not isinstance(value, list):
+        raise InputError(f"{where}: {field}", "must be a list of switch times", value)
+    return [check_number(f"{where}: {field}[{j}]", v, lo=0.0, hi=tf) for j, v in enumerate(value)]
+
+
+def _opt_number(where: str, field: str, value) -> float | None:
+    return None if value is None else check_number(f"{where}: {field}", value)
+
+
+def _sign(where: str, field: str, value) -> int | None:
+    if value is None:
+        return None
+    v = check_number(f"{where}: {field}", value)
+    if v not in (-1.0, 1.0):
+        raise InputError(f"{where}: {field}", "must be +1 or -1", value)
+    return int(v)
+
+
+def validate_record(record: Mapping) -> dict:
+    """One table row's solution columns from a record, or :class:`InputError` naming the
+    first bad field (prefixed by the record's source file)."""
+    where = record.get("_source", "record")
+    for key in ("problem", "tf", "ts", "te", "status", "certificate"):
+        if key not in record:
+            raise InputError(f"{where}: {key}", "is required in a solution record")
+    if not isinstance(record["problem"], str):
+        raise InputError(f"{where}: problem", "must be a string", record["problem"])
+    if not isinstance(record["status"], str):
+        raise InputError(f"{where}: status", "must be a string", record["status"])
+    tf = check_number(f"{where}: tf", record["tf"], lo=0.0, lo_open=True)
+    ts = _times(where, "ts", record["ts"], tf)
+    te = _times(where, "te", record["te"], tf)
+    cert = record["certificate"]
+    if not isinstance(cert, dict):
+        raise InputError(f"{where}: certificate", "must be an object", cert)
+    row: dict = {"problem": record["problem"], "tf": tf, "ts": ts, "te": te}
+    for key in ("mu", "us_max", "ue_max", "D", "ths0_deg", "the0_deg", "ths_f_deg", "the_f_deg"):
+        row[key] = _opt_number(where, key, record.get(key))
+    row["theta_e0"] = _opt_number(where, "theta_e0", record.get("theta_e0"))
+    row["us0"] = _sign(where, "us0", record.get("us0"))
+    row["ue0"] = _sign(where, "ue0", record.get("ue0"))
+    for key in _CERT_REQUIRED:
+        if key not in cert:
+            raise InputError(f"{where}: certificate.{key}", "is required")
+        row[key] = check_number(f"{where}: certificate.{key}", cert[key], lo=0.0)
+    for key in _CERT_OPTIONAL:
+        row[key] = _opt_number(where, f"certificate.{key}", cert.get(key))
+    arcs = []
+    for j, arc in enumerate(cert.get("singular_arcs") or []):
+        if not isinstance(arc, list | tuple) or len(arc) != 3:
+            raise InputError(
+                f"{where}: certificate.singular_arcs[{j}]", "must be [control, t_start, t_end]"
+            )
+        arcs.append(
+            {
+                "control": str(arc[0]),
+                "t_start": check_number(f"{where}: certificate.singular_arcs[{j}]", arc[1]),
+                "t_end": check_number(f"{where}: certificate.singular_arcs[{j}]", arc[2]),
+            }
+        )
+    row["singular_arcs"] = arcs
+    row["failed"] = [str(v) for v in cert.get("failed") or []]
+    row["status"] = record["status"]
+    row["converged"] = record["status"] == "converged"
+    row["n_ts"], row["n_te"] = len(ts), len(te)
+    reg = record.get("regime")
+    if reg is None:
+        reg = regime(record)
+    elif reg not in REGIMES:
+        raise InputError(f"{where}: regime", f"must be one of {', '.join(REGIMES)}", reg)
+    row["regime"] = reg
+    row["iterations"] = int(
+        check_number(f"{where}: iterations", record.get("iterations", 0), lo=0.0)
+    )
+    row["seconds"] = check_number(f"{where}: seconds", record.get("seconds", 0.0), lo=0.0)
+    for key in ("method", "message", "canonical_transform"):
+        row[key] = None if record.get(key) is None else str(record[key])
+    minima = []
+    for j, m in enumerate(record.get("local_minima") or []):
+        w = f"{where}: local_minima[{j}]"
+        if not isinstance(m, dict) or "tf" not in m:
+            raise InputError(w, "must be an object with tf, ts, te, status")
+        mtf = check_number(f"{w}.tf", m["tf"], lo=0.0, lo_open=True)
+        minima.append(
+            {
+                "tf": mtf,
+                "ts": _times(w, "ts", m.get("ts", []), mtf),
+                "te": _times(w, "te", m.get("te", []), mtf),
+                "status": str(m.get("status", "")),
+            }
+        )
+    row["local_minima"] = minima
+    row["n_local_minima"] = len(minima)
+    return row
+
+
+def _printed_columns(figure: str, published: Mapping) -> dict:
+    """The printed values of ``figure`` (a :class:`sto.published.PublishedCase` mapping)."""
+    case = published.get(figure)
+    if case is None:
+        return {
+            "tf_printed": None,
+            "the0_printed": None,
+            "ts_printed": None,
+            "te_printed": None,
+            "printed_note": None,
+        }
+    return {
+        "tf_printed": case.tf,
+        "the0_printed": case.the0_rad,
+        "ts_printed": list(case.ts) if case.ts else None,
+        "te_printed": list(case.te) if case.te else None,
+        "printed_note": case.note,
+    }
+
+
+def _published_by_figure() -> dict:
+    from .published import published_cases
+
+    return {c.figure: c for c in published_cases()}
+
+
+def case_rows(records: Iterable[Mapping], published: Mapping | None = None) -> list[dict]:
+    """Rows of :data:`CASES_SCHEMA`; each record needs ``figure``. Figures must be unique.
+
+    ``published`` maps figure -> printed case (default: the packaged published values).
+    """
+    published = _published_by_figure() if published is None else published
+    rows, seen = [], {}
+    for rec in records:
+        where = rec.get("_source", "record")
+        fig = rec.get("figure")
+        if not isinstance(fig, str) or not fig:
+            raise InputError(f"{where}: figure", "is required in a case record (e.g. '5')", fig)
+        if fig in seen:
+            raise InputError(f"{where}: figure", f"duplicates the case of {seen[fig]}", fig)
+        seen[fig] = where
+        rows.append({"figure": fig, **validate_record(rec), **_printed_columns(fig, published)})
+    return rows
+
+
+def _sweep_key(row: Mapping) -> tuple:
+    return tuple(None if row[k] is None else round(row[k], 9) for k in ("mu", "us_max", "ue_max"))
+
+
+def sweep_rows(records: Iterable[Mapping]) -> list[dict]:
+    """Rows of :data:`SWEEPS_SCHEMA`, one per (mu, us_max, ue_max, D), sorted.
+
+    Where several records share a key (overlapping sweep sets), the converged one with the
+    lowest tf is kept (the non-converged one with the lowest tf if none converged).
+    """
+    best: dict[tuple, dict] = {}
+    for rec in records:
+        row = validate_record(rec)
+        if row["D"] is None:
+            where = rec.get("_source", "record")
+            raise InputError(f"{where}: D", "is required in a sweep record")
+        key = (*_sweep_key(row), round(row["D"], 9))
+        old = best.get(key)
+        if old is None or (not old["converged"], old["tf"]) > (not row["converged"], row["tf"]):
+            best[key] = row
+
+    def order(k):
+        return tuple(math.inf if v is None else v for v in k)
+
+    return [best[k] for k in sorted(best, key=order)]
+
+
+def _metadata(table: str, config: str, extra: Mapping | None = None) -> dict[bytes, bytes]:
+    from . import __version__
+
+    meta = {META_TABLE: table.encode(), META_VERSION: __version__.encode()}
+    meta[META_CONFIG] = (config or "").encode()
+    for k, v in (extra or {}).items():
+        meta[str(k).encode()] = str(v).encode()
+    return meta
+
+
+def cases_table(rows: list[dict], config: str = "") -> pa.Table:
+    """The cases table of ``rows`` (:func:`case_rows`) with file metadata."""
+    schema = CASES_SCHEMA.with_metadata(_metadata("cases", config))
+    return pa.Table.from_pylist(rows, schema=schema)
+
+
+def sweeps_table(rows: list[dict], config: str = "") -> pa.Table:
+    """The sweeps table of ``rows`` (:func:`sweep_rows`) with file metadata."""
+    schema = SWEEPS_SCHEMA.with_metadata(_metadata("sweeps", config))
+    return pa.Table.from_pylist(rows, schema=schema)
+
+
+# -- histories ---------------------------------------------------------------------------------
+def problem_from_record(record: Mapping):
+    """The two-link problem a record describes (given distance or fixed end points)."""
+    from .model import TwoLinkArm
+    from .problems import FixedEndpoints, GivenDistance
+
+    where = record.get("_source", "record")
+    kind = record.get("problem")
+    arm = TwoLinkArm(
+        mu=check_number(f"{where}: mu", record.get("mu"), lo=0.0, lo_open=True),
+        us_max=check_number(f"{where}: us_max", record.get("us_max"), lo=0.0, lo_open=True),
+        ue_max=check_number(f"{where}: ue_max", record.get("ue_max"), lo=0.0, lo_open=True),
+    )
+    if kind == "given_distance":
+        return GivenDistance(arm, check_number(f"{where}: D", record.get("D"), lo=0.0, hi=4.0))
+    if kind == "fixed_endpoints":
+        names = ("ths0_deg", "the0_deg", "ths_f_deg", "the_f_deg")
+        deg = [check_number(f"{where}: {k}", record.get(k)) for k in names]
+        r = [math.radians(v) for v in deg]
+        return FixedEndpoints(arm, (r[0], r[1]), (r[2], r[3]))
+    raise InputError(f"{where}: problem", "must be given_distance or fixed_endpoints", kind)
+
+
+def guess_from_record(record: Mapping):
+    """A warm start :class:`sto.Guess` holding the record's own solution."""
+    from .solution import Guess
+
+    row = validate_record(record)
+    return Guess(
+        ts=row["ts"],
+        te=row["te"],
+        tf=row["tf"],
+        theta_e0=row["theta_e0"],
+        us0=row["us0"],
+        ue0=row["ue0"],
+    )
+
+
+def history_table(sol, figure: str = "", config: str = "") -> pa.Table:
+    """Time history of a solved two-link problem at the RK4 nodes of its certificate.
+
+    Columns of :data:`HISTORY_SCHEMA`: ``t``; the state (Eqs 1-4) ``omega_s``, ``omega_e``,
+    ``theta_e``, ``theta_s`` (rad, rad per time unit); the controls ``u_s``, ``u_e`` (of the
+    arc ending at each node); the switching functions ``H_us``, ``H_ue`` (Eq. 21) and the
+    Hamiltonian ``H`` (Eq. 20). Switch times appear twice (end of one arc, start of the next
+    node). File metadata: figure, tf, status, package version, config hash.
+    """
+    from .model import OMEGA_E, OMEGA_S, THETA_E, THETA_S
+
+    h = sol.history
+    cols = {
+        "t": h["t"],
+        "omega_s": h["x"][:, OMEGA_S],
+        "omega_e": h["x"][:, OMEGA_E],
+        "theta_e": h["x"][:, THETA_E],
+        "theta_s": h["x"][:, THETA_S],
+        "u_s": h["u"][:, 0],
+        "u_e": h["u"][:, 1],
+        "H_us": h["H_u"][:, 0],
+        "H_ue": h["H_u"][:, 1],
+        "H": h["H"],
+    }
+    extra = {"figure": figure, "tf": repr(sol.tf), "status": sol.status}
+    schema = HISTORY_SCHEMA.with_metadata(_metadata("history", config, extra))
+    arrays = [pa.array(np.asarray(cols[f.name], float)) for f in HISTORY_SCHEMA]
+    return pa.Table.from_arrays(arrays, schema=schema)
+
+
+# -- I/O ---------------------------------------------------------------------------------------
+def write_table(table: pa.Table, path: str | Path) -> None:
+    """Write a table as parquet, creating the parent directory."""
+    p = Path(path)
+    p.parent.mkdir(parents=True, exist_ok=True)
+    pq.write_table(table, p)
+
+
+def read_table(path: str | Path, schema: pa.Schema | None = None):
+    """A parquet table as a pandas DataFrame; checks the columns of ``schema`` exist."""
+    p = Path(path)
+    try:
+        table = pq.read_table(p)
+    except (OSError, pa.ArrowInvalid) as err:
+        raise InputError(str(p), f"is not a readable parquet table ({err})") from None
+    if schema is not None:
+        missing = [n for n in schema.names if n not in table.column_names]
+        if missing:
+            raise InputError(f"{p}: {missing[0]}", "column is missing (wrong table?)")
+    return table.to_pandas()
+
+
+def table_metadata(path: str | Path) -> dict[str, str]:
+    """The key/value file metadata of a parquet table (pandas' own entry left out)."""
+    meta = pq.read_schema(path).metadata or {}
+    return {k.decode(): v.decode() for k, v in meta.items() if k != b"pandas"}

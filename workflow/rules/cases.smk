@@ -1,0 +1,33 @@
+# The printed trajectories: a Seed guess (Eqs 31-32), then STO from it plus the global search.
+
+
+rule seed:
+    output:
+        "results/seeds/{case}.json",
+    log:
+        "logs/seed/{case}.log",
+    params:
+        flags=lambda w: seed_flags(config["cases"][w.case]),
+    threads: 1
+    resources:
+        mem_mb=1000,
+        runtime=10,
+    shell:
+        "sto seed {params.flags} --out {output} 2> {log}"
+
+
+rule case:
+    input:
+        "results/seeds/{case}.json",
+    output:
+        "results/cases/{case}.json",
+    log:
+        "logs/case/{case}.log",
+    params:
+        figure=lambda w: config["cases"][w.case]["figure"],
+    threads: 1
+    resources:
+        mem_mb=1000,
+        runtime=30,
+    shell:
+        "sto case {params.figure} --seed {input} --out {output} 2> {log}"

@@ -1,0 +1,50 @@
+# JSON records -> parquet tables (schemas: sto.tables); time histories of the cases.
+
+
+rule table_cases:
+    input:
+        expand("results/cases/{case}.json", case=CASES),
+    output:
+        "results/cases.parquet",
+    log:
+        "logs/tables/cases.log",
+    params:
+        config_hash=CONFIG_HASH,
+    threads: 1
+    resources:
+        mem_mb=1000,
+        runtime=5,
+    shell:
+        "sto table cases --in {input} --config-hash {params.config_hash} --out {output} 2> {log}"
+
+
+rule table_sweeps:
+    input:
+        expand("results/sweeps/{sweep}.json", sweep=SWEEPS),
+    output:
+        "results/sweeps.parquet",
+    log:
+        "logs/tables/sweeps.log",
+    params:
+        config_hash=CONFIG_HASH,
+    threads: 1
+    resources:
+        mem_mb=1000,
+        runtime=5,
+    shell:
+        "sto table sweeps --in {input} --config-hash {params.config_hash} --out {output} 2> {log}"
+
+
+rule history:
+    input:
+        "results/cases/{case}.json",
+    output:
+        "results/histories/{case}.parquet",
+    log:
+        "logs/history/{case}.log",
+    threads: 1
+    resources:
+        mem_mb=1000,
+        runtime=5,
+    shell:
+        "sto history --case {input} --out {output} 2> {log}"

@@ -1,0 +1,159 @@
+$schema: "https://json-schema.org/draft/2020-12/schema"
+title: sto pipeline config
+description: >
+  Config of the Snakemake workflow reproducing Meier & Bryson (1990). Each section is named
+  after the rule that reads it. Units: time in 1/sqrt(Tmax/(m L^2)), D in link lengths L,
+  angles in degrees, torque bounds in Tmax. Documented key by key in config/README.md.
+type: object
+additionalProperties: false
+required: [cases, sweeps]
+
+$defs:  # defaults sit beside each $ref (snakemake.utils.validate fills only those)
+  mu:
+    type: number
+    exclusiveMinimum: 0
+    description: Tip mass over link mass, mu = M/m (erratum 1 of the printed text; Eqs 1-2).
+  us_max:
+    type: number
+    exclusiveMinimum: 0
+    description: Shoulder torque bound |u_s| <= us_max (units of Tmax; Eq. 21).
+  ue_max:
+    type: number
+    exclusiveMinimum: 0
+    description: Elbow torque bound |u_e| <= ue_max (units of Tmax; Eq. 21).
+  angle_deg:
+    type: number
+    minimum: -720
+    maximum: 720
+  case:
+    type: object
+    additionalProperties: false
+    description: >
+      One printed trajectory: the problem its Seed guess is computed for (rule seed) and
+      the figure label solved by `sto case` (rule case). Give either distance or
+      fixed_endpoints.
+    required: [figure]
+    oneOf:
+      - required: [distance]
+      - required: [fixed_endpoints]
+    properties:
+      figure:
+        type: string
+        pattern: "^[0-9]+[a-z]*$"
+        description: >
+          Figure label of the printed case in published_values.csv ("3a", "5", "15opt").
+          The case's key must be its file stem, fig + two-digit number + suffix (fig03a,
+          fig05, fig15opt).
+      distance:
+        type: number
+        exclusiveMinimum: 0
+        maximum: 4
+        description: Given distance D of the tip, link lengths (corrected Eq. 5; free theta_e0).
+      fixed_endpoints:
+        type: object
+        additionalProperties: false
+        description: Joint angles at t0 and tf, degrees (Eqs 35-36).
+        required: [theta_s_f_deg, theta_e_f_deg]
+        properties:
+          theta_s0_deg:
+            $ref: "#/$defs/angle_deg"
+            default: 0.0
+            description: Shoulder angle theta_s(t0), degrees.
+          theta_e0_deg:
+            $ref: "#/$defs/angle_deg"
+            default: 0.0
+            description: Elbow angle theta_e(t0), degrees.
+          theta_s_f_deg:
+            $ref: "#/$defs/angle_deg"
+            description: Shoulder angle theta_s(tf), degrees.
+          theta_e_f_deg:
+            $ref: "#/$defs/angle_deg"
+            description: Elbow angle theta_e(tf), degrees (-360 for Fig. 3b).
+      mu:
+        $ref: "#/$defs/mu"
+        default: 1.0
+      us_max:
+        $ref: "#/$defs/us_max"
+        default: 1.0
+      ue_max:
+        $ref: "#/$defs/ue_max"
+        default: 1.0
+  sweep:
+    type: object
+    additionalProperties: false
+    description: One sweep set of given distances D = d_start, d_start + d_step, ..., d_stop.
+    properties:
+      mu:
+        $ref: "#/$defs/mu"
+        default: 1.0
+      us_max:
+        $ref: "#/$defs/us_max"
+        default: 1.0
+      ue_max:
+        $ref: "#/$defs/ue_max"
+        default: 1.0
+      d_start:
+        type: number
+        exclusiveMinimum: 0
+        maximum: 4
+        default: 0.1
+        description: First given distance D/L of the sweep, link lengths.
+      d_stop:
+        type: number
+        exclusiveMinimum: 0
+        maximum: 4
+        default: 4.0
+        description: Last given distance D/L (included), link lengths; >= d_start.
+      d_step:
+        type: number
+        exclusiveMinimum: 0
+        default: 0.1
+        description: Step of D/L, link lengths (the paper uses 0.1).
+
+properties:
+  cases:
+    type: object
+    description: >
+      The printed trajectories, keyed by file stem (results/cases/<key>.json). The figures
+      need every key listed as required.
+    propertyNames:
+      pattern: "^fig[0-9]{2}[a-z]*$"
+    additionalProperties:
+      $ref: "#/$defs/case"
+    required: [fig03a, fig03b, fig05, fig06, fig07, fig08, fig09, fig11, fig12, fig14,
+               fig15opt, fig15conv]
+  sweeps:
+    type: object
+    description: >
+      Sweep sets, keyed by name (results/sweeps/<name>.json). Fig. 4 draws the set with
+      (mu, us_max, ue_max) = (1, 1, 1), Fig. 10 also (2, 1, 1), Fig. 13 also (1, 0.5, 1).
+    propertyNames:
+      pattern: "^[A-Za-z0-9_]+$"
+    minProperties: 1
+    additionalProperties:
+      $ref: "#/$defs/sweep"
+  figures:
+    type: object
+    additionalProperties: false
+    default: {}
+    description: Options of the figure rules (fig03 ... fig15).
+    properties:
+      dpi:
+        type: integer
+        minimum: 10
+        maximum: 2000
+        default: 200
+        description: Resolution of the PNG figures, dots per inch (the PDF is vector).
+  report:
+    type: object
+    additionalProperties: false
+    default: {}
+    description: Options of the report rule.
+    properties:
+      tolerance:
+        type: number
+        exclusiveMinimum: 0
+        default: 0.01
+        description: >
+          Largest |reproduced - printed| (time units, rad) counted as reproduced; the paper
+          prints two decimals.
