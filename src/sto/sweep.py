@@ -2,14 +2,18 @@
 
 The paper "made runs ... for the full range of distances in steps of D/L = 0.1". Here:
 
-1. **Anchors**: the global search of :mod:`sto.search` (no guess) at every
+1. **Anchors**: the global search of :mod:`sto.search` (Seed + templates) at every
    ``anchor_step`` in D (default 0.5) and at both ends of the grid; each returns every
    distinct certified local minimum it met.
 2. **Continuation**: every anchor minimum is followed along the grid in both
    directions, each point warm-started from its neighbour (a few ms a point). A branch
    ends where its solve no longer certifies, or where it lands on a solution another
    branch already found at that point.
-3. **Best per point**: the certified solution with the lowest tf at each D. A point with
+3. **Polish**: passes up and down the grid warm-start every point from its neighbour's
+   best, until no point improves (this reaches minima that no anchor's branch met).
+   A point whose tf stands above the mean of its neighbours (a bump: tf(D) has no
+   such kinks in Figs 4, 10, 13) gets a global search of its own, then the polish reruns.
+4. **Best per point**: the certified solution with the lowest tf at each D. A point with
    no certified solution keeps its best attempt, marked with its status.
 
 D = 4 (fully stretched at both ends) is degenerate for the distance condition and is
@@ -34,6 +38,9 @@ from .solution import Guess, Solution
 __all__ = ["sweep", "grid", "record"]
 
 ANCHOR_STEP = 0.5
+POLISH_PASSES = 3
+BUMP = 0.01  # relative excess over the neighbours' mean that triggers a point search
+MAX_BUMP_SEARCHES = 6
 SAME_TF = 1e-7
 
 
@@ -87,7 +94,7 @@ def sweep(
         return any(abs(s.tf - sol.tf) < SAME_TF * sol.tf and s.converged for s, _ in results[D])
 
     for ia, Da in enumerate(anchors):
-        found = global_search(GivenDistance(arm, Da), method=method, seed=False)
+        found = global_search(GivenDistance(arm, Da), method=method)
         say(
             f"anchor {ia + 1}/{len(anchors)} D = {Da:g}: {len(found.local_minima)} minima, "
             f"best tf = {found.tf:.5f} ({time.perf_counter() - t0:.1f} s)"
@@ -116,6 +123,55 @@ def sweep(
                     results[D].append((sol, name))
                     prev = sol
                     k += direction
+
+    # Polish: sweep up and down, warm-starting each point from its neighbour's best, until
+    # no point improves (catches minima that no anchor's branch reached).
+    def best(D):
+        ok = [c for c in results[D] if c[0].converged]
+        return min(ok, key=lambda c: c[0].tf) if ok else None
+
+    def polish() -> None:
+        for sweep_pass in range(POLISH_PASSES):
+            improved = 0
+            for order in (range(1, len(Ds)), range(len(Ds) - 2, -1, -1)):
+                for k in order:
+                    nb = best(Ds[k - 1] if order.step > 0 else Ds[k + 1])
+                    cur = best(Ds[k])
+                    if nb is None:
+                        continue
+                    sol = solve(GivenDistance(arm, Ds[k]), _guess(nb[0]), method=method)
+                    if sol.converged and (cur is None or sol.tf < cur[0].tf - SAME_TF * sol.tf):
+                        results[Ds[k]].append((sol, f"{nb[1]} (polish {sweep_pass + 1})"))
+                        improved += 1
+            say(f"polish pass {sweep_pass + 1}: {improved} points improved")
+            if not improved:
+                break
+
+    polish()
+    # Bumps: a point whose tf lies above the mean of its neighbours by more than BUMP tf
+    # gets a global search of its own (Seed + templates), then the polish runs again.
+    bumps = []
+    for k in range(1, len(Ds) - 1):
+        b0, b1, b2 = best(Ds[k - 1]), best(Ds[k]), best(Ds[k + 1])
+        if not (b0 and b1 and b2):
+            continue
+        d1, d2 = b1[0].tf - b0[0].tf, b2[0].tf - b1[0].tf
+        kink = d1 > 2.0 * d2 if d2 > 0 else True  # not just the concavity of tf ~ sqrt(D)
+        if kink and b1[0].tf > 0.5 * (b0[0].tf + b2[0].tf) + BUMP * b1[0].tf:
+            bumps.append(Ds[k])
+    missing = [D for D in Ds if best(D) is None]  # no certified solution yet: search there
+    for D in missing:
+        found = global_search(GivenDistance(arm, D), method=method)
+        say(f"no certified solution at D = {D:g}: search tf = {found.tf:.5f} ({found.status})")
+        results[D].append((found, f"search at D={D:g}"))
+    for D in bumps[:MAX_BUMP_SEARCHES]:
+        found = global_search(GivenDistance(arm, D), method=method)
+        say(f"bump at D = {D:g}: search tf = {found.tf:.5f} (was {best(D)[0].tf:.5f})")
+        if found.converged:
+            results[D].append((found, f"search at D={D:g}"))
+    if bumps or missing:
+        polish()
+
     out = []
     for D in Ds:
         cands = results[D]
