@@ -1,0 +1,76 @@
+"""The no-guess search per distance, its Seed and STO parts, and STO vs Seed alone.
+
+For D = 0.5, 1.4, 2.6, 3.9 (mu = 1): median wall time of ``sto.solve(problem)`` (the
+global search), of the Seed runs it contains, and of the STO solves. Then the paper's
+comparison with a continuous-function method ("as much as 100 times faster"): the time of
+STO started from the Seed guess (to |Psi| <= 1e-8) against the Seed program alone run to
+the same tf accuracy, refining its grid (N = 100, 200, 400, ...) until its tf is within
+TF_ACCURACY of the STO optimum (the penalised problem never reaches STO's 1e-8).
+
+    python benchmarks/bench_search.py [--repeat 3]
+"""
+
+from __future__ import annotations
+
+import argparse
+import platform
+import statistics
+import time
+
+import sto
+from sto.search import global_search, seed_starts, template_starts
+from sto.seed import seed
+
+DISTANCES = (0.5, 1.4, 2.6, 3.9)
+TF_ACCURACY = 1e-3
+
+
+def median_time(fn, repeat):
+    out, times = None, []
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        out = fn()
+        times.append(time.perf_counter() - t0)
+    return statistics.median(times), out
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--repeat", type=int, default=3)
+    a = ap.parse_args()
+    arm = sto.TwoLinkArm()
+    print(
+        f"# {platform.node()} {platform.machine()}, python {platform.python_version()}, "
+        f"{time.strftime('%Y-%m-%d')}"
+    )
+    print(
+        "| D | search s | Seed part s | STO part s | tf | Seed alone to 1e-3 (N, s) "
+        "| STO from Seed s | ratio |"
+    )
+    print("|---|---|---|---|---|---|---|---|")
+    for D in DISTANCES:
+        p = sto.GivenDistance(arm, D)
+        global_search(p)  # warm-up (numba caches)
+        t_search, sol = median_time(lambda p=p: global_search(p), a.repeat)
+        t_seed, starts = median_time(lambda p=p: seed_starts(p), a.repeat)
+        t_sto, _ = median_time(
+            lambda p=p, s=starts: global_search(p, starts=s + template_starts(p)), a.repeat
+        )
+        guess = seed(p).guess()
+        t_from_seed, warm = median_time(lambda p=p, g=guess: sto.solve(p, g), a.repeat)
+        N, t_alone = 100, None
+        while N <= 1600:
+            t_alone, rs = median_time(lambda p=p, N=N: seed(p, N=N), 1)
+            if abs(rs.tf - sol.tf) <= TF_ACCURACY:
+                break
+            N *= 2
+        ratio = t_alone / t_from_seed if t_alone else float("nan")
+        print(
+            f"| {D} | {t_search:.2f} | {t_seed:.2f} | {t_sto:.2f} | {sol.tf:.5f} | "
+            f"N={N}: {t_alone:.3f} | {t_from_seed * 1e3:.1f} ms ({warm.tf:.5f}) | "
+            f"{ratio:.0f}x |"
+        )
+
+
+if __name__ == "__main__":
+    main()
