@@ -258,7 +258,7 @@ def newton_method(
     structure: Structure,
     z0: np.ndarray,
     n_grid: int,
-    maxiter: int = 200,
+    maxiter: int = 150,
     tol: float = 1e-13,
 ) -> StepResult:
     """SQP (SLSQP) on min tf s.t. Psi(z) = 0, G z >= 0, with exact Jacobians."""
@@ -281,6 +281,11 @@ def newton_method(
         {"type": "eq", "fun": lambda z: ev(z).psi, "jac": lambda z: ev(z).A},
         {"type": "ineq", "fun": lambda z: G @ z, "jac": lambda z: G},
     ]
+    # loose boxes keep a poor start from wandering off (tf within a factor 4 of its start)
+    lo = np.full(structure.nz, -np.inf)
+    hi = np.full(structure.nz, np.inf)
+    lo[-1], hi[-1] = 0.25 * z0[-1], 4.0 * z0[-1]
+    hi[: structure.n_switch] = hi[-1]
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         res = minimize(
@@ -289,6 +294,7 @@ def newton_method(
             jac=lambda z: g,
             method="SLSQP",
             constraints=cons,
+            bounds=list(zip(lo, hi, strict=True)),
             options={"maxiter": maxiter, "ftol": tol},
         )
     z = np.asarray(res.x, float)
