@@ -6,9 +6,9 @@ import time
 
 import numpy as np
 
-from .pontryagin import Tolerances, certify
+from .pontryagin import Tolerances
 from .problems import D_MAX, GivenDistance, Problem, stretched_equivalents
-from .simulate import H_MAX, Structure, evaluate, grid_count
+from .simulate import H_MAX, Structure
 from .solution import Guess, Solution
 from .sto import DEFAULT_METHOD, METHODS, StructureResult, sign_patterns, solve_structure
 from .symmetry import canonical
@@ -44,11 +44,16 @@ def to_solution(
     if use_canonical:
         name, st2, z2 = canonical(problem, st, z, ev.xf)
         if name != "identity":
-            st, z = st2, z2
-            ev = evaluate(problem, st, z, grid_count(z[-1], h_max))
-            cert2, hist = certify(problem, st, ev, tol)
-            cert2.failed = sorted(set(cert2.failed) | ({"optimizer"} & set(cert.failed)))
-            cert = cert2
+            # the image is exact, its RK4 grid is not: polish it on its own grid (one or
+            # two SQP iterations), keeping the structure
+            polished = solve_structure(
+                problem, st2, z2, method="newton", tol=tol, h_max=h_max, insert=False
+            )
+            st, z = polished.structure, polished.z
+            ev, hist = polished.evaluation, polished.history
+            cert = polished.certificate
+            if "optimizer" in result.certificate.failed and "optimizer" not in cert.failed:
+                cert.failed.append("optimizer")
     return Solution(
         problem=problem,
         structure=st,

@@ -4,7 +4,10 @@ Each case is solved by the global search of :mod:`sto.search` with the Seed gues
 output of ``sto seed``) as one more start. The record is the global optimum, except for
 Fig. 11, which the paper presents as a *suboptimal* local minimum beside Fig. 12: there
 the record is the local minimum nearest the printed tf with a structure other than the
-optimum's. Fig. 15's case is not stated in the paper; :mod:`sto.fig15` identifies it.
+optimum's. Fig. 15's case is not stated in the paper; :mod:`sto.fig15` identifies it
+(both of its trajectories are the certified optima of their end points; the printed
+"conventional" one lacks a short shoulder pulse before tf that certification adds, tf
+3.4513 against the printed 3.45).
 """
 
 from __future__ import annotations
@@ -41,10 +44,14 @@ def solve_case(figure: str, seed_json: str | None = None, progress: bool = False
     """Solve printed case ``figure``; the JSON record (``Solution.to_dict`` + extras)."""
     case = published_case(figure)
     if case.problem == "unstated":
-        from .fig15 import solve_fig15_case
+        # Fig. 15: the case identified by sto.fig15 (stretched start, shoulder to 45 deg,
+        # elbow -360 deg for the optimum, 0 deg for the "conventional" trajectory)
+        from .fig15 import fig15_problems
 
-        return solve_fig15_case(figure, progress=progress)
-    problem = case.build_problem()
+        opt, conv = fig15_problems()
+        problem = opt if figure == "15opt" else conv
+    else:
+        problem = case.build_problem()
     starts = _seed_start(seed_json) + template_starts(problem)
     sol = global_search(problem, seed=False, starts=starts, progress=progress)
     chosen = "global optimum"

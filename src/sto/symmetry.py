@@ -21,7 +21,7 @@ import math
 
 import numpy as np
 
-from .problems import GivenDistance
+from .problems import FixedEndpoints, GivenDistance
 from .simulate import Structure
 
 __all__ = ["variants", "canonical"]
@@ -51,17 +51,39 @@ def variants(problem, structure: Structure, z: np.ndarray, xf: np.ndarray):
     return out
 
 
+def reversed_mirror(structure: Structure, z: np.ndarray):
+    """Time reversal and mirror together, for problems without free initial states."""
+    switches, p0, tf = structure.split(z)
+    final_signs = np.array(structure.signs0) * (-1) ** np.array(structure.counts)
+    rev = [np.sort(tf - np.asarray(s)) for s in switches]
+    st = Structure(tuple(int(v) for v in -final_signs), structure.counts, structure.k1)
+    return st, Structure.pack(rev, p0, tf)
+
+
 def canonical(problem, structure: Structure, z: np.ndarray, xf: np.ndarray):
-    """(name, structure, z) of the canonical image; identity for other problems."""
+    """(name, structure, z) of the canonical image; identity where no symmetry applies.
+
+    Fixed end points (theta_s0, theta_e0) -> (theta_sf, theta_ef) are mapped onto
+    themselves by reversal + mirror when theta_e0 = -theta_ef (Fig. 3a, Fig. 15's
+    "conventional" problem): both images are then candidates, and the one whose first
+    elbow switch comes first is reported.
+    """
+    if isinstance(problem, FixedEndpoints) and problem.system.m == 2:
+        if abs(problem.theta0[1] + problem.thetaf[1]) < 1e-12:
+            st2, z2 = reversed_mirror(structure, z)
+            cands = [("identity", structure, z), ("reversal+mirror", st2, z2)]
+            return min(cands, key=lambda v: _key(v)[2:])  # the end points fix the signs
+        return "identity", structure, z
     if not isinstance(problem, GivenDistance) or problem.system.m != 2:
         return "identity", structure, z
+    return min(variants(problem, structure, z, xf), key=_key)
 
-    def key(v):
-        name, st, zz = v
-        sw, _, tf = st.split(zz)
-        te1 = sw[1][0] if len(sw[1]) else tf
-        ts1 = sw[0][0] if len(sw[0]) else tf
-        # ties (time-symmetric solutions) keep the first variant, the identity
-        return (st.signs0[0] != -1, st.signs0[1] != 1, round(te1, 6), round(ts1, 6))
 
-    return min(variants(problem, structure, z, xf), key=key)
+def _key(v):
+    """Prefer u_s(0) = -1, then u_e(0) = +1, then the earlier first elbow switch; ties
+    (time-symmetric solutions) keep the first variant, the identity."""
+    name, st, zz = v
+    sw, _, tf = st.split(zz)
+    te1 = sw[1][0] if len(sw[1]) else tf
+    ts1 = sw[0][0] if len(sw[0]) else tf
+    return (st.signs0[0] != -1, st.signs0[1] != 1, round(te1, 6), round(ts1, 6))
