@@ -1,5 +1,6 @@
 # Reproduction of Meier & Bryson (1990): every printed trajectory, the D sweeps of
-# Figs 4, 10 and 13, the paper's figures and the reproduction report.
+# Figs 4, 10 and 13, the paper's figures, a cross-check by direct collocation and the
+# reproduction report.
 #
 #   snakemake -j2                                  # the paper's full run (config/config.yaml)
 #   snakemake -j2 --configfile config/smoke.yaml   # the tiny CI run
@@ -33,6 +34,7 @@ include: "workflow/rules/cases.smk"
 include: "workflow/rules/sweeps.smk"
 include: "workflow/rules/tables.smk"
 include: "workflow/rules/figures.smk"
+include: "workflow/rules/crosscheck.smk"
 include: "workflow/rules/report.smk"
 
 
@@ -42,5 +44,7 @@ rule all:
         "results/sweeps.parquet",
         expand("results/histories/{case}.parquet", case=CASES),
         expand("paper_figures/{name}.{ext}", name=FIGURE_NAMES, ext=("png", "pdf")),
+        "results/crosscheck.parquet",
+        expand("paper_figures/crosscheck.{ext}", ext=("png", "pdf")),
         "paper_figures/REPORT.md",
     default_target: True

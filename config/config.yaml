@@ -23,18 +23,18 @@ cases:
   fig11: {figure: "11", distance: 3.8, mu: 2, us_max: 1, ue_max: 1}
   fig12: {figure: "12", distance: 3.8, mu: 2, us_max: 1, ue_max: 1}
   fig14: {figure: "14", distance: 3.8, mu: 1, us_max: 0.5, ue_max: 1}
-  # Fig. 15: the paper does not state the case (D, mu, end points). The Seed problem below
-  # is an assumption (mu = 1, stretched to stretched; the optimum winds the elbow by -360
-  # deg, the "conventional" one does not); keep it in step with `sto case 15opt/15conv`.
+  # Fig. 15: the paper does not state the case; sto.fig15 identifies it (module docstring):
+  # mu = 1, bounds 1, stretched start, shoulder to 45 deg; the optimum winds the elbow by
+  # -360 deg, the "conventional" trajectory does not. Keep in step with sto.fig15.CASE.
   fig15opt:
     figure: "15opt"
-    fixed_endpoints: {theta_s0_deg: 0, theta_e0_deg: 0, theta_s_f_deg: 180, theta_e_f_deg: -360}
+    fixed_endpoints: {theta_s0_deg: 0, theta_e0_deg: 0, theta_s_f_deg: 45, theta_e_f_deg: -360}
     mu: 1
     us_max: 1
     ue_max: 1
   fig15conv:
     figure: "15conv"
-    fixed_endpoints: {theta_s0_deg: 0, theta_e0_deg: 0, theta_s_f_deg: 180, theta_e_f_deg: 0}
+    fixed_endpoints: {theta_s0_deg: 0, theta_e0_deg: 0, theta_s_f_deg: 45, theta_e_f_deg: 0}
     mu: 1
     us_max: 1
     ue_max: 1
@@ -46,6 +46,10 @@ sweeps:
 
 figures:
   dpi: 200
+
+crosscheck:  # every case and every 5th sweep point by direct collocation (sto crosscheck)
+  N: 200
+  sweep_every: 5
 
 report:
   tolerance: 0.01

@@ -13,3 +13,7 @@ sweeps:
 
 figures:
   dpi: 72
+
+crosscheck:  # coarse mesh; the first distance of each sweep set
+  N: 40
+  sweep_every: 3

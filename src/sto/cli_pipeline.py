@@ -1,5 +1,5 @@
-"""Pipeline subcommands of the ``sto`` command line: ``table``, ``history``, ``figure``,
-``report``.
+"""Pipeline subcommands of the ``sto`` command line: ``table``, ``history``,
+``crosscheck``, ``figure``, ``report``.
 
 ``cli.py`` wires them in with :func:`add_parsers` (on its subparsers) and :data:`HANDLERS`
 (command name -> handler taking the parsed arguments and returning the exit status). Bad
@@ -13,12 +13,16 @@ Examples::
     sto table cases --in results/cases/*.json --config-hash H --out results/cases.parquet
     sto table sweeps --in results/sweeps/*.json --config-hash H --out results/sweeps.parquet
     sto history --case results/cases/fig05.json --out results/histories/fig05.parquet
+    sto crosscheck --cases results/cases/*.json --sweeps results/sweeps/*.json \\
+        --sweep-every 5 --N 200 --config-hash H --out results/crosscheck.parquet
     sto figure fig05 --cases results/cases.parquet --histories-dir results/histories \\
         --out paper_figures/fig05.png
     sto figure fig04 --cases results/cases.parquet --sweeps results/sweeps.parquet \\
         --out paper_figures/fig04.png
+    sto figure crosscheck --cases results/cases.parquet \\
+        --crosscheck results/crosscheck.parquet --out paper_figures/crosscheck.png
     sto report --cases results/cases.parquet --sweeps results/sweeps.parquet \\
-        --out paper_figures/REPORT.md
+        --crosscheck results/crosscheck.parquet --out paper_figures/REPORT.md
 """
 
 from __future__ import annotations
@@ -30,7 +34,14 @@ from pathlib import Path
 
 from .errors import InputError, check_number
 
-__all__ = ["add_parsers", "HANDLERS", "seed_flags", "check_config", "FIGURE_NAMES"]
+__all__ = [
+    "add_parsers",
+    "HANDLERS",
+    "seed_flags",
+    "check_config",
+    "FIGURE_NAMES",
+    "CROSSCHECK_FIGURE",
+]
 
 HISTORY_TF_TOL = 1e-6  # re-solved tf must equal the recorded tf within this
 DEFAULT_DPI = 200
@@ -50,6 +61,9 @@ FIGURE_NAMES = (
     "fig14",
     "fig15",
 )
+CROSSCHECK_FIGURE = "crosscheck"  # not a paper figure: collocation against STO (Figs 7, 9)
+DEFAULT_COLLOC_N = 200
+DEFAULT_SWEEP_EVERY = 5
 _SEED_FLAGS = (("mu", "--mu"), ("us_max", "--us-max"), ("ue_max", "--ue-max"))
 _FIXED_FLAGS = (
     ("theta_s0_deg", "--theta-s0-deg"),
@@ -145,6 +159,47 @@ def cmd_history(a) -> int:
     return 0
 
 
+def cmd_crosscheck(a) -> int:
+    """``sto crosscheck``: every case and every K-th sweep point by direct collocation."""
+    from . import tables
+    from .crosscheck import FLAG_TOL, MESH_ERROR_METHOD, crosscheck_records
+
+    N = check_number("--N", a.N, lo=2.0)
+    every = check_number("--sweep-every", a.sweep_every, lo=1.0)
+    if N != int(N):
+        raise InputError("--N", "must be an integer >= 2", a.N)
+    if every != int(every):
+        raise InputError("--sweep-every", "must be an integer >= 1", a.sweep_every)
+    records = tables.read_records(a.cases)
+    for path in a.sweeps or []:
+        records += tables.read_records([path])[:: int(every)]
+    say = None
+    if not a.quiet:
+
+        def say(msg: str) -> None:
+            print(f"[sto crosscheck] {msg}", file=sys.stderr, flush=True)
+
+    rows, skipped = crosscheck_records(records, int(N), progress=say)
+    extra = {
+        "N": int(N),
+        "sweep_every": int(every),
+        "mesh_error_method": MESH_ERROR_METHOD,
+        "flag_tol": FLAG_TOL,
+        "skipped": "; ".join(skipped),
+    }
+    table = tables.crosscheck_table(rows, a.config_hash, extra)
+    tables.write_table(table, a.out)
+    if not a.quiet:
+        n_flag = sum(r["flag_lower"] for r in rows)
+        n_fail = sum(not r["colloc_success"] for r in rows)
+        print(
+            f"sto crosscheck: {len(rows)} rows ({len(skipped)} skipped, {n_flag} flagged, "
+            f"{n_fail} failed) -> {a.out}",
+            file=sys.stderr,
+        )
+    return 0
+
+
 class _Histories(Mapping):
     """Time histories of the cases, read on demand from ``<dir>/<case_id>.parquet``."""
 
@@ -180,7 +235,13 @@ def cmd_figure(a) -> int:
         raise InputError("--out", "must end in .png or .pdf (both are written)", a.out)
     dpi = check_number("--dpi", a.dpi, lo=10.0, hi=2000.0)
     cases = tables.read_table(a.cases, tables.CASES_SCHEMA)
-    if a.name in plots.SWEEP_FIGURES:
+    if a.name == CROSSCHECK_FIGURE:
+        if a.crosscheck is None:
+            raise InputError("--crosscheck", f"is needed for {a.name}")
+        fig = plots.crosscheck_figure(
+            tables.read_table(a.crosscheck, tables.CROSSCHECK_SCHEMA), cases
+        )
+    elif a.name in plots.SWEEP_FIGURES:
         if a.sweeps is None:
             raise InputError("--sweeps", f"is needed for {a.name}")
         sweeps = tables.read_table(a.sweeps, tables.SWEEPS_SCHEMA)
@@ -203,7 +264,18 @@ def cmd_report(a) -> int:
     tol = check_number("--tolerance", a.tolerance, lo=0.0, lo_open=True)
     cases = tables.read_table(a.cases, tables.CASES_SCHEMA)
     sweeps = tables.read_table(a.sweeps, tables.SWEEPS_SCHEMA)
-    text = report_markdown(cases, sweeps, tables.table_metadata(a.cases), tolerance=tol)
+    crosscheck = crosscheck_meta = None
+    if a.crosscheck is not None:
+        crosscheck = tables.read_table(a.crosscheck, tables.CROSSCHECK_SCHEMA)
+        crosscheck_meta = tables.table_metadata(a.crosscheck)
+    text = report_markdown(
+        cases,
+        sweeps,
+        tables.table_metadata(a.cases),
+        tolerance=tol,
+        crosscheck=crosscheck,
+        crosscheck_meta=crosscheck_meta,
+    )
     out = Path(a.out)
     out.parent.mkdir(parents=True, exist_ok=True)
     out.write_text(text)
@@ -215,6 +287,7 @@ def cmd_report(a) -> int:
 HANDLERS: dict[str, Callable[[argparse.Namespace], int]] = {
     "table": cmd_table,
     "history": cmd_history,
+    "crosscheck": cmd_crosscheck,
     "figure": cmd_figure,
     "report": cmd_report,
 }
@@ -222,7 +295,8 @@ HANDLERS: dict[str, Callable[[argparse.Namespace], int]] = {
 
 # -- parsers ---------------------------------------------------------------------------------
 def add_parsers(sub) -> None:
-    """Add ``table``, ``history``, ``figure`` and ``report`` to argparse subparsers."""
+    """Add ``table``, ``history``, ``crosscheck``, ``figure`` and ``report`` to argparse
+    subparsers."""
     fmt = argparse.RawDescriptionHelpFormatter
     p = sub.add_parser(
         "table",
@@ -254,6 +328,38 @@ def add_parsers(sub) -> None:
     p.add_argument("--quiet", "-q", action="store_true", help="no summary on stderr")
 
     p = sub.add_parser(
+        "crosscheck",
+        help="solve the cases again by direct collocation (CasADi + IPOPT), parquet",
+        description="Solve every case record and every K-th point of each sweep record file "
+        "again by direct collocation (multiple shooting, piecewise constant controls on N "
+        "intervals), warm-started from the record and from the default multistart; keep the "
+        "better, estimate its mesh error by doubling N, and flag records where collocation "
+        "is lower than STO by more than the mesh error + 1e-3 (schema: "
+        "sto.tables.CROSSCHECK_SCHEMA). Records of other problems (Fig. 15 while its case "
+        "is unstated) are skipped and named in the file metadata.",
+        epilog="example:\n  sto crosscheck --cases results/cases/*.json --sweeps "
+        "results/sweeps/*.json --sweep-every 5 --N 200 --out results/crosscheck.parquet",
+        formatter_class=fmt,
+    )
+    p.add_argument("--cases", nargs="+", required=True, metavar="JSON", help="`sto case` records")
+    p.add_argument("--sweeps", nargs="*", default=[], metavar="JSON", help="`sto sweep` records")
+    p.add_argument(
+        "--sweep-every",
+        default=str(DEFAULT_SWEEP_EVERY),
+        metavar="K",
+        help=f"check every K-th point of each sweep file, from the first ({DEFAULT_SWEEP_EVERY})",
+    )
+    p.add_argument(
+        "--N",
+        default=str(DEFAULT_COLLOC_N),
+        metavar="N",
+        help=f"collocation mesh intervals ({DEFAULT_COLLOC_N}; mesh error: a solve on 2N)",
+    )
+    p.add_argument("--config-hash", default="", metavar="H", help="stored in the file metadata")
+    p.add_argument("--out", required=True, metavar="PARQUET")
+    p.add_argument("--quiet", "-q", action="store_true", help="no progress on stderr")
+
+    p = sub.add_parser(
         "figure",
         help="draw one figure of the paper (PNG and PDF)",
         description="Draw one figure of the paper from the pipeline's tables; the PNG and "
@@ -264,10 +370,11 @@ def add_parsers(sub) -> None:
         "--out paper_figures/fig04.png",
         formatter_class=fmt,
     )
-    p.add_argument("name", choices=FIGURE_NAMES, help="figure to draw")
+    p.add_argument("name", choices=(*FIGURE_NAMES, CROSSCHECK_FIGURE), help="figure to draw")
     p.add_argument("--cases", required=True, metavar="PARQUET", help="the cases table")
     p.add_argument("--sweeps", metavar="PARQUET", help="the sweeps table (figs 4, 10, 13)")
     p.add_argument("--histories-dir", metavar="DIR", help="time histories (trajectory figures)")
+    p.add_argument("--crosscheck", metavar="PARQUET", help="`sto crosscheck` table (crosscheck)")
     p.add_argument("--out", required=True, metavar="PNG", help="output; .pdf written beside")
     p.add_argument("--dpi", default=str(DEFAULT_DPI), help=f"PNG resolution ({DEFAULT_DPI})")
     p.add_argument("--quiet", "-q", action="store_true", help="no summary on stderr")
@@ -283,6 +390,9 @@ def add_parsers(sub) -> None:
     )
     p.add_argument("--cases", required=True, metavar="PARQUET")
     p.add_argument("--sweeps", required=True, metavar="PARQUET")
+    p.add_argument(
+        "--crosscheck", metavar="PARQUET", help="`sto crosscheck` table: adds its section"
+    )
     p.add_argument("--out", required=True, metavar="MD")
     p.add_argument(
         "--tolerance",

@@ -46,7 +46,10 @@ the best successful result returned, see :func:`default_starts`. A start (or ``g
 is a dict with keys ``tf``, ``theta_e0`` (optional, default 0.2; ignored for fixed end
 points), ``ts`` and ``te`` (shoulder and elbow switch times), ``us0`` and ``ue0`` (initial
 control signs, +-1, default +1) and optionally ``name``: the control profile is averaged
-exactly onto the mesh and simulated with RK4 to initialise the states.
+exactly onto the mesh and simulated with RK4 to initialise the states. A ``guess`` (and
+the refinement of a coarse solution) is solved with a small barrier start (IPOPT
+``mu_init`` 1e-4, ``bound_push`` = ``bound_frac`` = 1e-6) so that the iterates stay in
+its local minimum; the default starts use IPOPT's defaults.
 
 Optimal trajectories come in twins of equal tf: the mirror image (theta, u) -> (-theta,
 -u) and the time-reversed motion (the arm is a Lagrangian system). Which twin is returned
@@ -94,6 +97,19 @@ _IPOPT_OPTIONS: dict[str, Any] = {
     "ipopt.acceptable_tol": 1e-6,
     "print_time": False,
     "record_time": True,
+}
+# From a near-optimal point (a ``guess``, a coarse solution refined, the re-solve of
+# :func:`mesh_error_estimate`) IPOPT's default barrier start (mu_init = 0.1, bound_push =
+# bound_frac = 0.01) pushes the saturated controls into the interior and can carry the
+# iterates into another local minimum: warm-started from STO's own solution, D = 1.5
+# (Fig. 6) ended 0.25% higher at N = 100 and 200, and mu = 2, D = 1.4 went from tf = 2.6055
+# to 2.75 (N = 200) and 4.14 (N = 400). A small barrier start keeps the start's minimum
+# (and takes fewer iterations); the bang-bang default starts keep the defaults.
+_IPOPT_WARM_OPTIONS: dict[str, Any] = {
+    **_IPOPT_OPTIONS,
+    "ipopt.mu_init": 1e-4,
+    "ipopt.bound_push": 1e-6,
+    "ipopt.bound_frac": 1e-6,
 }
 
 
@@ -207,9 +223,11 @@ class _Layout:
         return float(w[0]), X, U
 
 
-@lru_cache(maxsize=16)
-def _build_solver(kind: str, N: int, substeps: int) -> ca.Function:
+@lru_cache(maxsize=32)
+def _build_solver(kind: str, N: int, substeps: int, warm: bool = False) -> ca.Function:
     """IPOPT solver for ``kind`` in {"distance", "endpoints"}; parameters p = (mu, D).
+
+    ``warm``: the options for a near-optimal initial point (``_IPOPT_WARM_OPTIONS``).
 
     The interval integrator is an SX function mapped over the N intervals inside an MX
     graph: the solver is built in a fraction of a second (a fully inlined SX graph takes
@@ -229,7 +247,8 @@ def _build_solver(kind: str, N: int, substeps: int) -> ca.Function:
     # column-major reshape: the layout of _Layout.pack (rows of X.T and U.T)
     w = ca.vertcat(tf, ca.reshape(X, -1, 1), ca.reshape(U, -1, 1))
     nlp = {"x": w, "f": tf, "g": ca.vertcat(*g), "p": p}
-    return ca.nlpsol(f"sto_{kind}_{N}", "ipopt", nlp, dict(_IPOPT_OPTIONS))
+    options = _IPOPT_WARM_OPTIONS if warm else _IPOPT_OPTIONS
+    return ca.nlpsol(f"sto_{kind}_{N}", "ipopt", nlp, dict(options))
 
 
 # -- results -------------------------------------------------------------------------------
@@ -472,8 +491,10 @@ def _solve_start(
     N: int,
     name: str,
     guess: dict[str, Any],
+    warm: bool = False,
 ) -> CollocationResult:
-    """Solve from one start; never raises on solver failure."""
+    """Solve from one start (``warm``: a near-optimal one); never raises on solver
+    failure."""
     t0 = time.perf_counter()
     kind = problem["kind"]
     lay = _Layout(N)
@@ -487,7 +508,7 @@ def _solve_start(
     tf = min(max(tf, TF_BOUNDS[0]), TF_BOUNDS[1])
     lbx, ubx = _bounds(problem, N)
     w0 = np.clip(lay.pack(tf, X, U), lbx, ubx)
-    solver = _build_solver(kind, N, problem["substeps"])
+    solver = _build_solver(kind, N, problem["substeps"], warm)
     ng = solver.size1_out("g")
     p = [problem["mu"], problem.get("D", 0.0)]
     sol = solver(x0=w0, lbx=lbx, ubx=ubx, lbg=np.zeros(ng), ubg=np.zeros(ng), p=p)
@@ -536,11 +557,11 @@ def _solve(
     starts: Sequence[dict[str, Any]] | None,
 ) -> CollocationResult:
     t0 = time.perf_counter()
-    cands: list[tuple[str, dict[str, Any]]] = []
+    cands: list[tuple[str, dict[str, Any], bool]] = []  # (name, start, warm)
     if guess is not None:
-        cands.append((str(guess.get("name", "guess")), guess))
+        cands.append((str(guess.get("name", "guess")), guess, True))
     for i, s in enumerate(starts or []):
-        cands.append((str(s.get("name", f"starts[{i}]")), s))
+        cands.append((str(s.get("name", f"starts[{i}]")), s, False))
     if not cands:
         # the default starts are for mu = 1 and unit bounds; stretch their times by
         # sqrt(inertia / torque): (4/3 + mu) is the shoulder inertia (mass matrix, erratum
@@ -553,13 +574,15 @@ def _solve(
             if problem["kind"] == "distance"
             else {"theta0": problem["theta0"], "thetaf": problem["thetaf"]}
         )
-        cands = [(s["name"], _scaled(s, factor)) for s in default_starts(problem["kind"], **kw)]
+        cands = [
+            (s["name"], _scaled(s, factor), False) for s in default_starts(problem["kind"], **kw)
+        ]
     if len(cands) == 1 or N <= N_COARSE:
-        results = [_solve_start(problem, N, name, g) for name, g in cands]
+        results = [_solve_start(problem, N, name, g, warm) for name, g, warm in cands]
         summary = [(r.start, r.tf, r.status) for r in results]
     else:
         # multi-start: all starts on the coarse mesh, then the best distinct ones refined
-        coarse = [_solve_start(problem, N_COARSE, name, g) for name, g in cands]
+        coarse = [_solve_start(problem, N_COARSE, name, g, warm) for name, g, warm in cands]
         summary = [(f"{r.start}@N={N_COARSE}", r.tf, r.status) for r in coarse]
         ok = [r for r in coarse if r.success] or coarse
         tf_min = min(r.tf for r in ok)
@@ -571,7 +594,7 @@ def _solve(
                 chosen.append(r)
         chosen = sorted(chosen, key=lambda r: r.tf)[:_REFINE_MAX]
         chosen = [r for r in ok if any(r is c for c in chosen)]  # start order for ties
-        results = [_solve_start(problem, N, r.start, _warm_from(r)) for r in chosen]
+        results = [_solve_start(problem, N, r.start, _warm_from(r), True) for r in chosen]
         summary += [(r.start, r.tf, r.status) for r in results]
     ok = [r for r in results if r.success]
     if ok:

@@ -3,7 +3,8 @@
 :func:`trajectory_figure` draws a :class:`~sto.Solution`; the paper's figures
 (:data:`PAPER_FIGURES`, one function each: :func:`fig03` ... :func:`fig15`) draw the
 pipeline's tables (:mod:`sto.tables`): the cases table, the sweeps table and the time
-histories of the cases, so re-plotting re-runs no optimisation.
+histories of the cases, so re-plotting re-runs no optimisation. :func:`crosscheck_figure`
+draws the direct-collocation cross-check (:mod:`sto.crosscheck`) beside the STO cases.
 """
 
 from __future__ import annotations
@@ -44,6 +45,7 @@ __all__ = [
     "fig13",
     "fig14",
     "fig15",
+    "crosscheck_figure",
 ]
 
 ARM_COLOR = "#1f3a5f"
@@ -643,6 +645,183 @@ def fig13(sweeps: pd.DataFrame, cases: pd.DataFrame):
         r"$t_f(0.5)\,/\,t_f(1)$",
         r"Fig. 13  Final times against given distance, $|u_s|$ = 0.5 and 1.0 ($\mu$ = 1)",
     )
+
+
+# -- the cross-check by direct collocation -----------------------------------------------------
+COLLOC_COLOR = "k"
+CROSSCHECK_FIGURES = ("7", "9")  # singular arc (intermediate controls), long symmetric move
+_SYMLOG_LINTHRESH = 1e-6
+
+
+def _bang_bang(row: Mapping, key: str, skey: str, s: np.ndarray) -> np.ndarray:
+    """The bang-bang control of a cases row, over its bound, at normalised times s = t/tf."""
+    sw = np.asarray([float(v) for v in row[key]], float) / float(row["tf"])
+    s0 = int(row[skey]) if _present(row.get(skey)) else 1
+    return s0 * (-1.0) ** np.searchsorted(sw, s, side="right")
+
+
+def _align_twin(row: Mapping, U: np.ndarray) -> tuple[np.ndarray, str]:
+    """The twin of the collocation controls ``U`` (N, 2; over their bounds) closest to the
+    STO controls of ``row``: itself, its mirror image (u -> -u), its time reversal
+    (u(t) -> u(tf - t)) or both (the arm's symmetries; equal tf). Returns (U, note)."""
+    N = U.shape[0]
+    mid = (np.arange(N) + 0.5) / N
+    ref = np.column_stack([_bang_bang(row, k, sk, mid) for _, k, sk, _, _ in _CONTROLS])
+    twins = {
+        "": U,
+        "mirrored": -U,
+        "time-reversed": U[::-1],
+        "mirrored, time-reversed": -U[::-1],
+    }
+    note = min(twins, key=lambda k: float(np.sum((twins[k] - ref) ** 2)))
+    return twins[note], note
+
+
+def _crosscheck_controls(axes, case: Mapping | None, cc: Mapping | None, figure: str) -> None:
+    """STO bang-bang controls of a case with the collocation controls overlaid."""
+    ax_s, ax_e = axes
+    if case is None or cc is None or len(cc["u_s_colloc"]) == 0:
+        for ax in axes:
+            ax.text(0.5, 0.5, f"Fig. {figure}: not cross-checked", ha="center", va="center")
+            ax.set_axis_off()
+        return
+    tf, tfc = float(case["tf"]), float(cc["tf_colloc"])
+    bounds = (float(case["us_max"]), float(case["ue_max"]))
+    U = np.column_stack([np.asarray(cc["u_s_colloc"], float), np.asarray(cc["u_e_colloc"], float)])
+    U, note = _align_twin(case, U / np.asarray(bounds))
+    tn = np.linspace(0.0, tfc, U.shape[0] + 1)
+    arcs = case.get("singular_arcs")
+    arcs = list(arcs) if _present(arcs) else []
+    for i, (ax, (name, key, skey, _, label)) in enumerate(
+        zip((ax_s, ax_e), _CONTROLS, strict=True)
+    ):
+        sw = [float(v) for v in case[key]]
+        s0 = int(case[skey]) if _present(case.get(skey)) else 1
+        ax.stairs(
+            s0 * (-1.0) ** np.arange(len(sw) + 1),
+            [0.0, *sw, tf],
+            baseline=None,
+            color=CONTROL_COLORS[i],
+            lw=2.2,
+            label=f"STO (bang-bang), $t_f$ = {tf:.5f}",
+        )
+        ax.stairs(
+            U[:, i],
+            tn,
+            baseline=None,
+            color=COLLOC_COLOR,
+            lw=0.9,
+            label=f"collocation, N = {int(cc['N'])}{f' ({note})' if note else ''}, "
+            f"$t_f$ = {tfc:.5f}",
+        )
+        shaded = False
+        for arc in arcs:
+            if arc["control"] == name:
+                ax.axvspan(
+                    arc["t_start"],
+                    arc["t_end"],
+                    color="0.88",
+                    zorder=0,
+                    label=None if shaded else r"$|H_u| \approx 0$ (singular, STO)",
+                )
+                shaded = True
+        sub = name[2]
+        ax.axhline(0.0, color="k", lw=0.5)
+        ax.set_ylim(-1.3, 1.3)
+        ax.set_xlim(0.0, max(tf, tfc))
+        ax.set_ylabel(rf"{label} $u_{sub} / u_{{{sub},max}}$")
+        ax.grid(alpha=0.3)
+        ax.legend(loc="best", fontsize=6.5, frameon=True, framealpha=0.85)
+    ax_s.tick_params(labelbottom=False)
+    ax_e.set_xlabel(TIME_LABEL)
+    ax_s.set_title(
+        f"Fig. {figure}: {_problem_text(case)}\n"
+        rf"$t_{{f,STO}} - t_{{f,colloc}}$ = {float(cc['diff']):+.1e} "
+        f"(mesh error {float(cc['mesh_error']):.0e})",
+        fontsize=9,
+    )
+
+
+def crosscheck_figure(crosscheck: pd.DataFrame, cases: pd.DataFrame):
+    """STO against direct collocation (:mod:`sto.crosscheck`).
+
+    Left: the bang-bang controls of Figs 7 and 9 (STO, the cases table) with the piecewise
+    constant collocation controls overlaid (in the twin closest to STO's); on Fig. 7's
+    singular shoulder arc collocation holds intermediate values where STO chatters. Right,
+    top: tf of collocation against tf of STO for every row of ``crosscheck`` (cases
+    labelled, sweep points hollow); bottom: tf_sto - tf_colloc (symlog) with the mesh error
+    as error bar, the flag threshold (collocation lower by more than mesh error + 1e-3) and
+    the agreement band +-2e-3; flagged rows in red.
+    """
+    from .crosscheck import AGREE_TOL, FLAG_TOL
+
+    fig = plt.figure(figsize=(14.0, 7.6), layout="constrained")
+    gs = fig.add_gridspec(2, 3, width_ratios=[1.25, 1.25, 1.0])
+    by_case = {r["figure"]: r for _, r in cases.iterrows()}
+    cc = crosscheck[crosscheck["figure"].notna()]
+    by_cc = {r["figure"]: r for _, r in cc.iterrows()}
+    for j, figure in enumerate(CROSSCHECK_FIGURES):
+        ax_s = fig.add_subplot(gs[0, j])
+        ax_e = fig.add_subplot(gs[1, j], sharex=ax_s)
+        _crosscheck_controls((ax_s, ax_e), by_case.get(figure), by_cc.get(figure), figure)
+
+    ax_tf = fig.add_subplot(gs[0, 2])
+    ax_d = fig.add_subplot(gs[1, 2], sharex=ax_tf)
+    ok = crosscheck[crosscheck["colloc_success"].astype(bool)]
+    is_case = ok["figure"].notna().to_numpy()
+    flag = ok["flag_lower"].to_numpy(bool)
+    tf_sto, tf_c = ok["tf_sto"].to_numpy(float), ok["tf_colloc"].to_numpy(float)
+    diff = ok["diff"].to_numpy(float)
+    err = np.nan_to_num(ok["mesh_error"].to_numpy(float), nan=0.0)
+    lo = float(np.min(tf_sto, initial=2.0)) - 0.1
+    hi = float(np.max(tf_sto, initial=4.0)) + 0.1
+    ax_tf.plot([lo, hi], [lo, hi], color="0.6", lw=0.8, label="$t_{f,colloc} = t_{f,STO}$")
+    for sel, style, lab in (
+        (is_case & ~flag, {"marker": "o", "color": "#4c72b0"}, "printed case"),
+        (~is_case & ~flag, {"marker": "o", "mfc": "white", "mec": "0.4"}, "sweep point"),
+        (flag, {"marker": "o", "color": "#c44e52"}, "flagged: collocation lower"),
+    ):
+        if sel.any():
+            kw = {"ls": "none", "ms": 5, **style}
+            ax_tf.plot(tf_sto[sel], tf_c[sel], **kw, label=lab)
+            ax_d.errorbar(tf_sto[sel], diff[sel], yerr=err[sel], capsize=2, **kw)
+    for x, y, yd, f in zip(
+        tf_sto[is_case], tf_c[is_case], diff[is_case], ok["figure"][is_case], strict=True
+    ):
+        ax_tf.annotate(str(f), (x, y), xytext=(4, -9), textcoords="offset points", fontsize=7)
+        ax_d.annotate(str(f), (x, yd), xytext=(4, 3), textcoords="offset points", fontsize=7)
+    ax_tf.set_xlim(lo, hi)
+    ax_tf.set_ylim(lo, hi)
+    ax_tf.set_aspect("equal", adjustable="box")
+    ax_tf.set_ylabel(r"$t_f$, direct collocation")
+    ax_tf.grid(alpha=0.3)
+    ax_tf.legend(loc="upper left", fontsize=7, frameon=False)
+    ax_tf.tick_params(labelbottom=False)
+    n_fail = int((~crosscheck["colloc_success"].astype(bool)).sum())
+    N = sorted({int(n) for n in crosscheck["N"]})
+    ax_tf.set_title(
+        f"{len(crosscheck)} records, N = {', '.join(map(str, N))}"
+        + (f"; {n_fail} collocation failures (not drawn)" if n_fail else ""),
+        fontsize=9,
+    )
+    ax_d.axhspan(-AGREE_TOL, AGREE_TOL, color="#55a868", alpha=0.12, lw=0, label="|diff| <= 2e-3")
+    ax_d.axhline(FLAG_TOL, color="#c44e52", ls="--", lw=1.0, label="flag at mesh error + 1e-3")
+    ax_d.axhline(0.0, color="k", lw=0.5)
+    ax_d.set_yscale("symlog", linthresh=_SYMLOG_LINTHRESH)
+    span = np.abs(diff) + err
+    top = max(2.0 * AGREE_TOL, 3.0 * float(np.max(np.where(diff > 0, span, 0.0), initial=0.0)))
+    bottom = max(2.0 * AGREE_TOL, 3.0 * float(np.max(np.where(diff < 0, span, 0.0), initial=0.0)))
+    ax_d.set_ylim(-bottom, top)
+    ax_d.set_xlabel(r"$t_f$, STO")
+    ax_d.set_ylabel(r"$t_{f,STO} - t_{f,colloc}$ (symlog)")
+    ax_d.grid(alpha=0.3)
+    ax_d.legend(loc="lower left", fontsize=7, frameon=True, framealpha=0.85)
+    fig.suptitle(
+        "Cross-check: switch time optimization (STO) against direct collocation "
+        "(CasADi + IPOPT, piecewise constant controls)",
+        fontsize=11,
+    )
+    return fig
 
 
 TrajectoryFigure = Callable[[pd.DataFrame, Mapping[str, pd.DataFrame]], plt.Figure]

@@ -3,8 +3,10 @@
 :func:`report_markdown` turns the cases and sweeps tables (:mod:`sto.tables`) into a
 Markdown report: the printed values of every figure against the reproduced ones with their
 differences, the qualitative claims of Figs 4, 10 and 13 checked on the sweeps, the errata
-of the printed text, and what is not reproduced and why, with the certificate values. Pure:
-DataFrames in, text out.
+of the printed text, and what is not reproduced and why, with the certificate values; with
+the cross-check table (:mod:`sto.crosscheck`) also every case against direct collocation,
+each discrepancy explained from the data or said to be unexplained. Pure: DataFrames in,
+text out.
 """
 
 from __future__ import annotations
@@ -15,7 +17,15 @@ from collections.abc import Mapping, Sequence
 import numpy as np
 import pandas as pd
 
-__all__ = ["report_markdown", "compare_case", "check_claims", "ERRATA", "CLAIMED_REGIMES"]
+__all__ = [
+    "report_markdown",
+    "compare_case",
+    "check_claims",
+    "crosscheck_section",
+    "explain_crosscheck",
+    "ERRATA",
+    "CLAIMED_REGIMES",
+]
 
 #: Known errata of the printed text (shared/paper/README.md, "Known errata")
 ERRATA = (
@@ -54,6 +64,9 @@ MU2_RATIO = 1.20  # "about 20% higher" (Fig. 10)
 US05_RATIO = 1.05  # "only about 5% higher ... up to D = 3.8" (Fig. 13)
 RATIO_SLACK = 0.05  # a ratio within this of the text's counts as consistent
 D_KEY_DECIMALS = 6
+
+SATURATED = 1.0 - 1e-3  # |u| / bound above this: a bang-bang interval of the collocation
+SINGULAR_RUN = 3  # this many consecutive unsaturated intervals: an intermediate-control arc
 
 _CERT_COLUMNS = (
     "terminal_residual",
@@ -359,6 +372,242 @@ def check_claims(sweeps: pd.DataFrame, cases: pd.DataFrame) -> list[dict]:
     return out
 
 
+# -- the cross-check by direct collocation -------------------------------------------------
+def _intermediate_arc(row: Mapping, control: str = "u_s") -> tuple[int, float, float] | None:
+    """Longest run of unsaturated collocation intervals of ``control``: (count, t_start,
+    t_end), or None if shorter than :data:`SINGULAR_RUN` (a switch inside one interval
+    leaves one intermediate value, a singular arc many)."""
+    u = np.abs(np.asarray(row[f"{control}_colloc"], float))
+    if not len(u):
+        return None
+    u = u / float(row["us_max"] if control == "u_s" else row["ue_max"])
+    free = np.concatenate([[False], u < SATURATED, [False]]).astype(int)
+    edges = np.diff(free)
+    starts, ends = np.flatnonzero(edges == 1), np.flatnonzero(edges == -1)  # runs [k0, k1)
+    if not len(starts):
+        return None
+    j = int(np.argmax(ends - starts))
+    n, k0 = int(ends[j] - starts[j]), int(starts[j])
+    if n < SINGULAR_RUN:
+        return None
+    h = float(row["tf_colloc"]) / len(u)
+    return n, k0 * h, (k0 + n) * h
+
+
+def explain_crosscheck(row: Mapping, others: pd.DataFrame | None = None) -> str:
+    """Why a cross-check row disagrees (failed, flagged, or |diff| > AGREE_TOL), from the
+    row's own data; "unexplained" where the data give no reason.
+
+    ``others``: the other rows of the table, searched for a case whose STO tf is the lower
+    minimum the multistart found (Fig. 12 beside Fig. 11).
+    """
+    from .crosscheck import AGREE_TOL
+
+    if not bool(row["colloc_success"]):
+        return f"collocation did not converge from either start ({row['colloc_status']})"
+    diff = float(row["diff"])
+    warm = float(row["tf_colloc_warm"]) if _present(row.get("tf_colloc_warm")) else math.nan
+    chosen = str(row.get("sto_chosen") or "")
+    if diff > 0 and chosen.startswith("local minimum") and abs(row["tf_sto"] - warm) <= AGREE_TOL:
+        txt = (
+            f"by design, the record is the {chosen}; collocation started from it stays in it"
+            f" (tf = {warm:.5f}, tf_sto - tf_colloc_warm = "
+            f"{row['tf_sto'] - warm:+.1e}), and the multistart finds the lower minimum "
+            f"tf = {float(row['tf_colloc']):.5f}"
+        )
+        if others is not None and len(others):
+            same = others[
+                others["figure"].notna()
+                & (others["figure"] != row["figure"])
+                & np.isclose(others["mu"].astype(float), float(row["mu"]))
+                & np.isclose(others["us_max"].astype(float), float(row["us_max"]))
+                & np.isclose(others["ue_max"].astype(float), float(row["ue_max"]))
+                & np.isclose(others["D"].astype(float).fillna(-1.0), float(row["D"] or -2.0))
+                & (np.abs(others["tf_sto"].astype(float) - float(row["tf_colloc"])) <= AGREE_TOL)
+            ]
+            if len(same):
+                o = same.iloc[0]
+                txt += f", STO's Fig. {o['figure']} (tf_sto = {float(o['tf_sto']):.5f})"
+        return txt
+    if diff > 0:
+        arc = _intermediate_arc(row, "u_s")
+        if arc is not None and (row["regime"] == "singular" or arc[0] >= 2 * SINGULAR_RUN):
+            n, a, b = arc
+            return (
+                f"singular shoulder arc: collocation holds u_s at intermediate values on {n} "
+                f"consecutive intervals (t = {a:.2f} to {b:.2f}), where STO's regime is "
+                f"'{row['regime']}'; bang-bang control with finitely many switches approaches "
+                f"the singular-arc tf only from above, so STO's tf is higher by {diff:.1e} "
+                "(the paper: the number of switches is not unique, a ~1% effect on tf)"
+            )
+        if row["colloc_start"] == "multistart" and warm - float(row["tf_colloc"]) > AGREE_TOL:
+            return (
+                f"unexplained: the multistart found a lower minimum ({row['tf_colloc']:.5f}) "
+                f"than STO's record; STO may have missed it"
+            )
+        return "unexplained: collocation is lower than STO on the same minimum"
+    return (
+        f"collocation is higher by {-diff:.1e}: both of its starts converged to a worse "
+        "minimum or its mesh is too coarse for this trajectory (an upper bound, not a "
+        "contradiction)"
+    )
+
+
+def _every(k) -> str:
+    """'every', 'every 2nd', 'every 3rd', 'every 5th' (of the sweep points)."""
+    try:
+        k = int(k)
+    except (TypeError, ValueError):
+        return "a subset of every"
+    if k <= 1:
+        return "every"
+    suffix = "th" if 10 <= k % 100 <= 20 else {1: "st", 2: "nd", 3: "rd"}.get(k % 10, "th")
+    return f"every {k}{suffix}"
+
+
+def _cc_row(r: Mapping) -> list[str]:
+    return [
+        _num(r["tf_sto"], ".5f"),
+        _num(r["tf_colloc"], ".5f"),
+        _num(r.get("tf_colloc_warm"), ".5f"),
+        _num(r.get("tf_colloc_multistart"), ".5f"),
+        str(r.get("colloc_start") or "-"),
+        f"{float(r['diff']):+.1e}" if _present(r.get("diff")) else "-",
+        _sci(r.get("mesh_error")),
+        "yes" if bool(r["colloc_success"]) else "**no**",
+        "**yes**" if bool(r["flag_lower"]) else "no",
+    ]
+
+
+_CC_HEADER = [
+    "tf STO",
+    "tf colloc",
+    "warm",
+    "multistart",
+    "kept",
+    "tf_sto - tf_colloc",
+    "mesh error",
+    "converged",
+    "flag",
+]
+
+
+def crosscheck_section(crosscheck: pd.DataFrame, meta: Mapping[str, str] | None = None) -> list:
+    """Lines of the report's "Cross-check by direct collocation" section."""
+    from .crosscheck import AGREE_TOL, FLAG_TOL
+
+    meta = dict(meta or {})
+    Ns = sorted({int(n) for n in crosscheck["N"]}) if len(crosscheck) else []
+    N_txt = ", ".join(map(str, Ns)) or meta.get("N", "?")
+    lines = [
+        "## Cross-check by direct collocation",
+        "",
+        f"Every case and {_every(meta.get('sweep_every'))} sweep point solved again by direct "
+        "transcription (`sto.collocation`: the arm re-implemented in CasADi, multiple "
+        f"shooting with RK4, piecewise constant controls on N = {N_txt} intervals, IPOPT), "
+        "from the STO record (warm) and from the default multistart; the better is kept. "
+        "Its mesh error is |tf_N - tf_2N| (mesh "
+        f"{meta.get('mesh_error_method', 'doubling')}). A converged transcription is a "
+        "feasible control up to its integration error, so its tf bounds the continuous "
+        "minimum of its local minimum from above; a row is flagged where collocation is "
+        f"lower than STO by more than its mesh error + {FLAG_TOL:g}. No row is left out. "
+        "Figure: [crosscheck.png](crosscheck.png) ([PDF](crosscheck.pdf)).",
+        "",
+    ]
+    cases = crosscheck[crosscheck["figure"].notna()].copy()
+    cases = cases.iloc[
+        sorted(range(len(cases)), key=lambda i: _figure_key(cases["figure"].iloc[i]))
+    ]
+    sweeps = crosscheck[crosscheck["figure"].isna()].sort_values(["mu", "us_max", "ue_max", "D"])
+    if len(cases):
+        lines += [
+            _table(
+                ["Fig.", "D/L", "regime", *_CC_HEADER],
+                [
+                    [r["figure"], _num(r["D"], ".4g"), r["regime"], *_cc_row(r)]
+                    for _, r in cases.iterrows()
+                ],
+            ),
+            "",
+        ]
+        ok = cases[cases["colloc_success"].astype(bool)]
+        bad = cases[
+            ~cases["colloc_success"].astype(bool)
+            | cases["flag_lower"].astype(bool)
+            | (cases["diff"].abs() > AGREE_TOL)
+        ]
+        worst = ok.loc[ok["diff"].abs().idxmax()] if len(ok) else None
+        worst_txt = (
+            f" The largest |tf_sto - tf_colloc| is {abs(float(worst['diff'])):.1e} (Fig. "
+            f"{worst['figure']})."
+            if worst is not None
+            else ""
+        )
+        if bad.empty:
+            lines += [
+                f"**Agreement.** Every printed case agrees: |tf_sto - tf_colloc| <= "
+                f"{AGREE_TOL:g} at N = {N_txt}, and collocation is never lower than STO by "
+                f"more than {FLAG_TOL:g}.{worst_txt}",
+                "",
+            ]
+        else:
+            lines += [
+                f"**Agreement.** {len(cases) - len(bad)} of {len(cases)} printed cases agree "
+                f"(|tf_sto - tf_colloc| <= {AGREE_TOL:g} at N = {N_txt}, collocation never "
+                f"lower by more than its mesh error + {FLAG_TOL:g}).{worst_txt} The others:",
+                "",
+            ]
+            lines += [
+                f"- Fig. {r['figure']} (tf_sto - tf_colloc = {float(r['diff']):+.1e}"
+                f"{', flagged' if bool(r['flag_lower']) else ''}): "
+                f"{explain_crosscheck(r, crosscheck)}."
+                for _, r in bad.iterrows()
+            ]
+            lines.append("")
+    if len(sweeps):
+        ok = sweeps[sweeps["colloc_success"].astype(bool)]
+        n_agree = int((ok["diff"].abs() <= AGREE_TOL).sum())
+        n_flag = int(sweeps["flag_lower"].astype(bool).sum())
+        n_fail = len(sweeps) - len(ok)
+        lines += [
+            f"Sweep points: {len(sweeps)} checked; {n_agree} agree within {AGREE_TOL:g}, "
+            f"{n_flag} flagged, {n_fail} without a converged collocation"
+            + (f"; largest |tf_sto - tf_colloc| = {ok['diff'].abs().max():.1e}" if len(ok) else "")
+            + ".",
+            "",
+            _table(
+                ["mu", "us_max", "ue_max", "D/L", "regime", *_CC_HEADER],
+                [
+                    [
+                        f"{r['mu']:g}",
+                        f"{r['us_max']:g}",
+                        f"{r['ue_max']:g}",
+                        _num(r["D"], ".2f"),
+                        r["regime"],
+                        *_cc_row(r),
+                    ]
+                    for _, r in sweeps.iterrows()
+                ],
+            ),
+            "",
+        ]
+        bad = sweeps[
+            ~sweeps["colloc_success"].astype(bool)
+            | sweeps["flag_lower"].astype(bool)
+            | (sweeps["diff"].abs() > AGREE_TOL)
+        ]
+        lines += [
+            f"- D/L = {float(r['D']):.2f}, mu = {r['mu']:g}, us_max = {r['us_max']:g} "
+            f"(tf_sto - tf_colloc = {float(r['diff']):+.1e}): {explain_crosscheck(r)}."
+            for _, r in bad.iterrows()
+        ]
+        if len(bad):
+            lines.append("")
+    if meta.get("skipped"):
+        lines += [f"Not cross-checked (no standard problem): {meta['skipped']}.", ""]
+    return lines
+
+
 # -- the report --------------------------------------------------------------------------------
 def _not_reproduced(cases: pd.DataFrame, tolerance: float) -> list[list[str]]:
     rows = []
@@ -406,12 +655,16 @@ def report_markdown(
     sweeps: pd.DataFrame,
     meta: Mapping[str, str] | None = None,
     tolerance: float = 0.01,
+    crosscheck: pd.DataFrame | None = None,
+    crosscheck_meta: Mapping[str, str] | None = None,
 ) -> str:
     """The Markdown report of the cases and sweeps tables.
 
     ``meta`` is the file metadata of the cases table (package version, config hash);
     ``tolerance`` the largest |reproduced - printed| counted as reproduced (the printed
-    values have two decimals).
+    values have two decimals); ``crosscheck`` (optional) the table of ``sto crosscheck``
+    (:data:`sto.tables.CROSSCHECK_SCHEMA`) with its file metadata ``crosscheck_meta``: adds
+    the section "Cross-check by direct collocation".
     """
     meta = dict(meta or {})
     cases = cases.copy()
@@ -451,6 +704,15 @@ def report_markdown(
         f"passed): {n_conv}",
         f"- printed numbers compared: {n_cmp}; reproduced within {tolerance:g}: {n_ok}",
         f"- sweep points: {len(sweeps)}; certified: {s_conv}",
+    ]
+    if crosscheck is not None:
+        n_flag = int(crosscheck["flag_lower"].astype(bool).sum()) if len(crosscheck) else 0
+        n_ok = int(crosscheck["colloc_success"].astype(bool).sum()) if len(crosscheck) else 0
+        lines.append(
+            f"- cross-checked by direct collocation: {len(crosscheck)} records, {n_ok} "
+            f"converged, {n_flag} flagged (collocation lower than STO; see below)"
+        )
+    lines += [
         "",
     ]
 
@@ -592,6 +854,9 @@ def report_markdown(
         ]
     else:
         lines += ["Every sweep point is certified.", ""]
+
+    if crosscheck is not None:
+        lines += crosscheck_section(crosscheck, crosscheck_meta)
 
     # figures
     lines += ["## Figures", ""]

@@ -28,17 +28,24 @@ from dataclasses import dataclass
 import numpy as np
 
 from .api import best_result, to_solution
-from .pontryagin import Tolerances
+from .pontryagin import Tolerances, certify
 from .problems import FixedEndpoints, GivenDistance, Problem
-from .simulate import H_MAX, Structure
+from .simulate import H_MAX, Structure, evaluate, grid_count
 from .solution import Guess, Solution
-from .sto import DEFAULT_METHOD, StructureResult, sign_patterns, solve_structure
+from .sto import (
+    DEFAULT_METHOD,
+    StructureResult,
+    insert_pairs,
+    sign_patterns,
+    solve_structure,
+)
 from .symmetry import canonical
 
 __all__ = ["global_search", "template_starts", "Start"]
 
 SAME_TF = 1e-6  # two minima with tf this close (relative) and as many switches are one
 SAME_SINGULAR_TF = 1e-3
+SINGULAR_REFINE = 2  # rounds of phase 3
 REFINE = 3  # candidates (Eq. 21 violated) refined by switch insertion, at most
 REFINE_MARGIN = 0.03  # ... and only those within 3% of the best certified tf: inserting
 # switches lowers tf by about 1% in the singular cases (the paper: "~1% change in tf")
@@ -244,6 +251,40 @@ def global_search(
         except (np.linalg.LinAlgError, ValueError, FloatingPointError):
             continue
         record(r2, f"{name} + inserted switches")
+    # Phase 3: where the best minimum has a singular-arc candidate (|H_ui| ~ 0 on a long
+    # interval, excluded from the Eq. (21) check), a switch pair inside it may still
+    # lower tf (Fig. 12: three shoulder switches -> five, 3.567775 -> 3.567549).
+    for _ in range(SINGULAR_REFINE):
+        if not minima:
+            break
+        r = min((m[1] for m in minima), key=lambda r: r.tf)
+        if not r.certificate.singular_arcs:
+            break
+        tried_here = []
+        # the result and its canonical image: the SQP path from the inserted pair differs
+        _, st_c, z_c = canonical(problem, r.structure, r.z, r.evaluation.xf)
+        for st0, z0 in ((r.structure, r.z), (st_c, z_c)):
+            hist = r.history
+            if st0 is not r.structure:
+                ev0 = evaluate(problem, st0, z0, grid_count(z0[-1], h_max))
+                hist = certify(problem, st0, ev0, tol)[1]
+            st2, z2, added = insert_pairs(st0, z0, hist, tol.switching)
+            if not added:
+                continue
+            try:
+                r2 = solve_structure(problem, st2, z2, method=method, tol=tol, h_max=h_max)
+            except (np.linalg.LinAlgError, ValueError, FloatingPointError):
+                continue
+            say(
+                f"pair inserted in a singular-arc candidate: tf {r.tf:.6f} -> {r2.tf:.6f} "
+                f"({'certified' if r2.certificate.passed else r2.certificate.failed})"
+            )
+            if r2.certificate.passed:
+                tried_here.append(r2)
+        better = [r2 for r2 in tried_here if r2.tf < r.tf - SAME_TF * r.tf]
+        if not better:
+            break
+        record(min(better, key=lambda x: x.tf), "switch pair inserted in a singular-arc candidate")
     if minima:
         best = min((m[1] for m in minima), key=lambda r: r.tf)
     else:

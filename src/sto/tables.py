@@ -1,6 +1,6 @@
 """Parquet tables of the pipeline: schemas, rows from JSON records, readers and writers.
 
-Three tables, tidy, with the column names of ``shared/paper/published_values.csv`` where
+Four tables, tidy, with the column names of ``shared/paper/published_values.csv`` where
 they overlap (``figure``, ``problem``, ``mu``, ``us_max``, ``ue_max``, ``D``, ``ths_f_deg``,
 ``the_f_deg``, ``tf``, ``ts``, ``te``), switch times as ``list<double>`` columns:
 
@@ -10,7 +10,9 @@ they overlap (``figure``, ``problem``, ``mu``, ``us_max``, ``ue_max``, ``D``, ``
   ``ts_printed``, ``te_printed``; null where the paper prints nothing);
 - ``results/sweeps.parquet`` (:data:`SWEEPS_SCHEMA`): one row per (mu, us_max, ue_max, D);
 - ``results/histories/<case>.parquet`` (:data:`HISTORY_SCHEMA`): the time history of one
-  case, sampled at the RK4 nodes of its certificate (states, controls, H_u and H).
+  case, sampled at the RK4 nodes of its certificate (states, controls, H_u and H);
+- ``results/crosscheck.parquet`` (:data:`CROSSCHECK_SCHEMA`): every case and a subset of the
+  sweep points solved again by direct collocation (:mod:`sto.crosscheck`).
 
 The input records are the JSON objects of :meth:`sto.Solution.to_dict` plus ``figure``,
 ``regime`` and ``local_minima`` where present. Every table carries the package version and
@@ -36,6 +38,7 @@ __all__ = [
     "CASES_SCHEMA",
     "SWEEPS_SCHEMA",
     "HISTORY_SCHEMA",
+    "CROSSCHECK_SCHEMA",
     "REGIMES",
     "regime",
     "config_hash",
@@ -47,6 +50,7 @@ __all__ = [
     "cases_table",
     "sweeps_table",
     "history_table",
+    "crosscheck_table",
     "problem_from_record",
     "guess_from_record",
     "write_table",
@@ -141,6 +145,43 @@ HISTORY_SCHEMA = pa.schema(
             "H_ue",
             "H",
         )
+    ]
+)
+
+#: direct collocation against STO, one row per record (sto.crosscheck.crosscheck_record)
+CROSSCHECK_SCHEMA = pa.schema(
+    [
+        pa.field("figure", pa.string()),  # null for a sweep point
+        pa.field("source", pa.string(), nullable=False),  # record file (and [index])
+        pa.field("problem", pa.string(), nullable=False),
+        pa.field("regime", pa.string(), nullable=False),  # of the STO record
+        pa.field("sto_status", pa.string(), nullable=False),
+        pa.field("sto_chosen", pa.string()),  # `sto case`: global optimum or local minimum
+        pa.field("mu", pa.float64(), nullable=False),
+        pa.field("us_max", pa.float64(), nullable=False),
+        pa.field("ue_max", pa.float64(), nullable=False),
+        pa.field("D", pa.float64()),
+        pa.field("ths0_deg", pa.float64()),
+        pa.field("the0_deg", pa.float64()),
+        pa.field("ths_f_deg", pa.float64()),
+        pa.field("the_f_deg", pa.float64()),
+        pa.field("tf_sto", pa.float64(), nullable=False),
+        pa.field("tf_colloc", pa.float64()),  # the better of the two starts (NaN: failed)
+        pa.field("tf_colloc_warm", pa.float64()),  # NaN where that start failed
+        pa.field("tf_colloc_multistart", pa.float64()),
+        pa.field("colloc_start", pa.string()),  # "warm" or "multistart"
+        pa.field("theta_e0_colloc", pa.float64()),  # rad
+        pa.field("N", pa.int32(), nullable=False),
+        pa.field("mesh_error", pa.float64()),  # |tf_N - tf_2N|, NaN if the 2N solve failed
+        pa.field("colloc_seconds", pa.float64(), nullable=False),  # both starts
+        pa.field("colloc_seconds_warm", pa.float64(), nullable=False),
+        pa.field("colloc_seconds_multistart", pa.float64(), nullable=False),
+        pa.field("colloc_success", pa.bool_(), nullable=False),
+        pa.field("colloc_status", pa.string(), nullable=False),
+        pa.field("u_s_colloc", pa.list_(pa.float64()), nullable=False),  # N interval values
+        pa.field("u_e_colloc", pa.list_(pa.float64()), nullable=False),
+        pa.field("diff", pa.float64()),  # tf_sto - tf_colloc
+        pa.field("flag_lower", pa.bool_(), nullable=False),
     ]
 )
 
@@ -484,6 +525,16 @@ def history_table(sol, figure: str = "", config: str = "") -> pa.Table:
     schema = HISTORY_SCHEMA.with_metadata(_metadata("history", config, extra))
     arrays = [pa.array(np.asarray(cols[f.name], float)) for f in HISTORY_SCHEMA]
     return pa.Table.from_arrays(arrays, schema=schema)
+
+
+def crosscheck_table(rows: list[dict], config: str = "", extra: Mapping | None = None) -> pa.Table:
+    """The cross-check table of ``rows`` (:func:`sto.crosscheck.crosscheck_records`).
+
+    ``extra`` goes into the file metadata beside the package version and the config hash
+    (the cross-check stores ``N``, ``mesh_error_method``, ``flag_tol`` and ``skipped``).
+    """
+    schema = CROSSCHECK_SCHEMA.with_metadata(_metadata("crosscheck", config, extra))
+    return pa.Table.from_pylist(rows, schema=schema)
 
 
 # -- I/O ---------------------------------------------------------------------------------------

@@ -1,11 +1,14 @@
-# The reproduction report: printed against reproduced numbers, errata, what is not reproduced.
+# The reproduction report: printed against reproduced numbers, errata, what is not reproduced,
+# the cross-check by direct collocation.
 
 
 rule report:
     input:
         cases="results/cases.parquet",
         sweeps="results/sweeps.parquet",
+        crosscheck="results/crosscheck.parquet",
         figures=expand("paper_figures/{name}.png", name=FIGURE_NAMES),
+        crosscheck_figure="paper_figures/crosscheck.png",
     output:
         "paper_figures/REPORT.md",
     log:
@@ -18,4 +21,4 @@ rule report:
         runtime=5,
     shell:
         "sto report --cases {input.cases} --sweeps {input.sweeps}"
-        " --tolerance {params.tolerance} --out {output} 2> {log}"
+        " --crosscheck {input.crosscheck} --tolerance {params.tolerance} --out {output} 2> {log}"

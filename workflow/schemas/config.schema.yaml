@@ -144,6 +144,30 @@ properties:
         maximum: 2000
         default: 200
         description: Resolution of the PNG figures, dots per inch (the PDF is vector).
+  crosscheck:
+    type: object
+    additionalProperties: false
+    default: {}
+    description: >
+      Options of the crosscheck rule: every case and a subset of the sweep points solved
+      again by direct collocation (sto.collocation, CasADi + IPOPT, piecewise constant
+      controls), compared with STO in results/crosscheck.parquet.
+    properties:
+      N:
+        type: integer
+        minimum: 10
+        maximum: 2000
+        default: 200
+        description: >
+          Mesh intervals of the collocation (tf / N each). The mesh error is estimated by
+          one more solve on 2N intervals, |tf_N - tf_2N|.
+      sweep_every:
+        type: integer
+        minimum: 1
+        default: 5
+        description: >
+          Cross-check every K-th point of each sweep set (the 1st, (K+1)-th, ...); 1 checks
+          every point.
   report:
     type: object
     additionalProperties: false

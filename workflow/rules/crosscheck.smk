@@ -1,0 +1,46 @@
+# Independent cross-check: every case and every K-th sweep point solved again by direct
+# collocation (CasADi + IPOPT, sto.collocation), and the figure comparing it with STO.
+
+
+rule crosscheck:
+    input:
+        cases=expand("results/cases/{case}.json", case=CASES),
+        sweeps=expand("results/sweeps/{sweep}.json", sweep=SWEEPS),
+    output:
+        "results/crosscheck.parquet",
+    log:
+        "logs/crosscheck.log",
+    params:
+        N=config["crosscheck"]["N"],
+        sweep_every=config["crosscheck"]["sweep_every"],
+        config_hash=CONFIG_HASH,
+    threads: 1
+    resources:
+        mem_mb=2000,
+        runtime=30,
+    shell:
+        "sto crosscheck --cases {input.cases} --sweeps {input.sweeps}"
+        " --sweep-every {params.sweep_every} --N {params.N}"
+        " --config-hash {params.config_hash} --out {output} 2> {log}"
+
+
+# STO's bang-bang controls of Figs 7 and 9 with the collocation controls overlaid; tf of
+# both methods for every cross-checked record
+rule crosscheck_figure:
+    input:
+        cases="results/cases.parquet",
+        crosscheck="results/crosscheck.parquet",
+    output:
+        png="paper_figures/crosscheck.png",
+        pdf="paper_figures/crosscheck.pdf",
+    log:
+        "logs/figures/crosscheck.log",
+    params:
+        dpi=config["figures"]["dpi"],
+    threads: 1
+    resources:
+        mem_mb=1000,
+        runtime=5,
+    shell:
+        "sto figure crosscheck --cases {input.cases} --crosscheck {input.crosscheck}"
+        " --out {output.png} --dpi {params.dpi} 2> {log}"
