@@ -1,0 +1,19 @@
+# CI-sized run for the regression tests (tests/regression): every case, every rule, and
+# sweeps coarse enough to be quick (D/L = 0.2 to 4.0 in steps of 0.2) but fine enough to
+# check the paper's claims on Figs 4, 10 and 13 (each regime has points in it).
+#
+#   snakemake -j2 --configfile config/ci.yaml
+#
+# Merged over config/config.yaml: the cases of the full run are kept.
+
+sweeps:
+  mu1_us1: {mu: 1, us_max: 1, ue_max: 1, d_start: 0.2, d_stop: 4.0, d_step: 0.2}
+  mu2_us1: {mu: 2, us_max: 1, ue_max: 1, d_start: 0.2, d_stop: 4.0, d_step: 0.2}
+  mu1_us05: {mu: 1, us_max: 0.5, ue_max: 1, d_start: 0.2, d_stop: 4.0, d_step: 0.2}
+
+figures:
+  dpi: 72
+
+crosscheck:
+  N: 100
+  sweep_every: 5

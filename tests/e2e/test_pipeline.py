@@ -1,0 +1,154 @@
+"""End to end: the Snakemake workflow on config/smoke.yaml in a temporary copy of the repo.
+
+Runs in CI (not marked slow): every rule and every figure, three distances per sweep set,
+the cross-check by direct collocation on a coarse mesh (N = 40, one sweep point per set),
+within SMOKE_BUDGET_S (90 s; env STO_SMOKE_BUDGET_S). Also: a bad config stops before any
+job, naming the key, and ``snakemake --lint`` says nothing but the conda/container hint.
+"""
+
+from __future__ import annotations
+
+import os
+
+import pyarrow.parquet as pq
+import pytest
+
+from sto import tables
+from sto.cli_pipeline import CROSSCHECK_FIGURE, FIGURE_NAMES
+from sto.published import published_cases
+
+SMOKE_BUDGET_S = float(os.environ.get("STO_SMOKE_BUDGET_S", "90"))  # wall time, 2 cores
+CONDA_HINT = "Specify a conda environment or container"
+
+
+@pytest.fixture(scope="module")
+def smoke(pipeline_run):
+    """The smoke run: (work directory, wall time in s); tests/conftest.py runs it."""
+    return pipeline_run("config/smoke.yaml")
+
+
+@pytest.fixture
+def snakemake(snakemake_runner):
+    return snakemake_runner
+
+
+@pytest.fixture
+def copy_workflow(workflow_copier):
+    return workflow_copier
+
+
+def case_ids() -> list[str]:
+    return [tables.case_id(c.figure) for c in published_cases()]
+
+
+def test_smoke_run_within_budget(smoke):
+    _, elapsed = smoke
+    print(f"smoke run: {elapsed:.1f} s")
+    assert elapsed < SMOKE_BUDGET_S
+
+
+def test_every_target_exists(smoke):
+    work, _ = smoke
+    targets = ["results/cases.parquet", "results/sweeps.parquet", "paper_figures/REPORT.md"]
+    targets += [f"results/histories/{c}.parquet" for c in case_ids()]
+    targets += [f"results/cases/{c}.json" for c in case_ids()]
+    targets += [f"results/seeds/{c}.json" for c in case_ids()]
+    targets += [f"results/sweeps/{s}.json" for s in ("mu1_us1", "mu2_us1", "mu1_us05")]
+    targets += [f"paper_figures/{n}.{ext}" for n in FIGURE_NAMES for ext in ("png", "pdf")]
+    targets += ["results/crosscheck.parquet"]
+    targets += [f"paper_figures/{CROSSCHECK_FIGURE}.{ext}" for ext in ("png", "pdf")]
+    missing = [t for t in targets if not (work / t).is_file() or (work / t).stat().st_size == 0]
+    assert not missing
+
+
+def test_table_schemas_and_metadata(smoke):
+    work, _ = smoke
+    hashes = set()
+    for name, schema in (("cases", tables.CASES_SCHEMA), ("sweeps", tables.SWEEPS_SCHEMA)):
+        path = work / "results" / f"{name}.parquet"
+        assert pq.read_schema(path).remove_metadata().equals(schema), name
+        meta = tables.table_metadata(path)
+        assert meta["table"] == name and meta["sto_version"]
+        hashes.add(meta["config_hash"])
+    (h,) = hashes
+    assert len(h) == 16
+    cases = tables.read_table(work / "results" / "cases.parquet", tables.CASES_SCHEMA)
+    assert sorted(cases["figure"]) == sorted(c.figure for c in published_cases())
+    assert cases["tf_printed"].notna().all()
+    sweeps = tables.read_table(work / "results" / "sweeps.parquet", tables.SWEEPS_SCHEMA)
+    sets = sweeps.groupby(["mu", "us_max", "ue_max"]).size().to_dict()
+    assert sets == {(1.0, 0.5, 1.0): 3, (1.0, 1.0, 1.0): 3, (2.0, 1.0, 1.0): 3}
+    assert sorted(set(sweeps["D"].round(6))) == [1.4, 2.6, 3.8]
+    path = work / "results" / "crosscheck.parquet"
+    assert pq.read_schema(path).remove_metadata().equals(tables.CROSSCHECK_SCHEMA)
+    meta = tables.table_metadata(path)
+    assert meta["table"] == "crosscheck" and meta["config_hash"] == h and meta["sto_version"]
+    assert (meta["N"], meta["sweep_every"], meta["mesh_error_method"]) == ("40", "3", "doubling")
+
+
+def test_crosscheck_covers_every_case(smoke):
+    """Every printed case with a standard problem is cross-checked (Fig. 15's are skipped
+    and named while its case is unstated), plus the first point of each sweep set."""
+    work, _ = smoke
+    path = work / "results" / "crosscheck.parquet"
+    cc = tables.read_table(path, tables.CROSSCHECK_SCHEMA)
+    skipped = tables.table_metadata(path)["skipped"]
+    for c in published_cases():
+        assert c.figure in set(cc["figure"].dropna()) or f"{c.figure}: " in skipped
+    sweep_rows = cc[cc["figure"].isna()]
+    assert sorted(sweep_rows["D"].round(6)) == [1.4, 1.4, 1.4]
+    assert cc["colloc_success"].all()
+    assert (cc["N"] == 40).all()
+
+
+def test_history_schemas(smoke):
+    work, _ = smoke
+    cases = tables.read_table(work / "results" / "cases.parquet").set_index("figure")
+    for c in published_cases():
+        path = work / "results" / "histories" / f"{tables.case_id(c.figure)}.parquet"
+        assert pq.read_schema(path).remove_metadata().equals(tables.HISTORY_SCHEMA)
+        meta = tables.table_metadata(path)
+        assert meta["figure"] == c.figure
+        assert float(meta["tf"]) == pytest.approx(cases.loc[c.figure, "tf"], abs=1e-6)
+
+
+def test_report_lists_every_printed_case(smoke):
+    work, _ = smoke
+    text = (work / "paper_figures" / "REPORT.md").read_text()
+    for c in published_cases():
+        assert f"| {c.figure} | tf | {c.tf:.4f} |" in text
+    assert "## Cross-check by direct collocation" in text
+    assert "[crosscheck.png](crosscheck.png)" in text
+
+
+@pytest.mark.parametrize(
+    ("yaml", "key"),
+    [
+        ("sweeps:\n  mu1_us1: {d_step: 0}\n", "d_step"),
+        ("sweeps:\n  mu1_us1: {d_step: -0.1}\n", "d_step"),
+        ("sweeps:\n  mu2_us1: {mu: 0}\n", "mu"),
+        ("cases:\n  fig05: {figure: '5', distance: 1.4, mu: -1}\n", "mu"),
+        ("sweeps:\n  mu1_us1: {colour: red}\n", "colour"),
+        ("figurez: {dpi: 100}\n", "figurez"),
+        ("crosscheck: {sweep_every: 0}\n", "sweep_every"),
+        ("crosscheck: {N: 2.5}\n", "N"),
+        ("sweeps:\n  mu1_us1: {d_start: 3.0, d_stop: 2.0}\n", "d_stop"),
+    ],
+)
+def test_bad_config_stops_before_any_job(tmp_path, yaml, key, snakemake, copy_workflow):
+    work = copy_workflow(tmp_path)
+    (work / "bad.yaml").write_text(yaml)
+    res = snakemake(work, "-j2", "--configfile", "bad.yaml")
+    assert res.returncode != 0
+    assert key in res.stderr
+    assert "validating config" in res.stderr or "InputError" in res.stderr
+    assert not (work / "results").exists() and not (work / "logs").exists()
+
+
+def test_lint_clean_but_for_the_conda_hint(tmp_path, snakemake, copy_workflow):
+    work = copy_workflow(tmp_path)
+    res = snakemake(work, "--lint", "--configfile", "config/smoke.yaml")
+    out = res.stdout + res.stderr
+    lints = [line.strip() for line in out.splitlines() if line.strip().startswith("* ")]
+    assert lints, out[-2000:]  # the linter ran
+    assert all(line.startswith(f"* {CONDA_HINT}") for line in lints), lints
