@@ -30,6 +30,10 @@ __all__ = ["TwoLinkArm", "tip_position", "distance", "mass_matrix"]
 
 OMEGA_S, OMEGA_E, THETA_E, THETA_S = 0, 1, 2, 3
 
+# The constant term of the denominator of Eqs (1)-(2), det M = 7/36 + 2/3 mu + (mu + 1/2)^2
+# sin^2 theta_e; one name for every kernel below (numba freezes it at compile time).
+DEN0 = 7.0 / 36.0
+
 
 # -- Eqs (1)-(4), compiled ---------------------------------------------------------------
 @nb.njit(cache=True, fastmath=False)
@@ -41,7 +45,7 @@ def _rhs(x, us, ue, mu):
     b = mu + 4.0 / 3.0
     s = math.sin(the)
     c = math.cos(the)
-    den = 7.0 / 36.0 + 2.0 / 3.0 * mu + k * k * s * s  # denominator of Eqs (1)-(2)
+    den = DEN0 + 2.0 / 3.0 * mu + k * k * s * s  # denominator of Eqs (1)-(2)
     n1 = k * k * s * c * ws * ws + k * a * s * we * we + a * us - (a + k * c) * ue  # Eq. (1)
     n2 = -k * b * s * ws * ws - k * k * s * c * we * we - k * c * us + (b + k * c) * ue  # (2)
     out = np.empty(4)
@@ -62,7 +66,7 @@ def _jac(x, us, ue, mu):
     s = math.sin(the)
     c = math.cos(the)
     c2 = c * c - s * s
-    den = 7.0 / 36.0 + 2.0 / 3.0 * mu + k * k * s * s
+    den = DEN0 + 2.0 / 3.0 * mu + k * k * s * s
     dden = 2.0 * k * k * s * c
     n1 = k * k * s * c * ws * ws + k * a * s * we * we + a * us - (a + k * c) * ue
     n2 = -k * b * s * ws * ws - k * k * s * c * we * we - k * c * us + (b + k * c) * ue
@@ -91,7 +95,7 @@ def _aug_rhs(y, us, ue, mu, out, stm):
     b = mu + 4.0 / 3.0
     s = math.sin(the)
     c = math.cos(the)
-    den = 7.0 / 36.0 + 2.0 / 3.0 * mu + k * k * s * s  # denominator of Eqs (1)-(2)
+    den = DEN0 + 2.0 / 3.0 * mu + k * k * s * s  # denominator of Eqs (1)-(2)
     n1 = k * k * s * c * ws * ws + k * a * s * we * we + a * us - (a + k * c) * ue  # Eq. (1)
     n2 = -k * b * s * ws * ws - k * k * s * c * we * we - k * c * us + (b + k * c) * ue  # (2)
     out[0] = n1 / den
@@ -234,7 +238,7 @@ def _costate_rhs(y, us, ue, mu, out, f):
     s = math.sin(the)
     c = math.cos(the)
     c2 = c * c - s * s
-    den = 7.0 / 36.0 + 2.0 / 3.0 * mu + k * k * s * s
+    den = DEN0 + 2.0 / 3.0 * mu + k * k * s * s
     dden = 2.0 * k * k * s * c
     n1 = k * k * s * c * ws * ws + k * a * s * we * we + a * us - (a + k * c) * ue
     n2 = -k * b * s * ws * ws - k * k * s * c * we * we - k * c * us + (b + k * c) * ue
@@ -345,7 +349,7 @@ class TwoLinkArm(BangBangSystem):
         mu = self.mu
         k, a, b = mu + 0.5, mu + 1.0 / 3.0, mu + 4.0 / 3.0
         s, c = math.sin(x[THETA_E]), math.cos(x[THETA_E])
-        den = 7.0 / 36.0 + 2.0 / 3.0 * mu + k * k * s * s
+        den = DEN0 + 2.0 / 3.0 * mu + k * k * s * s
         return np.array(
             [
                 [a / den, -(a + k * c) / den],
@@ -362,7 +366,7 @@ class TwoLinkArm(BangBangSystem):
         k, a, b = self.mu + 0.5, self.mu + 1.0 / 3.0, self.mu + 4.0 / 3.0
         ws, we, the = X[:, 0], X[:, 1], X[:, 2]
         s, c = np.sin(the), np.cos(the)
-        den = 7.0 / 36.0 + 2.0 / 3.0 * self.mu + k * k * s * s
+        den = DEN0 + 2.0 / 3.0 * self.mu + k * k * s * s
         out = np.empty_like(X)
         out[:, 0] = (k * k * s * c * ws**2 + k * a * s * we**2) / den  # Eq. (1), drift
         out[:, 1] = (-k * b * s * ws**2 - k * k * s * c * we**2) / den  # Eq. (2), drift
@@ -376,7 +380,7 @@ class TwoLinkArm(BangBangSystem):
         mu = self.mu
         k, a, b = mu + 0.5, mu + 1.0 / 3.0, mu + 4.0 / 3.0
         s, c = np.sin(X[:, 2]), np.cos(X[:, 2])
-        den = 7.0 / 36.0 + 2.0 / 3.0 * mu + k * k * s * s
+        den = DEN0 + 2.0 / 3.0 * mu + k * k * s * s
         out = np.zeros((len(X), 4, 2))
         out[:, 0, 0] = a / den
         out[:, 0, 1] = -(a + k * c) / den

@@ -51,7 +51,7 @@ import numba as nb
 import numpy as np
 
 from .errors import InputError, check_number
-from .model import TwoLinkArm, _jac, _rhs
+from .model import DEN0, TwoLinkArm, _jac, _rhs
 from .problems import GivenDistance, Problem
 from .solution import Guess
 
@@ -73,7 +73,7 @@ def _arm_fu(x, mu, bs, be):
     b = mu + 4.0 / 3.0
     s = math.sin(x[2])
     c = math.cos(x[2])
-    den = 7.0 / 36.0 + 2.0 / 3.0 * mu + k * k * s * s
+    den = DEN0 + 2.0 / 3.0 * mu + k * k * s * s
     out = np.zeros((4, 2))
     out[0, 0] = a / den * bs
     out[0, 1] = -(a + k * c) / den * be

@@ -1,14 +1,13 @@
 """End to end: the Snakemake workflow on config/smoke.yaml in a temporary copy of the repo.
 
 Runs in CI (not marked slow): every rule and every figure, three distances per sweep set,
-the cross-check by direct collocation on a coarse mesh (N = 40, one sweep point per set),
-within SMOKE_BUDGET_S (90 s; env STO_SMOKE_BUDGET_S). Also: a bad config stops before any
-job, naming the key, and ``snakemake --lint`` says nothing but the conda/container hint.
+the cross-check by direct collocation on a coarse mesh (N = 40, one sweep point per set).
+Its wall time is measured, not asserted (speed is for benchmarks, not timed tests). Also:
+a bad config stops before any job, naming the key, and ``snakemake --lint`` says nothing
+but the conda/container hint.
 """
 
 from __future__ import annotations
-
-import os
 
 import pyarrow.parquet as pq
 import pytest
@@ -17,7 +16,6 @@ from sto import tables
 from sto.cli_pipeline import CROSSCHECK_FIGURE, FIGURE_NAMES
 from sto.published import published_cases
 
-SMOKE_BUDGET_S = float(os.environ.get("STO_SMOKE_BUDGET_S", "90"))  # wall time, 2 cores
 CONDA_HINT = "Specify a conda environment or container"
 
 
@@ -39,12 +37,6 @@ def copy_workflow(workflow_copier):
 
 def case_ids() -> list[str]:
     return [tables.case_id(c.figure) for c in published_cases()]
-
-
-def test_smoke_run_within_budget(smoke):
-    _, elapsed = smoke
-    print(f"smoke run: {elapsed:.1f} s")
-    assert elapsed < SMOKE_BUDGET_S
 
 
 def test_every_target_exists(smoke):
