@@ -36,10 +36,10 @@ DEN0 = 7.0 / 36.0
 
 
 # -- Eqs (1)-(4), compiled ---------------------------------------------------------------
-@nb.njit(cache=True, fastmath=False)
-def _rhs(x, us, ue, mu):
-    """Eqs (1)-(4): x' = f(x, u) for one state."""
-    ws, we, the = x[0], x[1], x[2]
+# Every kernel below calls these two, so each formula of the paper is written once.
+@nb.njit(cache=True, inline="always")
+def _accel(ws, we, the, us, ue, mu):
+    """omega_s' and omega_e' of Eqs (1)-(2), with their numerators and denominator."""
     k = mu + 0.5
     a = mu + 1.0 / 3.0
     b = mu + 4.0 / 3.0
@@ -48,37 +48,50 @@ def _rhs(x, us, ue, mu):
     den = DEN0 + 2.0 / 3.0 * mu + k * k * s * s  # denominator of Eqs (1)-(2)
     n1 = k * k * s * c * ws * ws + k * a * s * we * we + a * us - (a + k * c) * ue  # Eq. (1)
     n2 = -k * b * s * ws * ws - k * k * s * c * we * we - k * c * us + (b + k * c) * ue  # (2)
-    out = np.empty(4)
-    out[0] = n1 / den
-    out[1] = n2 / den
-    out[2] = we - ws  # Eq. (3)
-    out[3] = ws  # Eq. (4)
-    return out
+    return n1 / den, n2 / den, n1, n2, den
 
 
-@nb.njit(cache=True, fastmath=False)
-def _jac(x, us, ue, mu):
-    """f_x of Eqs (1)-(4), analytic."""
-    ws, we, the = x[0], x[1], x[2]
+@nb.njit(cache=True, inline="always")
+def _jac_entries(ws, we, the, us, ue, mu):
+    """The six entries of f_x that depend on the state: d(omega_s', omega_e') /
+    d(omega_s, omega_e, theta_e). The other rows are Eqs (3)-(4): constant."""
     k = mu + 0.5
     a = mu + 1.0 / 3.0
     b = mu + 4.0 / 3.0
     s = math.sin(the)
     c = math.cos(the)
     c2 = c * c - s * s
-    den = DEN0 + 2.0 / 3.0 * mu + k * k * s * s
+    _, _, n1, n2, den = _accel(ws, we, the, us, ue, mu)
     dden = 2.0 * k * k * s * c
-    n1 = k * k * s * c * ws * ws + k * a * s * we * we + a * us - (a + k * c) * ue
-    n2 = -k * b * s * ws * ws - k * k * s * c * we * we - k * c * us + (b + k * c) * ue
     dn1 = k * k * c2 * ws * ws + k * a * c * we * we + k * s * ue
     dn2 = -k * b * c * ws * ws - k * k * c2 * we * we + k * s * us - k * s * ue
+    return (
+        2.0 * k * k * s * c * ws / den,
+        2.0 * k * a * s * we / den,
+        (dn1 * den - n1 * dden) / (den * den),
+        -2.0 * k * b * s * ws / den,
+        -2.0 * k * k * s * c * we / den,
+        (dn2 * den - n2 * dden) / (den * den),
+    )
+
+
+@nb.njit(cache=True, fastmath=False)
+def _rhs(x, us, ue, mu):
+    """Eqs (1)-(4): x' = f(x, u) for one state."""
+    out = np.empty(4)
+    out[0], out[1], _, _, _ = _accel(x[0], x[1], x[2], us, ue, mu)
+    out[2] = x[1] - x[0]  # Eq. (3)
+    out[3] = x[0]  # Eq. (4)
+    return out
+
+
+@nb.njit(cache=True, fastmath=False)
+def _jac(x, us, ue, mu):
+    """f_x of Eqs (1)-(4), analytic."""
     J = np.zeros((4, 4))
-    J[0, 0] = 2.0 * k * k * s * c * ws / den
-    J[0, 1] = 2.0 * k * a * s * we / den
-    J[0, 2] = (dn1 * den - n1 * dden) / (den * den)
-    J[1, 0] = -2.0 * k * b * s * ws / den
-    J[1, 1] = -2.0 * k * k * s * c * we / den
-    J[1, 2] = (dn2 * den - n2 * dden) / (den * den)
+    J[0, 0], J[0, 1], J[0, 2], J[1, 0], J[1, 1], J[1, 2] = _jac_entries(
+        x[0], x[1], x[2], us, ue, mu
+    )
     J[2, 0] = -1.0
     J[2, 1] = 1.0
     J[3, 0] = 1.0
@@ -90,29 +103,11 @@ def _aug_rhs(y, us, ue, mu, out, stm):
     """Eqs (1)-(4) for y[:4] and, if ``stm``, the variational equation P' = f_x P for the
     row-major 4x4 matrix y[4:20]. Allocation-free: this is the hot path."""
     ws, we, the = y[0], y[1], y[2]
-    k = mu + 0.5
-    a = mu + 1.0 / 3.0
-    b = mu + 4.0 / 3.0
-    s = math.sin(the)
-    c = math.cos(the)
-    den = DEN0 + 2.0 / 3.0 * mu + k * k * s * s  # denominator of Eqs (1)-(2)
-    n1 = k * k * s * c * ws * ws + k * a * s * we * we + a * us - (a + k * c) * ue  # Eq. (1)
-    n2 = -k * b * s * ws * ws - k * k * s * c * we * we - k * c * us + (b + k * c) * ue  # (2)
-    out[0] = n1 / den
-    out[1] = n2 / den
+    out[0], out[1], _, _, _ = _accel(ws, we, the, us, ue, mu)
     out[2] = we - ws  # Eq. (3)
     out[3] = ws  # Eq. (4)
     if stm:
-        c2 = c * c - s * s
-        dden = 2.0 * k * k * s * c
-        dn1 = k * k * c2 * ws * ws + k * a * c * we * we + k * s * ue
-        dn2 = -k * b * c * ws * ws - k * k * c2 * we * we + k * s * us - k * s * ue
-        j00 = 2.0 * k * k * s * c * ws / den
-        j01 = 2.0 * k * a * s * we / den
-        j02 = (dn1 * den - n1 * dden) / (den * den)
-        j10 = -2.0 * k * b * s * ws / den
-        j11 = -2.0 * k * k * s * c * we / den
-        j12 = (dn2 * den - n2 * dden) / (den * den)
+        j00, j01, j02, j10, j11, j12 = _jac_entries(ws, we, the, us, ue, mu)
         for col in range(4):
             p0 = y[4 + col]
             p1 = y[8 + col]
@@ -231,25 +226,7 @@ def _nodes_arcs(x0, times, U, hgrid, mu):
 def _costate_rhs(y, us, ue, mu, out, f):
     """State and costate: x' = f(x, u), Lambda' = -f_x^T Lambda (Eq. 10)."""
     _aug_rhs(y, us, ue, mu, f, False)
-    ws, we, the = y[0], y[1], y[2]
-    k = mu + 0.5
-    a = mu + 1.0 / 3.0
-    b = mu + 4.0 / 3.0
-    s = math.sin(the)
-    c = math.cos(the)
-    c2 = c * c - s * s
-    den = DEN0 + 2.0 / 3.0 * mu + k * k * s * s
-    dden = 2.0 * k * k * s * c
-    n1 = k * k * s * c * ws * ws + k * a * s * we * we + a * us - (a + k * c) * ue
-    n2 = -k * b * s * ws * ws - k * k * s * c * we * we - k * c * us + (b + k * c) * ue
-    dn1 = k * k * c2 * ws * ws + k * a * c * we * we + k * s * ue
-    dn2 = -k * b * c * ws * ws - k * k * c2 * we * we + k * s * us - k * s * ue
-    j00 = 2.0 * k * k * s * c * ws / den
-    j01 = 2.0 * k * a * s * we / den
-    j02 = (dn1 * den - n1 * dden) / (den * den)
-    j10 = -2.0 * k * b * s * ws / den
-    j11 = -2.0 * k * k * s * c * we / den
-    j12 = (dn2 * den - n2 * dden) / (den * den)
+    j00, j01, j02, j10, j11, j12 = _jac_entries(y[0], y[1], y[2], us, ue, mu)
     l0, l1, l2, l3 = y[4], y[5], y[6], y[7]
     for i in range(4):
         out[i] = f[i]
