@@ -187,7 +187,11 @@ def gradient_method(
         decrease = pg @ (winv * pg)
         accepted = False
         dz = rest - alpha * winv * pg  # Eqs (28)-(30)
-        lam = _fraction_to_boundary(G, z, dz)
+        # stay inside the ordering: go at most half way to a coalescence, so that a pair
+        # that really merges shrinks geometrically (then is pruned) instead of being
+        # closed by one long, unconverged step
+        frac = _fraction_to_boundary(G, z, dz)
+        lam = 1.0 if frac >= 1.0 else 0.5 * frac
         frac = lam
         for _ in range(40):
             z1 = z + lam * dz
@@ -203,7 +207,7 @@ def gradient_method(
         alpha *= lam / frac if frac > 0 else 1.0
         prev = (z, pg)
         z, ev = z1, ev1
-        if lam == frac < 1.0:
+        if np.min(G @ z, initial=np.inf) < MERGE_TOL:
             return StepResult(z, it, nev, "switches coalesced", coalesced=True)
     return StepResult(z, maxiter, nev, "iteration limit")
 

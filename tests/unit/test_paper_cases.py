@@ -114,3 +114,10 @@ def test_printed_theta_e0_fits_the_canonical_signs(printed_solutions, figure):
     sol = printed_solutions(figure)
     assert (sol.us0, sol.ue0) == (-1, 1)
     assert math.copysign(1.0, sol.theta_e0) == math.copysign(1.0, case.the0_rad)
+
+
+def test_fig7_gradient_method_reaches_the_same_singular_approximation(printed_solutions):
+    """The paper's method (Eqs 28-30) with switch management on the singular case."""
+    a, b = printed_solutions("7"), printed_solutions("7", "gradient")
+    assert a.converged and b.converged, b.status
+    assert b.tf == pytest.approx(a.tf, abs=1e-3)
