@@ -46,21 +46,7 @@ __all__ = [
 HISTORY_TF_TOL = 1e-6  # re-solved tf must equal the recorded tf within this
 DEFAULT_DPI = 200
 DEFAULT_TOLERANCE = 0.01  # printed values have two decimals
-FIGURE_NAMES = (
-    "fig03",
-    "fig04",
-    "fig05",
-    "fig06",
-    "fig07",
-    "fig08",
-    "fig09",
-    "fig10",
-    "fig11",
-    "fig12",
-    "fig13",
-    "fig14",
-    "fig15",
-)
+FIGURE_NAMES = tuple(f"fig{n:02d}" for n in range(3, 16))  # every figure with results
 CROSSCHECK_FIGURE = "crosscheck"  # not a paper figure: collocation against STO (Figs 7, 9)
 DEFAULT_COLLOC_N = 200
 DEFAULT_SWEEP_EVERY = 5
