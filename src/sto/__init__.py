@@ -11,35 +11,43 @@ Control of a Two-Link Manipulator", J. Guidance, Control, and Dynamics (1990).
 (2.16, 'converged')
 """
 
+from importlib import import_module
 from importlib.metadata import PackageNotFoundError, version
-
-from .api import solve
-from .errors import InputError
-from .model import TwoLinkArm, distance, tip_position
-from .pontryagin import Certificate, Tolerances
-from .problems import FixedEndpoints, GivenDistance, RestToRest
-from .solution import Guess, Solution
-from .system import BangBangSystem, DoubleIntegrator
 
 try:
     __version__ = version("sto")
 except PackageNotFoundError:  # pragma: no cover - running from a source tree
     __version__ = "0.0.0"
 
-__all__ = [
-    "BangBangSystem",
-    "Certificate",
-    "DoubleIntegrator",
-    "FixedEndpoints",
-    "GivenDistance",
-    "Guess",
-    "InputError",
-    "RestToRest",
-    "Solution",
-    "Tolerances",
-    "TwoLinkArm",
-    "distance",
-    "solve",
-    "tip_position",
-    "__version__",
-]
+# Public names, imported on first use (PEP 562): `sto table ...` or `sto figure ...` jobs
+# of the workflow then do not pay for numba and scipy, nor solver jobs for matplotlib.
+_LAZY = {
+    "solve": "api",
+    "InputError": "errors",
+    "TwoLinkArm": "model",
+    "distance": "model",
+    "tip_position": "model",
+    "Certificate": "pontryagin",
+    "Tolerances": "pontryagin",
+    "FixedEndpoints": "problems",
+    "GivenDistance": "problems",
+    "RestToRest": "problems",
+    "Guess": "solution",
+    "Solution": "solution",
+    "BangBangSystem": "system",
+    "DoubleIntegrator": "system",
+}
+
+__all__ = [*sorted(_LAZY), "__version__"]
+
+
+def __getattr__(name: str):
+    if name in _LAZY:
+        value = getattr(import_module(f".{_LAZY[name]}", __name__), name)
+        globals()[name] = value
+        return value
+    raise AttributeError(f"module 'sto' has no attribute {name!r}")
+
+
+def __dir__():
+    return sorted(set(globals()) | set(_LAZY))
