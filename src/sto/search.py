@@ -322,11 +322,4 @@ def _canonical_theta(r: StructureResult) -> float | None:
 
 def as_guess(minimum: dict) -> Guess:
     """A local-minimum record of :func:`global_search` as a warm-start guess."""
-    return Guess(
-        ts=minimum["ts"],
-        te=minimum["te"],
-        tf=minimum["tf"],
-        theta_e0=minimum["theta_e0"],
-        us0=minimum["us0"],
-        ue0=minimum["ue0"],
-    )
+    return Guess.from_record(minimum)

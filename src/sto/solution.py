@@ -38,6 +38,19 @@ class Guess:
     signs0: Sequence[int] | None = None
     free0: Sequence[float] | None = None
 
+    @classmethod
+    def from_record(cls, record) -> Guess:
+        """The guess that holds a solution record's own switch structure (a JSON record of
+        ``Solution.to_dict``, a sweep or case row, or a local minimum of the search)."""
+        return cls(
+            ts=list(record["ts"]),
+            te=list(record["te"]),
+            tf=float(record["tf"]),
+            theta_e0=record.get("theta_e0"),
+            us0=record.get("us0"),
+            ue0=record.get("ue0"),
+        )
+
     def resolve(self, problem: Problem):
         """Validate against ``problem``: (switch lists, signs0 or None, p0, tf)."""
         m = problem.system.m

@@ -486,15 +486,7 @@ def guess_from_record(record: Mapping):
     """A warm start :class:`sto.Guess` holding the record's own solution."""
     from .solution import Guess
 
-    row = validate_record(record)
-    return Guess(
-        ts=row["ts"],
-        te=row["te"],
-        tf=row["tf"],
-        theta_e0=row["theta_e0"],
-        us0=row["us0"],
-        ue0=row["ue0"],
-    )
+    return Guess.from_record(validate_record(record))
 
 
 def history_table(sol, figure: str = "", config: str = "") -> pa.Table:
