@@ -8,8 +8,9 @@
 # All logic lives in the package; every rule calls the `sto` command line.
 from snakemake.utils import min_version, validate
 
-from sto.cli_pipeline import FIGURE_NAMES, check_config, seed_flags
-from sto.tables import config_hash
+from sto.cli.pipeline import check_config, seed_flags
+from sto.io.tables import config_hash
+from sto.paper.catalog import FIGURE_NAMES
 
 min_version("8.0")
 

@@ -7,7 +7,7 @@ points), in one process:
   (``published_case(fig).guess()``; Fig. 3 prints no switch times: the guesses of
   ``bench_solve.py``);
 - STO search: ``sto.solve(problem)``, no guess (the global search);
-- collocation warm, N = 100 and 200: :func:`sto.collocation.solve_given_distance` /
+- collocation warm, N = 100 and 200: :func:`sto.arm.collocation.solve_given_distance` /
   ``solve_fixed_endpoints`` from the same printed guess;
 - collocation multistart, N = 100 and 200: the same without a guess (default starts).
 
@@ -34,8 +34,8 @@ from pathlib import Path
 import casadi
 
 import sto
-from sto import collocation as col
-from sto.published import published_cases
+from sto.arm import collocation as col
+from sto.paper.published import published_cases
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from bench_solve import FIG3_GUESSES  # noqa: E402

@@ -18,8 +18,8 @@ import statistics
 import time
 
 import sto
-from sto.search import global_search, seed_starts, template_starts
-from sto.seed import seed
+from sto.arm.search import global_search, seed_starts, template_starts
+from sto.arm.seed import seed
 
 DISTANCES = (0.5, 1.4, 2.6, 3.9)
 TF_ACCURACY = 1e-3

@@ -16,7 +16,7 @@ import statistics
 import time
 
 import sto
-from sto.published import published_cases
+from sto.paper.published import published_cases
 
 FIG3_GUESSES = {
     "3a": sto.Guess(ts=[1.8, 3.8], te=[0.66, 2.7], tf=4.0, us0=1, ue0=-1),

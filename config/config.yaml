@@ -23,9 +23,9 @@ cases:
   fig11: {figure: "11", distance: 3.8, mu: 2, us_max: 1, ue_max: 1}
   fig12: {figure: "12", distance: 3.8, mu: 2, us_max: 1, ue_max: 1}
   fig14: {figure: "14", distance: 3.8, mu: 1, us_max: 0.5, ue_max: 1}
-  # Fig. 15: the paper does not state the case; sto.fig15 identifies it (module docstring):
+  # Fig. 15: the paper does not state the case; sto.paper.fig15 identifies it (module docstring):
   # mu = 1, bounds 1, stretched start, shoulder to 45 deg; the optimum winds the elbow by
-  # -360 deg, the "conventional" trajectory does not. Keep in step with sto.fig15.CASE.
+  # -360 deg, the "conventional" trajectory does not. Keep in step with sto.paper.fig15.CASE.
   fig15opt:
     figure: "15opt"
     fixed_endpoints: {theta_s0_deg: 0, theta_e0_deg: 0, theta_s_f_deg: 45, theta_e_f_deg: -360}

@@ -12,7 +12,7 @@ from pathlib import Path
 import pytest
 
 import sto
-from sto.published import published_case
+from sto.paper.published import published_case
 
 
 @pytest.fixture(scope="session")

@@ -13,6 +13,7 @@ Control of a Two-Link Manipulator", J. Guidance, Control, and Dynamics (1990).
 
 from importlib import import_module
 from importlib.metadata import PackageNotFoundError, version
+from typing import TYPE_CHECKING
 
 try:
     __version__ = version("sto")
@@ -24,19 +25,29 @@ except PackageNotFoundError:  # pragma: no cover - running from a source tree
 _LAZY = {
     "solve": "api",
     "InputError": "errors",
-    "TwoLinkArm": "model",
-    "distance": "model",
-    "tip_position": "model",
-    "Certificate": "pontryagin",
-    "Tolerances": "pontryagin",
-    "FixedEndpoints": "problems",
-    "GivenDistance": "problems",
-    "RestToRest": "problems",
-    "Guess": "solution",
-    "Solution": "solution",
-    "BangBangSystem": "system",
-    "DoubleIntegrator": "system",
+    "TwoLinkArm": "arm.model",
+    "distance": "arm.model",
+    "tip_position": "arm.model",
+    "Certificate": "core.pontryagin",
+    "Tolerances": "core.pontryagin",
+    "FixedEndpoints": "arm.problems",
+    "GivenDistance": "arm.problems",
+    "RestToRest": "examples.double_integrator",
+    "Guess": "core.solution",
+    "Solution": "core.solution",
+    "BangBangSystem": "core.system",
+    "DoubleIntegrator": "examples.double_integrator",
 }
+
+if TYPE_CHECKING:  # what the lazy names are, for type checkers and IDEs
+    from sto.api import solve
+    from sto.arm.model import TwoLinkArm, distance, tip_position
+    from sto.arm.problems import FixedEndpoints, GivenDistance
+    from sto.core.pontryagin import Certificate, Tolerances
+    from sto.core.solution import Guess, Solution
+    from sto.core.system import BangBangSystem
+    from sto.errors import InputError
+    from sto.examples.double_integrator import DoubleIntegrator, RestToRest
 
 __all__ = [*sorted(_LAZY), "__version__"]
 

@@ -1,5 +1,5 @@
 """``python -m sto`` is the ``sto`` command."""
 
-from .cli import main
+from sto.cli.app import main
 
 raise SystemExit(main())

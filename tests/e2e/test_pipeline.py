@@ -12,9 +12,9 @@ from __future__ import annotations
 import pyarrow.parquet as pq
 import pytest
 
-from sto import tables
-from sto.cli_pipeline import CROSSCHECK_FIGURE, FIGURE_NAMES
-from sto.published import published_cases
+from sto.io import tables
+from sto.paper.catalog import CROSSCHECK_FIGURE, FIGURE_NAMES, case_id
+from sto.paper.published import published_cases
 
 CONDA_HINT = "Specify a conda environment or container"
 
@@ -36,7 +36,7 @@ def copy_workflow(workflow_copier):
 
 
 def case_ids() -> list[str]:
-    return [tables.case_id(c.figure) for c in published_cases()]
+    return [case_id(c.figure) for c in published_cases()]
 
 
 def test_every_target_exists(smoke):
@@ -97,7 +97,7 @@ def test_history_schemas(smoke):
     work, _ = smoke
     cases = tables.read_table(work / "results" / "cases.parquet").set_index("figure")
     for c in published_cases():
-        path = work / "results" / "histories" / f"{tables.case_id(c.figure)}.parquet"
+        path = work / "results" / "histories" / f"{case_id(c.figure)}.parquet"
         assert pq.read_schema(path).remove_metadata().equals(tables.HISTORY_SCHEMA)
         meta = tables.table_metadata(path)
         assert meta["figure"] == c.figure

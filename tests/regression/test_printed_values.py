@@ -25,7 +25,7 @@ SWITCHES_NOT_COMPARED = {
     "with the printed tf and theta_e0 (tests/unit/test_paper_cases.py)",
     "15conv": "the printed structure (1 shoulder, 2 elbow switches) is a stationary point "
     "that fails Eq. (21) near tf; the certified minimum adds a short shoulder pulse before "
-    "tf (tf 3.4513 vs printed 3.45; sto.fig15)",
+    "tf (tf 3.4513 vs printed 3.45; sto.paper.fig15)",
 }
 # (figure, control, index) -> printed value we do not reproduce to 0.01; ours sits at tf/2
 # exactly (symmetric optimum, certified), the printed one 0.017 / 0.022 away

@@ -8,7 +8,7 @@ import sys
 
 import pytest
 
-from sto.cli import main
+from sto.cli.app import main
 
 FIG5 = [
     "solve",

@@ -1,4 +1,4 @@
-"""The pipeline subcommands (sto.cli_pipeline), the figures and the report, on synthetic
+"""The pipeline subcommands (sto.cli.pipeline), the figures and the report, on synthetic
 tables: no global search, one warm-started solve."""
 
 from __future__ import annotations
@@ -10,10 +10,13 @@ import matplotlib.pyplot as plt
 import pytest
 from test_tables import record  # the synthetic record of the table tests
 
-from sto import cli_pipeline, plots, tables
+from sto.cli import pipeline as cli_pipeline
 from sto.errors import InputError
-from sto.published import published_cases
-from sto.report import check_claims, compare_case, report_markdown
+from sto.io import tables
+from sto.paper import figures as plots
+from sto.paper.catalog import FIGURE_NAMES, case_id
+from sto.paper.published import published_cases
+from sto.paper.report import check_claims, compare_case, report_markdown
 
 
 def parse(argv: list[str]) -> argparse.Namespace:
@@ -77,7 +80,7 @@ def pipeline_tables(tmp_path_factory):
     """cases.parquet, sweeps.parquet and the histories of every case (Fig. 5's, reused)."""
     d = tmp_path_factory.mktemp("pipeline")
     for rec in printed_records():
-        (d / f"{tables.case_id(rec['figure'])}.json").write_text(json.dumps(rec))
+        (d / f"{case_id(rec['figure'])}.json").write_text(json.dumps(rec))
     (d / "sweep.json").write_text(json.dumps(sweep_records()))
     cases = sorted(str(p) for p in d.glob("fig*.json"))
     assert (
@@ -116,7 +119,7 @@ def pipeline_tables(tmp_path_factory):
         == 0
     )
     for rec in printed_records():
-        target = hd / f"{tables.case_id(rec['figure'])}.parquet"
+        target = hd / f"{case_id(rec['figure'])}.parquet"
         if not target.exists():
             target.write_bytes((hd / "fig05.parquet").read_bytes())
     return d
@@ -131,7 +134,7 @@ def test_tables_written_with_metadata(pipeline_tables):
     assert len(sweeps) == 9
 
 
-@pytest.mark.parametrize("name", cli_pipeline.FIGURE_NAMES)
+@pytest.mark.parametrize("name", FIGURE_NAMES)
 def test_every_paper_figure_draws(pipeline_tables, name):
     cases = tables.read_table(pipeline_tables / "cases.parquet")
     if name in plots.SWEEP_FIGURES:
@@ -304,11 +307,11 @@ def test_check_config_names_the_key():
 
 
 def test_wired_into_sto_main(capsys):
-    from sto import cli
+    from sto.cli import app as cli
 
     sub = next(a for a in cli.build_parser()._actions if isinstance(a, argparse._SubParsersAction))
     if "table" not in sub.choices:
-        pytest.skip("sto.cli does not wire sto.cli_pipeline in yet")
+        pytest.skip("sto.cli does not wire sto.cli.pipeline in yet")
     assert cli.main(["table", "cases", "--in", "/nonexistent.json", "--out", "x.parquet"]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "/nonexistent.json" in err[0]

@@ -1,4 +1,4 @@
-"""Direct transcription (CasADi + IPOPT) cross-check, ``sto.collocation``.
+"""Direct transcription (CasADi + IPOPT) cross-check, ``sto.arm.collocation``.
 
 Known answers are Meier & Bryson (1990), Figs 3, 5, 6, 9 (mu = 1, unit bounds); the
 printed values have two decimals. Whole file: a few seconds on two cores.
@@ -11,8 +11,8 @@ import math
 import numpy as np
 import pytest
 
-from sto import collocation as col
-from sto.model import TwoLinkArm, distance
+from sto.arm import collocation as col
+from sto.arm.model import TwoLinkArm, distance
 
 GUESS_14 = {"tf": 2.16, "theta_e0": 0.16, "ts": [1.08], "te": [0.56], "us0": -1, "ue0": 1}
 GUESS_39 = {
@@ -63,7 +63,7 @@ def check_solution(res: col.CollocationResult, us_max: float = 1.0, ue_max: floa
     assert np.all(np.abs(res.u[:, 1]) <= ue_max * (1 + 1e-7))
     assert np.max(np.abs(res.x[[0, -1], :2])) < 1e-7  # rest to rest
     assert res.iterations > 0 and res.seconds > 0.0
-    # the piecewise constant controls, integrated with sto.model's numba right-hand side
+    # the piecewise constant controls, integrated with sto.arm.model's numba right-hand side
     arm = TwoLinkArm(res.problem["mu"], us_max, ue_max)
     x = res.x[0].copy()
     M = 8

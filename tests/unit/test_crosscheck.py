@@ -1,4 +1,4 @@
-"""Cross-check by direct collocation (sto.crosscheck, `sto crosscheck`, its figure and its
+"""Cross-check by direct collocation (sto.paper.crosscheck, `sto crosscheck`, its figure and its
 report section): two records solved by STO from the printed guesses (Fig. 5, given
 distance; Fig. 3b, fixed end points) at N = 50, a fabricated record whose tf is too high,
 and fabricated table rows for the flag, figure and report logic. About 15 s."""
@@ -16,8 +16,10 @@ import pytest
 from test_tables import record  # the synthetic record of the table tests
 
 import sto
-from sto import cli_pipeline, tables
-from sto.crosscheck import (
+from sto.cli import pipeline as cli_pipeline
+from sto.errors import InputError
+from sto.io import tables
+from sto.paper.crosscheck import (
     AGREE_TOL,
     FLAG_TOL,
     TIE_TOL,
@@ -26,10 +28,9 @@ from sto.crosscheck import (
     crosscheck_records,
     flag_lower,
 )
-from sto.errors import InputError
-from sto.plots import crosscheck_figure
-from sto.published import published_case
-from sto.report import crosscheck_section, explain_crosscheck, report_markdown
+from sto.paper.figures import crosscheck_figure
+from sto.paper.published import published_case
+from sto.paper.report import crosscheck_section, explain_crosscheck, report_markdown
 
 N_TEST = 50
 UPPER_TOL = 1e-4  # tf_colloc - tf_sto at N = 50 (the collocation tf is an upper bound)

@@ -1,6 +1,6 @@
-"""Fig. 15: the identified case reproduces both printed rows (sto.fig15).
+"""Fig. 15: the identified case reproduces both printed rows (sto.paper.fig15).
 
-The identification (module docstring of :mod:`sto.fig15`): mu = 1, us_max = ue_max = 1,
+The identification (module docstring of :mod:`sto.paper.fig15`): mu = 1, us_max = ue_max = 1,
 stretched start, (0, 0) -> (45 deg, -360 deg) for the optimum and (45 deg, 0 deg) for the
 "conventional" trajectory. The bounds below are the mismatches found there (0.0081 and
 0.0034), rounded up; the runner-up misses by 0.32.
@@ -12,7 +12,7 @@ import math
 
 import pytest
 
-from sto.fig15 import CASE, PRINTED_CONV, PRINTED_OPT, identify_fig15, mismatch
+from sto.paper.fig15 import CASE, PRINTED_CONV, PRINTED_OPT, identify_fig15, mismatch
 
 OPT_MISMATCH = 0.009  # found 0.0081, all of it te1 (printed 1.69 != tf/2, see the docstring)
 CONV_MISMATCH = 0.004  # found 0.0034

@@ -9,8 +9,8 @@ import pytest
 from scipy.integrate import solve_ivp
 
 import sto
-from sto.model import mass_matrix
-from sto.problems import GivenDistance
+from sto.arm.model import mass_matrix
+from sto.arm.problems import GivenDistance
 
 RNG = np.random.default_rng(20261214)
 

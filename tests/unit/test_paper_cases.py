@@ -14,7 +14,7 @@ import numpy as np
 import pytest
 
 import sto
-from sto.published import published_case
+from sto.paper.published import published_case
 
 PRINTED_TOL = 0.01
 

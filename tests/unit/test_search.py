@@ -7,7 +7,7 @@ import math
 import pytest
 
 import sto
-from sto.published import published_case
+from sto.paper.published import published_case
 
 PRINTED_TOL = 0.01
 
@@ -90,7 +90,7 @@ def test_search_is_deterministic():
 def test_cli_search_json_lists_local_minima(capsys):
     import json
 
-    from sto.cli import main
+    from sto.cli.app import main
 
     assert main(["solve", "--distance", "1.4", "--json", "--quiet"]) == 0
     d = json.loads(capsys.readouterr().out)

@@ -1,4 +1,4 @@
-"""The Seed program, ``sto.seed``: the penalised problem of Eqs (31)-(32).
+"""The Seed program, ``sto.arm.seed``: the penalised problem of Eqs (31)-(32).
 
 Known answers (mu = 1, unit bounds; converged STO solutions of this package, printed
 values of Meier & Bryson 1990 Figs 3b, 5, 9): D = 1.4: tf = 2.1589, t_s = 1.079,
@@ -16,8 +16,8 @@ import pytest
 from scipy.integrate import solve_ivp
 
 import sto
-from sto import seed as sd
-from sto.seed import SeedResult, seed
+from sto.arm import seed as sd
+from sto.arm.seed import SeedResult, seed
 
 ARM = sto.TwoLinkArm(mu=1.0)
 STO_ANSWERS = {

@@ -8,10 +8,11 @@ import numpy as np
 import pytest
 
 import sto
-from sto.pontryagin import certify, costates, multipliers
-from sto.problems import GivenDistance, RestToRest
-from sto.simulate import Structure, evaluate, grid_count
-from sto.sto import gradient_method, newton_method, prune
+from sto.arm.problems import GivenDistance
+from sto.core.optimize import gradient_method, newton_method, prune
+from sto.core.pontryagin import certify, costates, multipliers
+from sto.core.simulate import Structure, evaluate, grid_count
+from sto.examples.double_integrator import RestToRest
 
 FD_EPS = 1e-6
 FD_RTOL = 1e-6

@@ -1,4 +1,4 @@
-"""Parquet schemas of sto.tables, on synthetic records (no solver) and one real solve."""
+"""Parquet schemas of sto.io.tables, on synthetic records (no solver) and one real solve."""
 
 from __future__ import annotations
 
@@ -10,8 +10,10 @@ import pyarrow.parquet as pq
 import pytest
 
 import sto
-from sto import tables
+from sto.arm.regimes import regime
 from sto.errors import InputError
+from sto.io import tables
+from sto.paper.catalog import case_id
 
 
 def record(**kw) -> dict:
@@ -83,28 +85,28 @@ def fixed(**kw) -> dict:
     ],
 )
 def test_regime_of_the_paper_structures(kw, expected):
-    assert tables.regime(record(**kw)) == expected
+    assert regime(record(**kw)) == expected
 
 
 def test_regime_singular_needs_arcs_or_many_switches():
     four = {"ts": [0.5, 1.0, 1.2, 2.0], "te": [0.7], "tf": 2.5}
-    assert tables.regime(record(**four)) == "other"
+    assert regime(record(**four)) == "other"
     cert = dict(record()["certificate"], singular_arcs=[["u_s", 0.9, 2.1]])
-    assert tables.regime(record(**four, certificate=cert)) == "singular"
+    assert regime(record(**four, certificate=cert)) == "singular"
 
 
 def test_regime_symmetry_tolerance():
     tf = 3.0
-    assert tables.regime(record(ts=[1.0, 1.5, 2.0 + 0.9e-3], te=[1.5], tf=tf)) == "symmetric"
-    assert tables.regime(record(ts=[1.0, 1.5, 2.0 + 2e-3], te=[1.5], tf=tf)) == "other"
+    assert regime(record(ts=[1.0, 1.5, 2.0 + 0.9e-3], te=[1.5], tf=tf)) == "symmetric"
+    assert regime(record(ts=[1.0, 1.5, 2.0 + 2e-3], te=[1.5], tf=tf)) == "other"
 
 
 def test_case_id():
-    assert tables.case_id("5") == "fig05"
-    assert tables.case_id("3a") == "fig03a"
-    assert tables.case_id("15opt") == "fig15opt"
+    assert case_id("5") == "fig05"
+    assert case_id("3a") == "fig03a"
+    assert case_id("15opt") == "fig15opt"
     with pytest.raises(InputError, match="figure"):
-        tables.case_id("opt15")
+        case_id("opt15")
 
 
 # -- cases table -----------------------------------------------------------------------------

@@ -1,5 +1,5 @@
 # Independent cross-check: every case and every K-th sweep point solved again by direct
-# collocation (CasADi + IPOPT, sto.collocation), and the figure comparing it with STO.
+# collocation (CasADi + IPOPT, sto.arm.collocation), and the figure comparing it with STO.
 
 
 rule crosscheck:

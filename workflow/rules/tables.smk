@@ -1,4 +1,4 @@
-# JSON records -> parquet tables (schemas: sto.tables); time histories of the cases.
+# JSON records -> parquet tables (schemas: sto.io.tables); time histories of the cases.
 
 
 rule table_cases:

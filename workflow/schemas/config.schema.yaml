@@ -150,7 +150,7 @@ properties:
     default: {}
     description: >
       Options of the crosscheck rule: every case and a subset of the sweep points solved
-      again by direct collocation (sto.collocation, CasADi + IPOPT, piecewise constant
+      again by direct collocation (sto.arm.collocation, CasADi + IPOPT, piecewise constant
       controls), compared with STO in results/crosscheck.parquet.
     properties:
       N:

@@ -14,7 +14,7 @@ returns Psi(z) with its Jacobian dPsi/dz, using
     d x(tf) / d tf    = f(x(tf), u(tf))                            (Eq. 23)
 
 with Phi the state transition matrices of the arcs. The same quantities appear in the
-paper through the adjoints R of Eq. (24); :mod:`sto.pontryagin` computes those by
+paper through the adjoints R of Eq. (24); :mod:`sto.core.pontryagin` computes those by
 backward integration as an independent check.
 """
 
@@ -24,7 +24,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .problems import Problem
+from sto.core.problem import Problem
 
 __all__ = ["Structure", "Schedule", "Evaluation", "evaluate", "schedule", "grid_count", "H_MAX"]
 

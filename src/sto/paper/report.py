@@ -1,10 +1,10 @@
 """The reproduction report: every printed number beside the reproduced one.
 
-:func:`report_markdown` turns the cases and sweeps tables (:mod:`sto.tables`) into a
+:func:`report_markdown` turns the cases and sweeps tables (:mod:`sto.io.tables`) into a
 Markdown report: the printed values of every figure against the reproduced ones with their
 differences, the qualitative claims of Figs 4, 10 and 13 checked on the sweeps, the errata
 of the printed text, and what is not reproduced and why, with the certificate values; with
-the cross-check table (:mod:`sto.crosscheck`) also every case against direct collocation,
+the cross-check table (:mod:`sto.paper.crosscheck`) also every case against direct collocation,
 each discrepancy explained from the data or said to be unexplained. Pure: DataFrames in,
 text out.
 """
@@ -36,14 +36,14 @@ ERRATA = (
         "sin^2(theta_e) is the determinant of the mass matrix [[4/3 + mu, (1/2 + mu) cos], "
         "[(1/2 + mu) cos, 1/3 + mu]]. This also fits 'larger tip mass (mu = 2)' and "
         "'20% slower'.",
-        "`sto.model` (module docstring; `mass_matrix`)",
+        "`sto.arm.model` (module docstring; `mass_matrix`)",
     ),
     (
         "Eq. (5)",
         "Printed with cos(theta_e(tf)) and sin(theta_e(tf)); the geometric distance and the "
         "worked example D/L = 3.6955 (theta_s(tf) = 135 deg, theta_e(tf) = 0) need the "
         "absolute angle of the outer link, theta_s(tf) + theta_e(tf).",
-        "`sto.model.distance`, `sto.problems.GivenDistance.terminal`",
+        "`sto.arm.model.distance`, `sto.arm.problems.GivenDistance.terminal`",
     ),
     (
         "Eq. (33)",
@@ -401,7 +401,7 @@ def explain_crosscheck(row: Mapping, others: pd.DataFrame | None = None) -> str:
     ``others``: the other rows of the table, searched for a case whose STO tf is the lower
     minimum the multistart found (Fig. 12 beside Fig. 11).
     """
-    from .crosscheck import AGREE_TOL
+    from sto.paper.crosscheck import AGREE_TOL
 
     if not bool(row["colloc_success"]):
         return f"collocation did not converge from either start ({row['colloc_status']})"
@@ -494,7 +494,7 @@ _CC_HEADER = [
 
 def crosscheck_section(crosscheck: pd.DataFrame, meta: Mapping[str, str] | None = None) -> list:
     """Lines of the report's "Cross-check by direct collocation" section."""
-    from .crosscheck import AGREE_TOL, FLAG_TOL
+    from sto.paper.crosscheck import AGREE_TOL, FLAG_TOL
 
     meta = dict(meta or {})
     Ns = sorted({int(n) for n in crosscheck["N"]}) if len(crosscheck) else []
@@ -503,7 +503,7 @@ def crosscheck_section(crosscheck: pd.DataFrame, meta: Mapping[str, str] | None 
         "## Cross-check by direct collocation",
         "",
         f"Every case and {_every(meta.get('sweep_every'))} sweep point solved again by direct "
-        "transcription (`sto.collocation`: the arm re-implemented in CasADi, multiple "
+        "transcription (`sto.arm.collocation`: the arm re-implemented in CasADi, multiple "
         f"shooting with RK4, piecewise constant controls on N = {N_txt} intervals, IPOPT), "
         "from the STO record (warm) and from the default multistart; the better is kept. "
         "Its mesh error is |tf_N - tf_2N| (mesh "
@@ -663,7 +663,7 @@ def report_markdown(
     ``meta`` is the file metadata of the cases table (package version, config hash);
     ``tolerance`` the largest |reproduced - printed| counted as reproduced (the printed
     values have two decimals); ``crosscheck`` (optional) the table of ``sto crosscheck``
-    (:data:`sto.tables.CROSSCHECK_SCHEMA`) with its file metadata ``crosscheck_meta``: adds
+    (:data:`sto.io.tables.CROSSCHECK_SCHEMA`) with its file metadata ``crosscheck_meta``: adds
     the section "Cross-check by direct collocation".
     """
     meta = dict(meta or {})
@@ -860,7 +860,7 @@ def report_markdown(
 
     # figures
     lines += ["## Figures", ""]
-    from .cli_pipeline import FIGURE_NAMES
+    from sto.paper.catalog import FIGURE_NAMES
 
     lines += [f"- [{n}]({n}.png) ([PDF]({n}.pdf))" for n in FIGURE_NAMES]
     lines.append("")

@@ -2,7 +2,7 @@
 
 The paper "made runs ... for the full range of distances in steps of D/L = 0.1". Here:
 
-1. **Anchors**: the global search of :mod:`sto.search` (Seed + templates) at every
+1. **Anchors**: the global search of :mod:`sto.core.search` (Seed + templates) at every
    ``anchor_step`` in D (default 0.5) and at both ends of the grid; each returns every
    distinct certified local minimum it met.
 2. **Continuation**: every anchor minimum is followed along the grid in both
@@ -17,7 +17,7 @@ The paper "made runs ... for the full range of distances in steps of D/L = 0.1".
    no certified solution keeps its best attempt, marked with its status.
 
 D = 4 (fully stretched at both ends) is degenerate for the distance condition and is
-solved as the equivalent fixed-end-point problems (:func:`sto.problems.stretched_equivalents`);
+solved as the equivalent fixed-end-point problems (:func:`sto.arm.problems.stretched_equivalents`);
 its record says so in ``message``.
 """
 
@@ -29,11 +29,12 @@ from collections.abc import Callable
 
 import numpy as np
 
-from .api import solve
-from .model import TwoLinkArm
-from .problems import GivenDistance
-from .search import as_guess, global_search
-from .solution import Guess, Solution
+from sto.arm.model import TwoLinkArm
+from sto.arm.problems import GivenDistance
+from sto.arm.regimes import regime
+from sto.core.search import global_search
+from sto.core.solution import Guess, Solution
+from sto.core.solve import solve
 
 __all__ = ["sweep", "grid", "record"]
 
@@ -56,12 +57,7 @@ def record(sol: Solution, D: float, branch: str) -> dict:
     if d.get("problem") != "given_distance":  # D = 4, solved as fixed end points
         d.update({"problem": "given_distance", "D": float(D), "theta_e0": 0.0})
     d["branch"] = branch
-    try:
-        from .tables import regime
-
-        d["regime"] = regime(d)
-    except ImportError:  # pragma: no cover
-        d["regime"] = None
+    d["regime"] = regime(d)
     return d
 
 
@@ -99,7 +95,7 @@ def sweep(
             f"anchor {ia + 1}/{len(anchors)} D = {Da:g}: {len(found.local_minima)} minima, "
             f"best tf = {found.tf:.5f} ({time.perf_counter() - t0:.1f} s)"
         )
-        guesses = [as_guess(m) for m in found.local_minima] or [_guess(found)]
+        guesses = [Guess.from_record(m) for m in found.local_minima] or [_guess(found)]
         ka = Ds.index(Da)
         for j, g in enumerate(guesses):
             name = f"anchor D={Da:g} #{j + 1}"

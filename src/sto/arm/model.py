@@ -23,8 +23,8 @@ import math
 import numba as nb
 import numpy as np
 
-from .errors import check_number
-from .system import BangBangSystem
+from sto.core.system import BangBangSystem
+from sto.errors import check_number
 
 __all__ = ["TwoLinkArm", "tip_position", "distance", "mass_matrix"]
 
@@ -76,7 +76,7 @@ def _jac_entries(ws, we, the, us, ue, mu):
 
 
 @nb.njit(cache=True, fastmath=False)
-def _rhs(x, us, ue, mu):
+def rhs_kernel(x, us, ue, mu):
     """Eqs (1)-(4): x' = f(x, u) for one state."""
     out = np.empty(4)
     out[0], out[1], _, _, _ = _accel(x[0], x[1], x[2], us, ue, mu)
@@ -86,7 +86,7 @@ def _rhs(x, us, ue, mu):
 
 
 @nb.njit(cache=True, fastmath=False)
-def _jac(x, us, ue, mu):
+def jac_kernel(x, us, ue, mu):
     """f_x of Eqs (1)-(4), analytic."""
     J = np.zeros((4, 4))
     J[0, 0], J[0, 1], J[0, 2], J[1, 0], J[1, 1], J[1, 2] = _jac_entries(
@@ -316,10 +316,10 @@ class TwoLinkArm(BangBangSystem):
         return f"TwoLinkArm(mu={self.mu:g}, us_max={self.us_max:g}, ue_max={self.ue_max:g})"
 
     def rhs(self, x, u):
-        return _rhs(np.asarray(x, float), float(u[0]), float(u[1]), self.mu)
+        return rhs_kernel(np.asarray(x, float), float(u[0]), float(u[1]), self.mu)
 
     def jac_x(self, x, u):
-        return _jac(np.asarray(x, float), float(u[0]), float(u[1]), self.mu)
+        return jac_kernel(np.asarray(x, float), float(u[0]), float(u[1]), self.mu)
 
     def jac_u(self, x, u):
         """f_u: the columns multiplying u_s and u_e in Eqs (1)-(2) (f is affine in u)."""

@@ -1,47 +1,44 @@
-"""Global search for one problem: many starts, STO on each, distinct minima merged.
+"""Search for one problem from many starts: STO on each, distinct minima merged.
 
-The paper gets its first guesses from the Seed program (Eqs 31-32) and notes that "many
-local minima are possible" (the narrow symmetric minima are "not easy to find because
-broader local minima exist in which each control has one switch"). The search therefore
-combines two documented, deterministic families of starts:
+The generic part of the no-guess search, for any bang-bang system:
 
-1. **Seed starts** (:mod:`sto.seed`): the penalised continuous problem solved from zero
-   controls at a few initial elbow angles; the zero crossings of its controls are the
-   switch-time guesses (the paper's procedure). Used when ``seed=True``.
-2. **Structure templates**: the four control shapes of Fig. 4 (one switch per control;
-   two shoulder switches; the symmetric three-shoulder/one-elbow shape with its switches
-   spread or bunched; the weak-shoulder shape with an elbow pulse, Fig. 14), scaled to a
-   rough tf, each at a few initial elbow angles.
+1. **Starts** come from ``problem.search_starts()`` (a hook: the two-link arm adds the
+   Seed program of Eqs 31-32 and its own structures; the default is
+   :func:`structure_starts`, an enumeration of switch counts with evenly spread switches).
+2. **Phase 1**: STO on every start and initial sign pattern, no switch insertion.
+3. **Phase 2**: the fastest results that fail only Eq. (21) get switch pairs inserted
+   where H_ui has the wrong sign (how singular arcs are approximated).
+4. **Phase 3**: where the best minimum has a singular-arc candidate, a switch pair inside
+   it may still lower tf.
 
-Every start is solved by STO with every initial sign pattern; certified results equal up
-to the symmetries of :mod:`sto.symmetry` (they are compared in canonical form) are
-merged, and the fastest is returned with the list of distinct local minima.
+Certified results equal up to the problem's symmetries (compared in its canonical form,
+``problem.canonical``) are merged, and the fastest is returned with the list of distinct
+local minima. This is a local method run from many starts: its result is a certified
+local minimum, global only as far as the starts reach.
 """
 
 from __future__ import annotations
 
-import math
+import itertools
 import sys
 import time
 from dataclasses import dataclass
 
 import numpy as np
 
-from .api import best_result, to_solution
-from .pontryagin import Tolerances, certify
-from .problems import FixedEndpoints, GivenDistance, Problem
-from .simulate import H_MAX, Structure, evaluate, grid_count
-from .solution import Guess, Solution
-from .sto import (
+from sto.core.optimize import (
     DEFAULT_METHOD,
     StructureResult,
     insert_pairs,
     sign_patterns,
     solve_structure,
 )
-from .symmetry import canonical
+from sto.core.pontryagin import Tolerances, certify
+from sto.core.problem import Problem
+from sto.core.simulate import H_MAX, Structure, evaluate, grid_count
+from sto.core.solution import Solution
 
-__all__ = ["global_search", "template_starts", "Start"]
+__all__ = ["global_search", "structure_starts", "Start", "best_result", "to_solution"]
 
 SAME_TF = 1e-6  # two minima with tf this close (relative) and as many switches are one
 SAME_SINGULAR_TF = 1e-3
@@ -62,87 +59,88 @@ class Start:
     signs: tuple[tuple[int, ...], ...] | None = None  # None: every sign pattern
 
 
-def rough_tf(problem: Problem) -> float:
-    """A starting value for tf, fitted by eye to Fig. 4 (mu = 1: tf ~ 1.2 + 0.7 D up to
-    ~3.1) and scaled with the stretched-arm inertia (mu) and the larger torque bound."""
-    arm = problem.system
-    D = max(problem.D, 0.05)
-    inertia = (4.0 / 3.0 + arm.mu) + (1.0 / 3.0 + arm.mu)  # stretched arm, both links
-    scale = math.sqrt(inertia / (5.0 / 3.0 + 2.0) / max(arm.us_max, arm.ue_max))
-    return min(1.2 + 0.7 * D, 3.1) * scale
+MAX_ENUM_SWITCHES = 2  # structure_starts: switches per control, at most
+ENUM_TF_SCALES = (1.0, 3.0)  # ... tried at these multiples of problem.rough_tf()
 
 
-# name: (shoulder switches, elbow switches) as fractions of tf, and the theta_e0 start
-SHAPES = {
-    "one-switch": ((0.5,), (0.26,), 0.15),
-    "two-shoulder": ((0.21, 0.71), (0.3,), 0.08),
-    "symmetric-spread": ((0.18, 0.5, 0.82), (0.5,), -0.25),
-    "symmetric-mid": ((0.3, 0.5, 0.7), (0.5,), -0.25),
-    "symmetric-bunched": ((0.43, 0.5, 0.57), (0.5,), -0.25),
-    "weak-shoulder": ((0.5,), (0.42, 0.5, 0.58), 0.03),
-    "two-switch-each": ((0.45, 0.95), (0.16, 0.68), 0.1),
-}
-# The mirror image of a start (signs and theta_e0 negated) is redundant, so only
-# u_s(0) = -1 is tried; u_e(0) takes both signs.
-TEMPLATE_SIGNS = ((-1, 1), (-1, -1))
-
-
-def template_starts(problem: Problem) -> list[Start]:
-    """The structure templates of Fig. 4 scaled to :func:`rough_tf`."""
-    tf0 = rough_tf(problem)
+def structure_starts(
+    problem: Problem, max_switches: int = MAX_ENUM_SWITCHES, tf_scales=ENUM_TF_SCALES
+) -> list[Start]:
+    """Every switch count per control from 0 to ``max_switches`` (not all zero), the
+    switches spread evenly over [0, tf], at a few multiples of ``problem.rough_tf()``;
+    every initial sign pattern. Nothing here depends on a known solution."""
+    m = problem.system.m
     out = []
-    for name, (fs, fe, th) in SHAPES.items():
-        sw = (tuple(f * tf0 for f in fs), tuple(f * tf0 for f in fe))
-        free = (th,) if problem.k1 else ()
-        out.append(Start(name, sw, tf0, free, TEMPLATE_SIGNS if problem.k1 else None))
-    if isinstance(problem, FixedEndpoints):  # a slower time scale as well: fixed ends
-        out += [
-            Start(
-                f"{s.name} slow",
-                tuple(tuple(1.3 * t for t in v) for v in s.switches),
-                1.3 * tf0,
-                s.free0,
-                None,
-            )
-            for s in out
-        ]
-    return out
-
-
-SEED_STARTS = ("zero", "symmetric")  # Seed from zero controls (the paper) and from the
-# symmetric long-maneuver pattern (sto.seed.symmetric_u0), which the zero start misses
-# at D = 2.7 and 3.0
-
-
-def seed_starts(problem: Problem, progress=None) -> list[Start]:
-    """Starts from the Seed program (Eqs 31-32): its control zero crossings."""
-    from .seed import seed, symmetric_u0
-
-    out = []
-    for kind in SEED_STARTS:
-        u0 = None
-        if kind == "symmetric":
-            if problem.system.m != 2:
+    for scale in tf_scales:
+        tf = scale * problem.rough_tf()
+        for counts in itertools.product(range(max_switches + 1), repeat=m):
+            if not any(counts):
                 continue
-            u0 = symmetric_u0(100) * problem.system.bounds
-        try:
-            r = seed(problem, u0=u0, tf0=rough_tf(problem) if u0 is not None else None)
-        except (np.linalg.LinAlgError, ValueError, FloatingPointError):
-            continue
-        g = r.guess()
-        sw = (tuple(g.ts), tuple(g.te)) if g.switches is None else tuple(map(tuple, g.switches))
-        if not any(sw):
-            continue
-        free = (g.theta_e0,) if problem.k1 and g.theta_e0 is not None else ()
-        signs = ((g.us0, g.ue0),) if g.us0 is not None else None
-        out.append(Start(f"seed-{kind}", sw, float(g.tf), free, signs))
-        if progress:
-            progress(f"Seed ({kind} start): tf = {r.tf:.4f}, crossings {r.zero_crossings()}")
+            sw = tuple(tuple(tf * (k + 1) / (c + 1) for k in range(c)) for c in counts)
+            name = f"structure {counts} at tf {tf:.3g}"
+            out.append(Start(name, sw, tf, tuple(problem.default_free())))
     return out
+
+
+def best_result(results: list[StructureResult]) -> StructureResult:
+    """The certified result with the lowest tf; without one, the least failed."""
+    ok = [r for r in results if r.certificate.passed]
+    if ok:
+        return min(ok, key=lambda r: r.tf)
+    return min(
+        results, key=lambda r: (len(r.certificate.failed), r.certificate.terminal_residual, r.tf)
+    )
+
+
+def _status(cert) -> str:
+    return "converged" if cert.passed else "not converged: " + ", ".join(cert.failed)
+
+
+def to_solution(
+    result: StructureResult,
+    seconds: float,
+    tol: Tolerances,
+    h_max: float = H_MAX,
+    use_canonical: bool = True,
+) -> Solution:
+    """Wrap a structure result as a :class:`Solution`, in the problem's canonical form
+    (:meth:`Problem.canonical`; the identity unless the problem has symmetries)."""
+    problem, st, z = result.problem, result.structure, result.z
+    ev, cert, hist = result.evaluation, result.certificate, result.history
+    name = "identity"
+    if use_canonical:
+        name, st2, z2 = problem.canonical(st, z, ev.xf)
+        if name != "identity":
+            # the image is exact, its RK4 grid is not: polish it on its own grid (one or
+            # two SQP iterations), keeping the structure
+            polished = solve_structure(
+                problem, st2, z2, method="newton", tol=tol, h_max=h_max, insert=False
+            )
+            st, z = polished.structure, polished.z
+            ev, hist = polished.evaluation, polished.history
+            cert = polished.certificate
+            if "optimizer" in result.certificate.failed and "optimizer" not in cert.failed:
+                cert.failed.append("optimizer")
+    return Solution(
+        problem=problem,
+        structure=st,
+        z=np.asarray(z, float),
+        status=_status(cert),
+        certificate=cert,
+        iterations=result.iterations,
+        evaluations=result.evaluations,
+        method=result.method,
+        seconds=seconds,
+        message=result.message,
+        history=hist,
+        log=result.log,
+        n_grid=ev.extra["n_grid"],
+        transform=name,
+    )
 
 
 def _key(result: StructureResult):
-    name, st, z = canonical(result.problem, result.structure, result.z, result.evaluation.xf)
+    name, st, z = result.problem.canonical(result.structure, result.z, result.evaluation.xf)
     sw, _, tf = st.split(z)
     singular = tuple(
         sorted({a[0] for a in result.certificate.singular_arcs if max(len(v) for v in sw) > 3})
@@ -170,10 +168,9 @@ def global_search(
     method: str = DEFAULT_METHOD,
     tol: Tolerances = Tolerances(),
     h_max: float = H_MAX,
-    seed: bool = True,
-    templates: bool = True,
     starts: list[Start] | None = None,
     progress: bool = False,
+    **start_options,
 ) -> Solution:
     """Search the minimum-time solution of ``problem`` from many starts.
 
@@ -187,12 +184,11 @@ def global_search(
         if progress:
             print(f"[sto search] {msg}", file=sys.stderr, flush=True)
 
-    if isinstance(problem, GivenDistance) and problem.D >= 4.0:
-        from .problems import stretched_equivalents
-
+    equivalents = problem.equivalents()
+    if equivalents:
         sols = [
-            global_search(p, method, tol, h_max, seed, templates, starts, progress)
-            for p in stretched_equivalents(problem)
+            global_search(p, method, tol, h_max, starts, progress, **start_options)
+            for p in equivalents
         ]
         best = min((s for s in sols if s.converged), key=lambda s: s.tf, default=sols[0])
         best.local_minima = sorted([m for s in sols for m in s.local_minima], key=lambda m: m["tf"])
@@ -200,12 +196,12 @@ def global_search(
         best.seconds = time.perf_counter() - t0
         return best
 
-    all_starts = list(starts or [])
     if starts is None:
-        if seed:
-            all_starts += seed_starts(problem, progress=say if progress else None)
-        if templates:
-            all_starts += template_starts(problem)
+        all_starts = problem.search_starts(progress=say if progress else None, **start_options)
+        if all_starts is None:
+            all_starts = structure_starts(problem)
+    else:
+        all_starts = list(starts)
     say(f"{problem!r}: {len(all_starts)} starts")
     minima: list[tuple] = []  # (key, result, start name)
     tried = []
@@ -262,7 +258,7 @@ def global_search(
             break
         tried_here = []
         # the result and its canonical image: the SQP path from the inserted pair differs
-        _, st_c, z_c = canonical(problem, r.structure, r.z, r.evaluation.xf)
+        _, st_c, z_c = problem.canonical(r.structure, r.z, r.evaluation.xf)
         for st0, z0 in ((r.structure, r.z), (st_c, z_c)):
             hist = r.history
             if st0 is not r.structure:
@@ -290,20 +286,10 @@ def global_search(
     else:
         best = best_result(tried)
     sol = to_solution(best, time.perf_counter() - t0, tol, h_max)
-    sol.local_minima = []
-    for (st, sw, tf, _), r, name in sorted(minima, key=lambda m: m[0][2]):
-        sol.local_minima.append(
-            {
-                "tf": float(tf),
-                "ts": [float(v) for v in sw[0]],
-                "te": [float(v) for v in sw[1]],
-                "theta_e0": _canonical_theta(r),
-                "us0": int(st.signs0[0]),
-                "ue0": int(st.signs0[1]),
-                "status": "converged",
-                "start": name,
-            }
-        )
+    sol.local_minima = [
+        _minimum_record(st, sw, tf, r, name)
+        for (st, sw, tf, _), r, name in sorted(minima, key=lambda m: m[0][2])
+    ]
     sol.message = (
         f"global search: {len(all_starts)} starts, {len(tried)} solves, "
         f"{len(minima)} distinct certified minima"
@@ -313,13 +299,25 @@ def global_search(
     return sol
 
 
-def _canonical_theta(r: StructureResult) -> float | None:
-    if r.problem.k1 == 0:
-        return None
-    _, st, z = canonical(r.problem, r.structure, r.z, r.evaluation.xf)
-    return float(st.split(z)[1][0])
-
-
-def as_guess(minimum: dict) -> Guess:
-    """A local-minimum record of :func:`global_search` as a warm-start guess."""
-    return Guess.from_record(minimum)
+def _minimum_record(st: Structure, sw, tf: float, r: StructureResult, start: str) -> dict:
+    """One distinct local minimum, in canonical form, as a record that
+    :meth:`Guess.from_record` turns back into a warm start."""
+    _, st_c, z_c = r.problem.canonical(r.structure, r.z, r.evaluation.xf)
+    free0 = [float(v) for v in st_c.split(z_c)[1]]
+    rec = {"tf": float(tf)}
+    if len(sw) == 2:  # two controls: the arm's names (shoulder, elbow)
+        rec.update(
+            ts=[float(v) for v in sw[0]],
+            te=[float(v) for v in sw[1]],
+            theta_e0=free0[0] if free0 else None,
+            us0=int(st.signs0[0]),
+            ue0=int(st.signs0[1]),
+        )
+    else:
+        rec.update(
+            switches=[[float(v) for v in s] for s in sw],
+            signs0=[int(v) for v in st.signs0],
+            free0=free0,
+        )
+    rec.update(status="converged", start=start)
+    return rec

@@ -21,17 +21,16 @@ import math
 
 import numpy as np
 
-from .problems import FixedEndpoints, GivenDistance
-from .simulate import Structure
+from sto.core.simulate import Structure
 
-__all__ = ["variants", "canonical"]
+__all__ = ["variants", "canonical", "canonical_given_distance", "canonical_fixed_endpoints"]
 
 
 def _wrap(a: float) -> float:
     return (a + math.pi) % (2.0 * math.pi) - math.pi
 
 
-def variants(problem, structure: Structure, z: np.ndarray, xf: np.ndarray):
+def variants(structure: Structure, z: np.ndarray, xf: np.ndarray):
     """The four images (name, structure, z) of a given-distance solution."""
     switches, p0, tf = structure.split(z)
     signs = np.array(structure.signs0)
@@ -60,23 +59,30 @@ def reversed_mirror(structure: Structure, z: np.ndarray):
     return st, Structure.pack(rev, p0, tf)
 
 
-def canonical(problem, structure: Structure, z: np.ndarray, xf: np.ndarray):
-    """(name, structure, z) of the canonical image; identity where no symmetry applies.
+def canonical_given_distance(structure: Structure, z: np.ndarray, xf: np.ndarray):
+    """(name, structure, z) of the canonical image of a given-distance solution."""
+    return min(variants(structure, z, xf), key=_key)
+
+
+def canonical_fixed_endpoints(theta0, thetaf, structure: Structure, z: np.ndarray):
+    """(name, structure, z) of the canonical image of a fixed-end-point solution.
 
     Fixed end points (theta_s0, theta_e0) -> (theta_sf, theta_ef) are mapped onto
     themselves by reversal + mirror when theta_e0 = -theta_ef (Fig. 3a, Fig. 15's
     "conventional" problem): both images are then candidates, and the one whose first
-    elbow switch comes first is reported.
+    elbow switch comes first is reported. Otherwise the identity.
     """
-    if isinstance(problem, FixedEndpoints) and problem.system.m == 2:
-        if abs(problem.theta0[1] + problem.thetaf[1]) < 1e-12:
-            st2, z2 = reversed_mirror(structure, z)
-            cands = [("identity", structure, z), ("reversal+mirror", st2, z2)]
-            return min(cands, key=lambda v: _key(v)[2:])  # the end points fix the signs
-        return "identity", structure, z
-    if not isinstance(problem, GivenDistance) or problem.system.m != 2:
-        return "identity", structure, z
-    return min(variants(problem, structure, z, xf), key=_key)
+    if abs(theta0[1] + thetaf[1]) < 1e-12:
+        st2, z2 = reversed_mirror(structure, z)
+        cands = [("identity", structure, z), ("reversal+mirror", st2, z2)]
+        return min(cands, key=lambda v: _key(v)[2:])  # the end points fix the signs
+    return "identity", structure, z
+
+
+def canonical(problem, structure: Structure, z: np.ndarray, xf: np.ndarray):
+    """(name, structure, z) of the canonical image of a solution of ``problem``
+    (:meth:`Problem.canonical`; the identity where no symmetry applies)."""
+    return problem.canonical(structure, z, xf)
 
 
 def _key(v):

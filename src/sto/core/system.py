@@ -1,8 +1,8 @@
 """Generic bang-bang systems: x' = f(x, u) with |u_i| <= bound_i, Eq. (6).
 
-The STO machinery (``sto.simulate``, ``sto.sto``, ``sto.pontryagin``) only sees this
+The STO machinery (``sto.core.simulate``, ``sto.sto``, ``sto.core.pontryagin``) only sees this
 interface: a right-hand side, its Jacobians f_x and f_u, and the control bounds. The
-two-link arm (``sto.model``) is one instance, the double integrator below a second one
+two-link arm (``sto.arm.model``) is one instance, the double integrator below a second one
 with a known answer ("the STO algorithm is applicable to any bang-bang system").
 
 A system integrates *arcs*: intervals of constant control between consecutive switch
@@ -22,7 +22,7 @@ import math
 
 import numpy as np
 
-__all__ = ["BangBangSystem", "DoubleIntegrator", "substeps"]
+__all__ = ["BangBangSystem", "substeps"]
 
 
 def substeps(a: float, b: float, hgrid: float) -> list[float]:
@@ -183,40 +183,3 @@ class BangBangSystem:
             x + h / 6.0 * (k1 + 2 * k2 + 2 * k3 + k4),
             P + h / 6.0 * (K1 + 2 * K2 + 2 * K3 + K4),
         )
-
-
-class DoubleIntegrator(BangBangSystem):
-    """x'' = u, |u| <= u_max: state (position, velocity).
-
-    The rest-to-rest transfer over a distance d has the known optimum
-    tf = 2 sqrt(d / u_max) with one switch at tf / 2; the tests use it as an analytic
-    reference for every part of the STO machinery. RK4 is exact for this system.
-    """
-
-    state_names = ("position", "velocity")
-    control_names = ("u",)
-
-    def __init__(self, u_max: float = 1.0):
-        self.u_max = float(u_max)
-        self.bounds = np.array([self.u_max])
-
-    def rhs(self, x, u):
-        return np.array([x[1], u[0]])
-
-    def jac_x(self, x, u):
-        return np.array([[0.0, 1.0], [0.0, 0.0]])
-
-    def jac_u(self, x, u):
-        return np.array([[0.0], [1.0]])
-
-    def flow_arcs(self, x0, times, U, hgrid):
-        """Exact flow (what RK4 gives for this system, without the steps)."""
-        taus = np.maximum(np.diff(times), 0.0)
-        X = np.empty((len(taus) + 1, 2))
-        PHI = np.empty((len(taus), 2, 2))
-        X[0] = x0
-        for k, (tau, u) in enumerate(zip(taus, U[:, 0], strict=True)):
-            p, v = X[k]
-            X[k + 1] = (p + v * tau + 0.5 * u * tau * tau, v + u * tau)
-            PHI[k] = ((1.0, tau), (0.0, 1.0))
-        return X, PHI

@@ -11,7 +11,9 @@ import json
 import math
 import sys
 
-from .errors import InputError, check_number
+from sto.cli.pipeline import HANDLERS as PIPELINE_HANDLERS
+from sto.cli.pipeline import add_parsers as add_pipeline_parsers
+from sto.errors import InputError, check_number
 
 EXIT_INPUT = 2
 EXIT_NOT_CONVERGED = 3
@@ -161,18 +163,13 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--anchor-step", default="0.5", help="global searches every this in D")
     s.add_argument("--out", metavar="FILE", required=True, help="JSON list of records")
     s.add_argument("--quiet", "-q", action="store_true", help="no progress on stderr")
-    try:
-        from .cli_pipeline import add_parsers as add_pipeline_parsers
-    except ImportError:  # pragma: no cover
-        pass
-    else:
-        add_pipeline_parsers(sub)
+    add_pipeline_parsers(sub)
     return p
 
 
 def _problem(a):
-    from .model import TwoLinkArm
-    from .problems import FixedEndpoints, GivenDistance
+    from sto.arm.model import TwoLinkArm
+    from sto.arm.problems import FixedEndpoints, GivenDistance
 
     arm = TwoLinkArm(
         mu=check_number("mu", a.mu, lo=0.0, lo_open=True),
@@ -204,7 +201,7 @@ def _problem(a):
 
 
 def _guess(a, problem):
-    from .solution import Guess
+    from sto.core.solution import Guess
 
     if a.ts is None and a.te is None and a.tf is None:
         return None
@@ -271,7 +268,7 @@ def _summary(sol) -> str:
 
 
 def cmd_solve(a) -> int:
-    from .api import solve
+    from sto.api import solve
 
     problem = _problem(a)
     guess = _guess(a, problem)
@@ -287,7 +284,7 @@ def cmd_solve(a) -> int:
     else:
         print(_summary(sol))
     if a.plot:
-        from .plots import trajectory_figure
+        from sto.arm.draw import trajectory_figure
 
         fig = trajectory_figure(sol)
         fig.savefig(a.plot, dpi=150)
@@ -311,7 +308,7 @@ def write_json(path: str, obj) -> None:
 def cmd_seed(a) -> int:
     import numpy as np
 
-    from .seed import seed, symmetric_u0
+    from sto.arm.seed import seed, symmetric_u0
 
     problem = _problem(a)
     B = check_number("B", a.B, lo=0.0)
@@ -368,7 +365,7 @@ def cmd_seed(a) -> int:
 
 
 def cmd_case(a) -> int:
-    from .cases import solve_case
+    from sto.paper.cases import solve_case
 
     rec = solve_case(a.figure, seed_json=a.seed, progress=not a.quiet)
     write_json(a.out, rec)
@@ -382,7 +379,7 @@ def cmd_case(a) -> int:
 
 
 def cmd_sweep(a) -> int:
-    from .sweep import grid, stderr_progress, sweep
+    from sto.arm.sweep import grid, stderr_progress, sweep
 
     mu = check_number("mu", a.mu, lo=0.0, lo_open=True)
     us = check_number("us_max", a.us_max, lo=0.0, lo_open=True)
@@ -411,10 +408,6 @@ def main(argv=None) -> int:
         return EXIT_INPUT
     try:
         handlers = {"solve": cmd_solve, "seed": cmd_seed, "case": cmd_case, "sweep": cmd_sweep}
-        try:
-            from .cli_pipeline import HANDLERS as PIPELINE_HANDLERS
-        except ImportError:  # pragma: no cover
-            PIPELINE_HANDLERS = {}
         return {**handlers, **PIPELINE_HANDLERS}[a.command](a)
     except InputError as err:
         print(f"sto: error: {err}", file=sys.stderr)

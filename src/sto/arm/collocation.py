@@ -2,7 +2,7 @@
 
 An independent cross-check of the switch-time solver: the arm is re-implemented here
 symbolically (Eqs (1)-(4) of Meier & Bryson 1990, nothing is imported from
-:mod:`sto.model`), the controls are *not* assumed bang-bang, and the minimum time is
+:mod:`sto.arm.model`), the controls are *not* assumed bang-bang, and the minimum time is
 found by a general NLP solver instead of a gradient method on switch times.
 
 Transcription
@@ -68,7 +68,7 @@ from typing import Any
 import casadi as ca
 import numpy as np
 
-from .errors import InputError, check_number
+from sto.errors import InputError, check_number
 
 __all__ = [
     "CollocationResult",

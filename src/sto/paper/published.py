@@ -7,7 +7,7 @@ import math
 from dataclasses import dataclass
 from importlib.resources import files
 
-from .errors import InputError
+from sto.errors import InputError
 
 __all__ = ["PublishedCase", "published_cases", "published_case"]
 
@@ -30,8 +30,8 @@ class PublishedCase:
 
     def build_problem(self):
         """The sto problem of this row (None for the unstated case of Fig. 15)."""
-        from .model import TwoLinkArm
-        from .problems import FixedEndpoints, GivenDistance
+        from sto.arm.model import TwoLinkArm
+        from sto.arm.problems import FixedEndpoints, GivenDistance
 
         if self.problem == "unstated":
             return None
@@ -44,8 +44,8 @@ class PublishedCase:
 
     def guess(self):
         """The printed switch times as a guess, with u_s(0) = -1, u_e(0) = +1 (the
-        canonical form of sto.symmetry, which the printed theta_e0 values fit)."""
-        from .solution import Guess
+        canonical form of sto.arm.symmetry, which the printed theta_e0 values fit)."""
+        from sto.core.solution import Guess
 
         return Guess(
             ts=list(self.ts), te=list(self.te), tf=self.tf, theta_e0=self.the0_rad, us0=-1, ue0=1

@@ -1,7 +1,7 @@
 """Switch Time Optimization (STO), Eqs (22)-(30), and a second-order method.
 
 The unknowns are the switch times t_ij of the bang-bang controls, the free initial
-states x0^(k1) and the final time tf (packed as in :mod:`sto.simulate`). Two methods
+states x0^(k1) and the final time tf (packed as in :mod:`sto.core.simulate`). Two methods
 drive dJ^1 (Eq. 27) and Psi to zero:
 
 ``method="gradient"``
@@ -14,7 +14,7 @@ drive dJ^1 (Eq. 27) and Psi to zero:
 ``method="newton"``
     A second-order method: sequential quadratic programming (scipy's SLSQP, a
     quasi-Newton Hessian of the Lagrangian) with exact first derivatives from the
-    sensitivities of :func:`sto.simulate.evaluate`, the switch ordering as linear
+    sensitivities of :func:`sto.core.simulate.evaluate`, the switch ordering as linear
     inequalities, after damped minimum-norm Newton steps that restore Psi = 0. (A Newton
     iteration with a finite-difference Hessian of the exact gradient was tried and was
     slower on every printed case: nz extra evaluations per iteration.)
@@ -35,9 +35,9 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy.optimize import minimize
 
-from .pontryagin import Certificate, Tolerances, _runs, certify
-from .problems import Problem
-from .simulate import H_MAX, Evaluation, Structure, evaluate, grid_count
+from sto.core.pontryagin import Certificate, Tolerances, certify, runs
+from sto.core.problem import Problem
+from sto.core.simulate import H_MAX, Evaluation, Structure, evaluate, grid_count
 
 __all__ = [
     "StructureResult",
@@ -359,7 +359,7 @@ def insert_pairs(
         scale = max(np.max(np.abs(Hu[:, i])), 1e-300)
         bad = np.sign(U[:, i]) * Hu[:, i] > tol * scale
         best = None
-        for i0, i1 in _runs(bad):
+        for i0, i1 in runs(bad):
             ta, tb = T[i0], T[i1]
             inside = not any(ta - 1e-9 <= t <= tb + 1e-9 for t in s)
             if (

@@ -32,7 +32,8 @@ import sys
 from collections.abc import Callable, Iterator, Mapping
 from pathlib import Path
 
-from .errors import InputError, check_number
+from sto.errors import InputError, check_number
+from sto.paper.catalog import CROSSCHECK_FIGURE, FIGURE_NAMES, case_id
 
 __all__ = [
     "add_parsers",
@@ -46,8 +47,6 @@ __all__ = [
 HISTORY_TF_TOL = 1e-6  # re-solved tf must equal the recorded tf within this
 DEFAULT_DPI = 200
 DEFAULT_TOLERANCE = 0.01  # printed values have two decimals
-FIGURE_NAMES = tuple(f"fig{n:02d}" for n in range(3, 16))  # every figure with results
-CROSSCHECK_FIGURE = "crosscheck"  # not a paper figure: collocation against STO (Figs 7, 9)
 DEFAULT_COLLOC_N = 200
 DEFAULT_SWEEP_EVERY = 5
 _SEED_FLAGS = (("mu", "--mu"), ("us_max", "--us-max"), ("ue_max", "--ue-max"))
@@ -81,10 +80,9 @@ def check_config(config: Mapping) -> None:
     """Checks of a schema-validated workflow config that JSON-Schema cannot express.
 
     Raises :class:`InputError` naming the key: a sweep's ``d_stop`` below its ``d_start``,
-    a case key that is not the file stem of its figure (:func:`sto.tables.case_id`), or two
+    a case key that is not the file stem of its figure (:func:`sto.io.tables.case_id`), or two
     cases of one figure.
     """
-    from .tables import case_id
 
     for name, s in config.get("sweeps", {}).items():
         if s["d_stop"] < s["d_start"]:
@@ -102,7 +100,7 @@ def check_config(config: Mapping) -> None:
 # -- handlers --------------------------------------------------------------------------------
 def cmd_table(a) -> int:
     """``sto table cases|sweeps``: JSON records -> one parquet table."""
-    from . import tables
+    from sto.io import tables
 
     records = tables.read_records(a.inputs)
     if a.kind == "cases":
@@ -117,8 +115,8 @@ def cmd_table(a) -> int:
 
 def cmd_history(a) -> int:
     """``sto history``: re-solve one case from its record (warm start) and sample it."""
-    from . import tables
-    from .api import solve
+    from sto.api import solve
+    from sto.io import tables
 
     records = tables.read_records([a.case])
     if len(records) != 1:
@@ -147,8 +145,8 @@ def cmd_history(a) -> int:
 
 def cmd_crosscheck(a) -> int:
     """``sto crosscheck``: every case and every K-th sweep point by direct collocation."""
-    from . import tables
-    from .crosscheck import FLAG_TOL, MESH_ERROR_METHOD, crosscheck_records
+    from sto.io import tables
+    from sto.paper.crosscheck import FLAG_TOL, MESH_ERROR_METHOD, crosscheck_records
 
     N = check_number("--N", a.N, lo=2.0)
     every = check_number("--sweep-every", a.sweep_every, lo=1.0)
@@ -194,12 +192,12 @@ class _Histories(Mapping):
         self._cache: dict = {}
 
     def __getitem__(self, figure: str):
-        from . import tables
+        from sto.io import tables
 
         if self.directory is None:
             raise InputError("--histories-dir", f"is needed to draw the case of figure {figure}")
         if figure not in self._cache:
-            path = Path(self.directory) / f"{tables.case_id(figure)}.parquet"
+            path = Path(self.directory) / f"{case_id(figure)}.parquet"
             if not path.exists():
                 raise InputError(str(path), f"missing (time history of figure {figure})")
             self._cache[figure] = tables.read_table(path, tables.HISTORY_SCHEMA)
@@ -214,7 +212,8 @@ class _Histories(Mapping):
 
 def cmd_figure(a) -> int:
     """``sto figure NAME``: one paper figure as PNG and PDF."""
-    from . import plots, tables
+    from sto.io import tables
+    from sto.paper import figures as plots
 
     out = Path(a.out)
     if out.suffix.lower() not in (".png", ".pdf"):
@@ -244,8 +243,8 @@ def cmd_figure(a) -> int:
 
 def cmd_report(a) -> int:
     """``sto report``: the Markdown reproduction report."""
-    from . import tables
-    from .report import report_markdown
+    from sto.io import tables
+    from sto.paper.report import report_markdown
 
     tol = check_number("--tolerance", a.tolerance, lo=0.0, lo_open=True)
     cases = tables.read_table(a.cases, tables.CASES_SCHEMA)
@@ -288,7 +287,7 @@ def add_parsers(sub) -> None:
         "table",
         help="collect JSON solution records into a parquet table",
         description="Collect the JSON records of `sto case` (cases) or `sto sweep` (sweeps) "
-        "into one parquet table (schemas: sto.tables).",
+        "into one parquet table (schemas: sto.io.tables).",
         epilog="example:\n  sto table cases --in results/cases/*.json --config-hash H "
         "--out results/cases.parquet",
         formatter_class=fmt,
@@ -321,7 +320,7 @@ def add_parsers(sub) -> None:
         "intervals), warm-started from the record and from the default multistart; keep the "
         "better, estimate its mesh error by doubling N, and flag records where collocation "
         "is lower than STO by more than the mesh error + 1e-3 (schema: "
-        "sto.tables.CROSSCHECK_SCHEMA). Records of other problems (Fig. 15 while its case "
+        "sto.io.tables.CROSSCHECK_SCHEMA). Records of other problems (Fig. 15 while its case "
         "is unstated) are skipped and named in the file metadata.",
         epilog="example:\n  sto crosscheck --cases results/cases/*.json --sweeps "
         "results/sweeps/*.json --sweep-every 5 --N 200 --out results/crosscheck.parquet",

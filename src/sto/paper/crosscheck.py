@@ -1,16 +1,16 @@
-"""Independent cross-check of the STO records by direct transcription (:mod:`sto.collocation`).
+"""Independent cross-check of the STO records by direct transcription (:mod:`sto.arm.collocation`).
 
 Every record (a printed case of ``sto case`` or a point of ``sto sweep``) is solved again by
 multiple shooting with piecewise constant controls on ``N`` intervals, CasADi + IPOPT, twice:
 
 1. **warm**: started from the record's own bang-bang solution (``tf``, ``theta_e0``, ``ts``,
    ``te``, ``us0``, ``ue0``);
-2. **multistart**: from the fixed default starts of :func:`sto.collocation.default_starts`,
+2. **multistart**: from the fixed default starts of :func:`sto.arm.collocation.default_starts`,
    which know nothing of the record.
 
 The better successful one is kept (ties within :data:`TIE_TOL` go to the warm start, so the
 kept trajectory is the record's twin, not its mirror image). Its discretisation error is
-estimated by mesh doubling, ``|tf_N - tf_2N|`` (:func:`sto.collocation.mesh_error_estimate`,
+estimated by mesh doubling, ``|tf_N - tf_2N|`` (:func:`sto.arm.collocation.mesh_error_estimate`,
 ``method="doubling"``: the part of the error of ``tf_N`` that the finer mesh recovers).
 
 A converged transcription is, up to its integration error (about 1e-8), a *feasible*
@@ -23,7 +23,7 @@ record that is deliberately a suboptimal local minimum (Fig. 11) while the multi
 the optimum. The flag is a finding to explain, never a row to drop.
 
 Pure: records (dicts) in, rows (dicts) out; the table schema is
-:data:`sto.tables.CROSSCHECK_SCHEMA`.
+:data:`sto.io.tables.CROSSCHECK_SCHEMA`.
 """
 
 from __future__ import annotations
@@ -31,9 +31,10 @@ from __future__ import annotations
 import math
 import time
 from collections.abc import Callable, Iterable, Mapping
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
-from . import collocation as col
+if TYPE_CHECKING:  # CasADi is imported only where a collocation is solved
+    from sto.arm.collocation import CollocationResult
 
 __all__ = [
     "crosscheck_record",
@@ -96,7 +97,7 @@ def colloc_problem(record: Mapping) -> tuple[dict | None, str]:
 
 
 def warm_guess(record: Mapping) -> dict:
-    """The record's bang-bang solution as a :mod:`sto.collocation` guess dict."""
+    """The record's bang-bang solution as a :mod:`sto.arm.collocation` guess dict."""
     g = {
         "name": "warm (STO record)",
         "tf": float(record["tf"]),
@@ -111,7 +112,9 @@ def warm_guess(record: Mapping) -> dict:
     return g
 
 
-def _solve(problem: Mapping, N: int, guess: dict | None) -> col.CollocationResult | None:
+def _solve(problem: Mapping, N: int, guess: dict | None) -> CollocationResult | None:
+    from sto.arm import collocation as col
+
     kw = {"mu": problem["mu"], "us_max": problem["us_max"], "ue_max": problem["ue_max"]}
     if problem["kind"] == "distance":
         return col.solve_given_distance(problem["D"], N=N, guess=guess, **kw)
@@ -131,7 +134,7 @@ def flag_lower(tf_sto: float, tf_colloc: float, mesh_error: float, success: bool
 
 
 def crosscheck_record(record: Mapping, N: int = DEFAULT_N) -> dict | None:
-    """One row of :data:`sto.tables.CROSSCHECK_SCHEMA` for a record, or None (no standard
+    """One row of :data:`sto.io.tables.CROSSCHECK_SCHEMA` for a record, or None (no standard
     problem; see :func:`colloc_problem`).
 
     Parameters
@@ -147,13 +150,13 @@ def crosscheck_record(record: Mapping, N: int = DEFAULT_N) -> dict | None:
         ``u_s_colloc``, ``u_e_colloc`` (N interval values), ``mesh_error`` (doubling),
         ``colloc_seconds`` (both solves), ``diff = tf_sto - tf_colloc`` and ``flag_lower``.
     """
-    from .tables import regime
+    from sto.arm.regimes import regime
 
     problem, _ = colloc_problem(record)
     if problem is None:
         return None
     tf_sto = float(record["tf"])
-    results: dict[str, col.CollocationResult | None] = {}
+    results: dict[str, CollocationResult | None] = {}
     errors: dict[str, str] = {}
     seconds: dict[str, float] = {}
     for start, guess in (("warm", warm_guess(record)), ("multistart", None)):
@@ -182,7 +185,9 @@ def crosscheck_record(record: Mapping, N: int = DEFAULT_N) -> dict | None:
     mesh_error = math.nan
     if success:
         try:
-            mesh_error = col.mesh_error_estimate(best, MESH_ERROR_METHOD)
+            from sto.arm.collocation import mesh_error_estimate
+
+            mesh_error = mesh_error_estimate(best, MESH_ERROR_METHOD)
         except (ValueError, RuntimeError):
             mesh_error = math.nan
     tf_colloc = best.tf if best is not None else math.nan

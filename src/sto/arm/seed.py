@@ -50,10 +50,10 @@ from dataclasses import dataclass, field
 import numba as nb
 import numpy as np
 
-from .errors import InputError, check_number
-from .model import DEN0, TwoLinkArm, _jac, _rhs
-from .problems import GivenDistance, Problem
-from .solution import Guess
+from sto.arm.model import DEN0, TwoLinkArm, jac_kernel, rhs_kernel
+from sto.core.problem import Problem
+from sto.core.solution import Guess
+from sto.errors import InputError, check_number
 
 __all__ = ["SeedResult", "seed", "METHODS", "default_tf0", "default_u0", "symmetric_u0"]
 
@@ -119,7 +119,7 @@ def _arm_forward(x0, V, tf, mu, bs, be, jac):
             a = coef[st]
             for i in range(4):
                 y[i] = x[i] + a * H * kp[i]
-            f = _rhs(y, us, ue, mu)
+            f = rhs_kernel(y, us, ue, mu)
             if jac:
                 # y = x + a H k_prev: dy/dx, dy/dv, dy/dH
                 for i in range(4):
@@ -129,7 +129,7 @@ def _arm_forward(x0, V, tf, mu, bs, be, jac):
                     for j in range(2):
                         yv[i, j] = a * H * kv[i, j]
                     yh[i] = a * (kp[i] + H * kh[i])
-                J = _jac(y, us, ue, mu)
+                J = jac_kernel(y, us, ue, mu)
                 Fu = _arm_fu(y, mu, bs, be)
                 for i in range(4):
                     for j in range(4):
@@ -690,7 +690,7 @@ class SeedResult:
         cross = self.zero_crossings()
         signs = self.initial_signs()
         free0 = np.array(self.free0, float)
-        if isinstance(self.problem, GivenDistance) and len(free0):
+        if "theta_e0" in self.problem.free_names and len(free0):
             free0[0] = (free0[0] + math.pi) % (2.0 * math.pi) - math.pi
         if self.u.shape[1] == 2 and isinstance(self.problem.system, TwoLinkArm):
             return Guess(
@@ -786,9 +786,9 @@ def seed(
 
     Parameters
     ----------
-    problem : any :class:`sto.problems.Problem`; its system, initial state and terminal
+    problem : any :class:`sto.core.problem.Problem`; its system, initial state and terminal
         conditions are used through the generic interface (the two-link arm through
-        the compiled kernels of :mod:`sto.model`).
+        the compiled kernels of :mod:`sto.arm.model`).
     tf0 : starting final time; default :func:`default_tf0` (a deliberate under-estimate).
     free0 : starting free initial states (theta_e0 for a given distance), default 0.
     B : penalty weight of Eq. (31); 100 is the paper's choice.
@@ -814,7 +814,7 @@ def seed(
     travel of Eq. (5) is zero and a distance is not differentiable there. The default
     start is therefore v_i(tau) = 1e-3 s_i (1 - 2 tau), s = (-1, +1, -1, ...): it moves the
     tip a little (accelerate, decelerate) and fixes the signs (u_s starts negative, u_e
-    positive: the canonical image of :mod:`sto.symmetry`); the restoration then grows
+    positive: the canonical image of :mod:`sto.arm.symmetry`); the restoration then grows
     it. An all-zero ``u0`` gets the same perturbation.
 
     *Phases.* (1) Restoration (:func:`_restore`): minimum-norm Gauss-Newton steps on

@@ -12,7 +12,7 @@ they overlap (``figure``, ``problem``, ``mu``, ``us_max``, ``ue_max``, ``D``, ``
 - ``results/histories/<case>.parquet`` (:data:`HISTORY_SCHEMA`): the time history of one
   case, sampled at the RK4 nodes of its certificate (states, controls, H_u and H);
 - ``results/crosscheck.parquet`` (:data:`CROSSCHECK_SCHEMA`): every case and a subset of the
-  sweep points solved again by direct collocation (:mod:`sto.crosscheck`).
+  sweep points solved again by direct collocation (:mod:`sto.paper.crosscheck`).
 
 The input records are the JSON objects of :meth:`sto.Solution.to_dict` plus ``figure``,
 ``regime`` and ``local_minima`` where present. Every table carries the package version and
@@ -25,14 +25,16 @@ from __future__ import annotations
 import hashlib
 import json
 import math
-from collections.abc import Iterable, Mapping, Sequence
+from collections.abc import Iterable, Mapping
 from pathlib import Path
 
 import numpy as np
 import pyarrow as pa
 import pyarrow.parquet as pq
 
-from .errors import InputError, check_number
+from sto.arm.regimes import REGIMES, regime
+from sto.errors import InputError, check_number
+from sto.paper.catalog import case_id
 
 __all__ = [
     "CASES_SCHEMA",
@@ -62,9 +64,6 @@ META_VERSION = b"sto_version"
 META_CONFIG = b"config_hash"
 META_TABLE = b"table"
 
-SYMMETRY_TOL = 1e-3  # switch set = its reflection tf - t within this (time units)
-MANY_SWITCHES = 5  # this many switches of one control: a chattering (singular) arc
-REGIMES = ("one_switch", "two_shoulder", "singular", "symmetric", "other")
 
 _SINGULAR_ARC = pa.struct(
     [("control", pa.string()), ("t_start", pa.float64()), ("t_end", pa.float64())]
@@ -148,7 +147,7 @@ HISTORY_SCHEMA = pa.schema(
     ]
 )
 
-#: direct collocation against STO, one row per record (sto.crosscheck.crosscheck_record)
+#: direct collocation against STO, one row per record (sto.paper.crosscheck.crosscheck_record)
 CROSSCHECK_SCHEMA = pa.schema(
     [
         pa.field("figure", pa.string()),  # null for a sweep point
@@ -199,47 +198,6 @@ def config_hash(config: Mapping) -> str:
     """A short, order-independent hash of a (JSON-serialisable) config mapping."""
     text = json.dumps(config, sort_keys=True, default=str, separators=(",", ":"))
     return hashlib.sha256(text.encode()).hexdigest()[:16]
-
-
-def case_id(figure: str) -> str:
-    """File stem of a printed case: ``"5"`` -> ``"fig05"``, ``"15opt"`` -> ``"fig15opt"``."""
-    digits = "".join(ch for ch in figure if ch.isdigit())
-    rest = figure[len(digits) :]
-    if not digits or not figure.startswith(digits):
-        raise InputError("figure", "must start with the figure number, e.g. 5, 3a, 15opt", figure)
-    return f"fig{int(digits):02d}{rest}"
-
-
-def _symmetric(times: Sequence[float], tf: float, tol: float = SYMMETRY_TOL) -> bool:
-    """The switch set equals its reflection tf - t (controls symmetric about tf / 2)."""
-    a = np.sort(np.asarray(times, float))
-    b = np.sort(tf - a)
-    return len(a) == len(b) and bool(np.all(np.abs(a - b) <= tol))
-
-
-def regime(record: Mapping) -> str:
-    """Structure class of a two-link solution, the four regimes of Fig. 4.
-
-    ``"singular"``: more than 3 shoulder switches with a singular-arc candidate in the
-    certificate, or at least :data:`MANY_SWITCHES` switches of one control (a chattering
-    approximation of a singular arc, Fig. 7); ``"symmetric"``: both switch sets equal their
-    reflections ``tf - t`` within :data:`SYMMETRY_TOL` (Figs 3b, 8, 9); ``"one_switch"``: one
-    shoulder and one elbow switch (Fig. 5); ``"two_shoulder"``: two shoulder switches and one
-    elbow switch (Fig. 6); ``"other"`` otherwise. The checks run in this order.
-    """
-    ts, te = list(record.get("ts") or []), list(record.get("te") or [])
-    tf = float(record["tf"])
-    arcs = (record.get("certificate") or {}).get("singular_arcs") or []
-    n_ts, n_te = len(ts), len(te)
-    if (arcs and n_ts > 3) or max(n_ts, n_te) >= MANY_SWITCHES:
-        return "singular"
-    if n_ts + n_te > 0 and _symmetric(ts, tf) and _symmetric(te, tf):
-        return "symmetric"
-    if n_ts == 1 and n_te == 1:
-        return "one_switch"
-    if n_ts == 2 and n_te == 1:
-        return "two_shoulder"
-    return "other"
 
 
 # -- records -----------------------------------------------------------------------------------
@@ -366,7 +324,7 @@ def validate_record(record: Mapping) -> dict:
 
 
 def _printed_columns(figure: str, published: Mapping) -> dict:
-    """The printed values of ``figure`` (a :class:`sto.published.PublishedCase` mapping)."""
+    """The printed values of ``figure`` (a :class:`sto.paper.published.PublishedCase` mapping)."""
     case = published.get(figure)
     if case is None:
         return {
@@ -386,7 +344,7 @@ def _printed_columns(figure: str, published: Mapping) -> dict:
 
 
 def _published_by_figure() -> dict:
-    from .published import published_cases
+    from sto.paper.published import published_cases
 
     return {c.figure: c for c in published_cases()}
 
@@ -438,7 +396,7 @@ def sweep_rows(records: Iterable[Mapping]) -> list[dict]:
 
 
 def _metadata(table: str, config: str, extra: Mapping | None = None) -> dict[bytes, bytes]:
-    from . import __version__
+    from sto import __version__
 
     meta = {META_TABLE: table.encode(), META_VERSION: __version__.encode()}
     meta[META_CONFIG] = (config or "").encode()
@@ -462,8 +420,8 @@ def sweeps_table(rows: list[dict], config: str = "") -> pa.Table:
 # -- histories ---------------------------------------------------------------------------------
 def problem_from_record(record: Mapping):
     """The two-link problem a record describes (given distance or fixed end points)."""
-    from .model import TwoLinkArm
-    from .problems import FixedEndpoints, GivenDistance
+    from sto.arm.model import TwoLinkArm
+    from sto.arm.problems import FixedEndpoints, GivenDistance
 
     where = record.get("_source", "record")
     kind = record.get("problem")
@@ -484,7 +442,7 @@ def problem_from_record(record: Mapping):
 
 def guess_from_record(record: Mapping):
     """A warm start :class:`sto.Guess` holding the record's own solution."""
-    from .solution import Guess
+    from sto.core.solution import Guess
 
     return Guess.from_record(validate_record(record))
 
@@ -498,7 +456,7 @@ def history_table(sol, figure: str = "", config: str = "") -> pa.Table:
     Hamiltonian ``H`` (Eq. 20). Switch times appear twice (end of one arc, start of the next
     node). File metadata: figure, tf, status, package version, config hash.
     """
-    from .model import OMEGA_E, OMEGA_S, THETA_E, THETA_S
+    from sto.arm.model import OMEGA_E, OMEGA_S, THETA_E, THETA_S
 
     h = sol.history
     cols = {
@@ -520,7 +478,7 @@ def history_table(sol, figure: str = "", config: str = "") -> pa.Table:
 
 
 def crosscheck_table(rows: list[dict], config: str = "", extra: Mapping | None = None) -> pa.Table:
-    """The cross-check table of ``rows`` (:func:`sto.crosscheck.crosscheck_records`).
+    """The cross-check table of ``rows`` (:func:`sto.paper.crosscheck.crosscheck_records`).
 
     ``extra`` goes into the file metadata beside the package version and the config hash
     (the cross-check stores ``N``, ``mesh_error_method``, ``flag_tol`` and ``skipped``).

@@ -28,7 +28,7 @@ Comparison (sto: :func:`identify_fig15`)::
     conventional, printed  3.45    1.73                    0.35, 2.44
     conventional, sto      3.4533  1.7266                  0.3500, 2.4431  0.0034 (ts1)
 
-The optimum is certified (Pontryagin's conditions, :mod:`sto.pontryagin`) and is the
+The optimum is certified (Pontryagin's conditions, :mod:`sto.core.pontryagin`) and is the
 fastest minimum the global search finds for the -360 deg end point; it beats every other
 way to reach the same pose that was checked: elbow 0 deg (3.4513), elbow +360 deg
 (4.1223), shoulder the long way round to -315 deg (elbow +360 deg: 4.0049; no certified
@@ -57,7 +57,7 @@ Identification procedure
    elbow switch: the printed optimal structure, Fig. 8 type) followed by continuation in D
    (step 0.05 over the whole range where it exists, then 0.005 near the best point);
    each point compared with the printed optimal row. At the best D: the global search of
-   :mod:`sto.search` (is the branch optimal?) and the minima without elbow winding
+   :mod:`sto.core.search` (is the branch optimal?) and the minima without elbow winding
    (compared with the printed conventional row).
 2. Fixed end points, stretched start (0, 0) -> (theta_sf, -360 deg) and (theta_sf, 0 deg),
    theta_sf = 15 to 180 deg in steps of 15 deg, every (mu, us_max): global search of both,
@@ -182,10 +182,10 @@ import time
 
 import numpy as np
 
-from .model import TwoLinkArm
-from .problems import FixedEndpoints, GivenDistance
-from .search import as_guess, global_search
-from .solution import Guess, Solution
+from sto.arm.model import TwoLinkArm
+from sto.arm.problems import FixedEndpoints, GivenDistance
+from sto.core.search import global_search
+from sto.core.solution import Guess, Solution
 
 __all__ = [
     "PRINTED_OPT",
@@ -356,7 +356,7 @@ def _record(sol: Solution, printed: dict | None = None, theta_e0: float | None =
 
 def _runner(spec: dict, progress: bool) -> dict:
     """Re-solve one alternative candidate: both rows, and its optimum where cheap."""
-    from .api import solve
+    from sto.api import solve
 
     arm = TwoLinkArm(spec["mu"], spec["us_max"], 1.0)
     out = {"name": spec["name"], "mu": spec["mu"], "us_max": spec["us_max"], "ue_max": 1.0}
@@ -375,7 +375,8 @@ def _runner(spec: dict, progress: bool) -> dict:
             )
         else:
             fastest = min(search.local_minima, key=lambda m: m["tf"])
-            out["conv"] = _record(solve(problem, as_guess(fastest), insert=False), PRINTED_CONV)
+            sol = solve(problem, Guess.from_record(fastest), insert=False)
+            out["conv"] = _record(sol, PRINTED_CONV)
             out["conv"]["restriction"] = (
                 "no minimum with the conventional structure; fastest minimum of the "
                 "global search (it does not wind the elbow)"
@@ -399,7 +400,7 @@ def identify_fig15(progress: bool = False) -> dict:
 
     Solves the identified case (:data:`CASE`: mu = 1, us_max = ue_max = 1, stretched start,
     (0, 0) -> (45 deg, -360 deg) and (45 deg, 0 deg)) for both trajectories -- by the global
-    search of :mod:`sto.search` and warm-started from the printed switch times -- compares
+    search of :mod:`sto.core.search` and warm-started from the printed switch times -- compares
     them with the printed rows, and re-solves the alternative candidates of the scan in
     the module docstring (warm starts, plus the global search of the given-distance ones).
 
@@ -421,7 +422,7 @@ def identify_fig15(progress: bool = False) -> dict:
         re-solved alternative, best first; ``certainty``: a short statement;
         ``seconds``: the run time.
     """
-    from .api import solve
+    from sto.api import solve
 
     t0 = time.perf_counter()
 

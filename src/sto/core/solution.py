@@ -9,10 +9,10 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy.interpolate import CubicHermiteSpline
 
-from .errors import InputError, check_number
-from .pontryagin import Certificate
-from .problems import Problem
-from .simulate import Structure, schedule
+from sto.core.pontryagin import Certificate
+from sto.core.problem import Problem
+from sto.core.simulate import Structure, schedule
+from sto.errors import InputError, check_number
 
 __all__ = ["Guess", "Solution"]
 
@@ -42,6 +42,13 @@ class Guess:
     def from_record(cls, record) -> Guess:
         """The guess that holds a solution record's own switch structure (a JSON record of
         ``Solution.to_dict``, a sweep or case row, or a local minimum of the search)."""
+        if "switches" in record:  # any other system
+            return cls(
+                switches=[list(v) for v in record["switches"]],
+                tf=float(record["tf"]),
+                signs0=record.get("signs0"),
+                free0=record.get("free0"),
+            )
         return cls(
             ts=list(record["ts"]),
             te=list(record["te"]),

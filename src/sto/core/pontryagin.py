@@ -21,8 +21,8 @@ from dataclasses import asdict, dataclass, field
 
 import numpy as np
 
-from .problems import Problem
-from .simulate import Evaluation, Structure
+from sto.core.problem import Problem
+from sto.core.simulate import Evaluation, Structure
 
 __all__ = ["Certificate", "Tolerances", "certify", "costates", "multipliers"]
 
@@ -98,7 +98,7 @@ def hamiltonian(problem: Problem, X, L, U) -> np.ndarray:
     return 1.0 + np.einsum("kn,kn->k", L, problem.system.rhs_many(X, U))
 
 
-def _runs(mask: np.ndarray):
+def runs(mask: np.ndarray):
     """Index ranges [i0, i1] of consecutive True entries."""
     out, i, n = [], 0, len(mask)
     while i < n:
@@ -133,7 +133,7 @@ def certify(
     singular = []
     for i in range(system.m):
         scale = max(np.max(np.abs(Hu[:, i])), 1e-300)
-        for i0, i1 in _runs(np.abs(Hu[:, i]) < tol.singular * scale):
+        for i0, i1 in runs(np.abs(Hu[:, i]) < tol.singular * scale):
             if T[i1] - T[i0] >= tol.singular_min_length * tf:
                 singular.append((system.control_names[i], float(T[i0]), float(T[i1])))
 

@@ -11,45 +11,15 @@ import math
 
 import numpy as np
 
-from .errors import InputError, check_number
-from .model import THETA_E, THETA_S, TwoLinkArm, distance
-from .system import BangBangSystem, DoubleIntegrator
+from sto.arm.model import THETA_E, THETA_S, TwoLinkArm, distance
+from sto.arm.search import arm_starts, rough_tf
+from sto.arm.symmetry import canonical_fixed_endpoints, canonical_given_distance
+from sto.core.problem import Problem
+from sto.errors import InputError, check_number
 
-__all__ = ["Problem", "GivenDistance", "FixedEndpoints", "RestToRest"]
+__all__ = ["GivenDistance", "FixedEndpoints", "stretched_equivalents", "D_MAX"]
 
 D_MAX = 4.0  # fully stretched at both ends: the largest tip travel, in link lengths
-
-
-class Problem:
-    """Interface: ``system``, ``free_names`` (the k1 free initial quantities),
-    :meth:`initial_state` and :meth:`terminal`."""
-
-    system: BangBangSystem
-    kind: str = "problem"
-    free_names: tuple[str, ...] = ()
-    psi_names: tuple[str, ...] = ()
-
-    @property
-    def k1(self) -> int:
-        return len(self.free_names)
-
-    @property
-    def q(self) -> int:
-        return len(self.psi_names)
-
-    def initial_state(self, p0: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """x(t0) and d x(t0) / d p0, shape (n,) and (n, k1): Eq. (7)."""
-        raise NotImplementedError
-
-    def terminal(self, xf: np.ndarray, p0: np.ndarray):
-        """Psi (q,), Psi_x (q, n) and Psi_p0 (q, k1): Eq. (8)."""
-        raise NotImplementedError
-
-    def default_free(self) -> np.ndarray:
-        return np.zeros(self.k1)
-
-    def describe(self) -> dict:
-        return {"problem": self.kind}
 
 
 class GivenDistance(Problem):
@@ -119,6 +89,21 @@ class GivenDistance(Problem):
             "D": self.D,
         }
 
+    def canonical(self, structure, z, xf):
+        """Mirror and time reversal (:mod:`sto.arm.symmetry`)."""
+        return canonical_given_distance(structure, z, xf)
+
+    def equivalents(self):
+        """At D = 4 the distance condition is degenerate: :func:`stretched_equivalents`."""
+        return stretched_equivalents(self) if self.D >= D_MAX else None
+
+    def rough_tf(self):
+        return rough_tf(self)
+
+    def search_starts(self, progress=None, seed=True, templates=True):
+        """The arm's starts (:func:`sto.arm.search.arm_starts`): Seed, templates."""
+        return arm_starts(self, seed=seed, templates=templates, progress=progress)
+
 
 class FixedEndpoints(Problem):
     """Rest to rest between given joint angles (the problem of Fig. 3, Eqs 35-36).
@@ -174,26 +159,16 @@ class FixedEndpoints(Problem):
             "the_f_deg": math.degrees(self.thetaf[1]),
         }
 
+    def canonical(self, structure, z, xf):
+        """Reversal + mirror where it maps the end points onto themselves."""
+        return canonical_fixed_endpoints(self.theta0, self.thetaf, structure, z)
 
-class RestToRest(Problem):
-    """Double integrator from rest at 0 to rest at ``d``: tf = 2 sqrt(d / u_max)."""
+    def rough_tf(self):
+        return rough_tf(self)
 
-    kind = "double_integrator"
-    free_names = ()
-    psi_names = ("position - d", "velocity")
-
-    def __init__(self, d: float = 1.0, u_max: float = 1.0):
-        self.d = check_number("d", d, lo=0.0, lo_open=True)
-        self.system = DoubleIntegrator(check_number("u_max", u_max, lo=0.0, lo_open=True))
-
-    def initial_state(self, p0):
-        return np.zeros(2), np.zeros((2, 0))
-
-    def terminal(self, xf, p0):
-        return np.array([xf[0] - self.d, xf[1]]), np.eye(2), np.zeros((2, 0))
-
-    def describe(self):
-        return {"problem": self.kind, "d": self.d, "u_max": self.system.u_max}
+    def search_starts(self, progress=None, seed=True, templates=True):
+        """The arm's starts (:func:`sto.arm.search.arm_starts`): Seed, templates."""
+        return arm_starts(self, seed=seed, templates=templates, progress=progress)
 
 
 def stretched_equivalents(problem: GivenDistance) -> list[FixedEndpoints]:

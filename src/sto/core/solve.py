@@ -1,0 +1,76 @@
+"""``solve``: one call from a problem and a guess to a certified solution, any system."""
+
+from __future__ import annotations
+
+import time
+
+from sto.core.optimize import DEFAULT_METHOD, METHODS, sign_patterns, solve_structure
+from sto.core.pontryagin import Tolerances
+from sto.core.problem import Problem
+from sto.core.search import best_result, global_search, to_solution
+from sto.core.simulate import H_MAX, Structure
+from sto.core.solution import Guess, Solution
+from sto.errors import InputError
+
+__all__ = ["solve"]
+
+
+def solve(
+    problem: Problem,
+    guess: Guess | None = None,
+    method: str = DEFAULT_METHOD,
+    tol: Tolerances = Tolerances(),
+    h_max: float = H_MAX,
+    insert: bool = True,
+    use_canonical: bool = True,
+    options: dict | None = None,
+    **search_options,
+) -> Solution:
+    """Minimum-time solution of ``problem`` from ``guess``.
+
+    Parameters
+    ----------
+    problem : :class:`sto.GivenDistance`, :class:`sto.FixedEndpoints` or any
+        :class:`sto.core.problem.Problem`.
+    guess : switch times, tf and optionally theta_e0 and the initial signs. Without
+        initial signs every sign pattern is tried and the best certified result kept.
+        Without a guess, the search of :mod:`sto.core.search` runs from the
+        problem's own starts (for the arm: Seed + structures, :mod:`sto.arm.search`).
+    method : ``"newton"`` (SQP, the default: fewer evaluations) or ``"gradient"`` (the
+        paper's Eqs 28-30).
+    tol : pass marks of the certificate.
+    h_max : largest RK4 step.
+    insert : insert switch pairs where Eq. (21) is violated (singular-arc approximation).
+    use_canonical : report given-distance solutions in the canonical form.
+    options : passed to the method (e.g. ``W``, ``V``, ``b`` of Eqs 28-30).
+    """
+    if method not in METHODS:
+        raise InputError("method", f"must be one of {', '.join(METHODS)}", method)
+    if guess is None:
+        return global_search(problem, method=method, tol=tol, h_max=h_max, **search_options)
+    t0 = time.perf_counter()
+    equivalents = problem.equivalents()
+    if equivalents:
+        # e.g. D = 4: the distance condition is degenerate (its gradient vanishes at the
+        # fully stretched arm); the problem names equivalent fixed-end-point problems.
+        sols = [
+            solve(p, guess, method, tol, h_max, insert, use_canonical, options) for p in equivalents
+        ]
+        ok = [s for s in sols if s.converged] or sols
+        best = min(ok, key=lambda s: s.tf)
+        best.message += "; D = 4 solved as the equivalent fixed-end-point problem"
+        best.seconds = time.perf_counter() - t0
+        return best
+    lists, signs, p0, tf = guess.resolve(problem)
+    patterns = [signs] if signs is not None else sign_patterns(problem.system.m)
+    results = []
+    for sg in patterns:
+        st = Structure(tuple(sg), tuple(len(s) for s in lists), problem.k1)
+        z0 = Structure.pack(lists, p0, tf)
+        results.append(
+            solve_structure(
+                problem, st, z0, method=method, tol=tol, h_max=h_max, insert=insert, options=options
+            )
+        )
+    best = best_result(results)
+    return to_solution(best, time.perf_counter() - t0, tol, h_max, use_canonical)

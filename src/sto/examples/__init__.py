@@ -1,0 +1,1 @@
+"""Bang-bang systems other than the arm, built on :mod:`sto.core` alone."""

@@ -1,0 +1,119 @@
+"""The package's layers: imports point down only, and no module imports itself back.
+
+Every import of the package is read from the source (AST), function-level imports
+included, so an import hidden inside a function cannot close a cycle. The layers, from the
+bottom: ``errors`` -> ``core`` -> ``arm`` / ``examples`` -> ``api`` -> ``paper`` -> ``io``
+-> ``cli``. A module may import its own layer or any lower one; ``arm`` and ``examples``
+stand side by side and do not import each other.
+"""
+
+from __future__ import annotations
+
+import ast
+from pathlib import Path
+
+import pytest
+
+import sto
+
+PACKAGE = Path(sto.__file__).parent
+
+RANK = {
+    "errors": 0,
+    "core": 1,
+    "arm": 2,
+    "examples": 2,
+    "api": 3,
+    "paper": 4,
+    "io": 5,
+    "cli": 6,
+}
+
+
+def module_name(path: Path) -> str:
+    parts = path.relative_to(PACKAGE.parent).with_suffix("").parts
+    return ".".join(parts[:-1] if parts[-1] == "__init__" else parts)
+
+
+MODULES = {module_name(p): p for p in sorted(PACKAGE.rglob("*.py"))}
+
+
+def layer(module: str) -> str | None:
+    parts = module.split(".")
+    return parts[1] if len(parts) > 1 else None  # None: the package root (lazy names only)
+
+
+def imports_of(module: str) -> set[str]:
+    """Modules of the package that ``module`` imports, anywhere in its source."""
+    tree = ast.parse(MODULES[module].read_text())
+    pkg = module if MODULES[module].name == "__init__.py" else module.rpartition(".")[0]
+    out = set()
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Import):
+            names = [a.name for a in node.names]
+        elif isinstance(node, ast.ImportFrom):
+            if node.level:
+                base = ".".join(pkg.split(".")[: len(pkg.split(".")) - node.level + 1])
+                target = f"{base}.{node.module}" if node.module else base
+            else:
+                target = node.module or ""
+            names = [target] + [f"{target}.{a.name}" for a in node.names]
+        else:
+            continue
+        for name in names:
+            if name in MODULES and name != module:
+                out.add(name)
+    return out
+
+
+GRAPH = {m: imports_of(m) for m in MODULES}
+
+
+def test_every_module_has_a_layer():
+    unknown = {m for m in MODULES if layer(m) is not None and layer(m) not in RANK}
+    unknown -= {"sto.__main__"}
+    assert not unknown, f"modules outside the layers {sorted(RANK)}: {sorted(unknown)}"
+
+
+@pytest.mark.parametrize("module", sorted(m for m in MODULES if layer(m) in RANK))
+def test_imports_point_down(module):
+    here = layer(module)
+    bad = []
+    for target in sorted(GRAPH[module]):
+        there = layer(target)
+        if there is None:  # `from sto import __version__`: the root holds no logic
+            continue
+        if RANK[there] > RANK[here] or (RANK[there] == RANK[here] and there != here):
+            bad.append(target)
+    assert not bad, f"{module} imports upward or sideways: {bad}"
+
+
+def test_core_imports_only_itself_and_errors():
+    for module in (m for m in MODULES if layer(m) == "core"):
+        assert {layer(t) for t in GRAPH[module]} <= {"core", "errors"}, module
+
+
+def test_no_import_cycles():
+    state: dict[str, int] = {}  # 1 on the stack, 2 done
+    stack: list[str] = []
+
+    def visit(m: str) -> None:
+        state[m] = 1
+        stack.append(m)
+        for t in sorted(GRAPH[m]):
+            if state.get(t) == 1:
+                cycle = stack[stack.index(t) :] + [t]
+                pytest.fail("import cycle: " + " -> ".join(cycle))
+            if t not in state:
+                visit(t)
+        stack.pop()
+        state[m] = 2
+
+    for m in sorted(GRAPH):
+        if m not in state:
+            visit(m)
+
+
+def test_the_checker_sees_function_level_imports(tmp_path):
+    """A known answer for the walker itself: an import inside a function is an edge."""
+    assert "sto.arm.collocation" in GRAPH["sto.paper.crosscheck"]  # imported in _solve only
