@@ -77,6 +77,7 @@ class GivenDistance(Problem):
         return psi, Px, Pp
 
     def default_free(self):
+        """theta_e0 starts at 0 rad."""
         return np.zeros(1)
 
     def describe(self):

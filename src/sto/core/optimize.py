@@ -83,6 +83,7 @@ class StructureResult:
 
     @property
     def tf(self) -> float:
+        """Final time (time units)."""
         return float(self.z[-1])
 
 

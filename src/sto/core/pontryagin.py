@@ -56,9 +56,11 @@ class Certificate:
 
     @property
     def passed(self) -> bool:
+        """True when every check passed (``failed`` is empty)."""
         return not self.failed
 
     def to_dict(self) -> dict:
+        """The certificate as a JSON-ready dict (the ``certificate`` field of a record)."""
         d = asdict(self)
         d["passed"] = self.passed
         return d

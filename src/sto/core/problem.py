@@ -26,10 +26,12 @@ class Problem:
 
     @property
     def k1(self) -> int:
+        """Number of free initial quantities x0^(k1) (Eq. 7)."""
         return len(self.free_names)
 
     @property
     def q(self) -> int:
+        """Number of terminal conditions Psi (Eq. 8)."""
         return len(self.psi_names)
 
     def initial_state(self, p0: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -41,6 +43,7 @@ class Problem:
         raise NotImplementedError
 
     def default_free(self) -> np.ndarray:
+        """Starting values of the free initial quantities, shape (k1,)."""
         return np.zeros(self.k1)
 
     def describe(self) -> dict:

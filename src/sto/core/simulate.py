@@ -50,10 +50,12 @@ class Structure:
 
     @property
     def n_switch(self) -> int:
+        """Switches of all controls together."""
         return int(sum(self.counts))
 
     @property
     def nz(self) -> int:
+        """Length of z: switch times, free initial states, tf."""
         return self.n_switch + self.k1 + 1
 
     def split(self, z: np.ndarray) -> tuple[list[np.ndarray], np.ndarray, float]:
@@ -86,10 +88,12 @@ class Schedule:
 
     @property
     def taus(self) -> np.ndarray:
+        """Arc durations, shape (K,) (time units; never negative)."""
         return np.maximum(np.diff(self.times), 0.0)
 
 
 def schedule(structure: Structure, z: np.ndarray) -> Schedule:
+    """The arcs of constant control of ``structure`` at the unknowns ``z`` (nz,)."""
     switches, _, tf = structure.split(z)
     ev_t, ev_i, ev_z = [], [], []
     iz = 0
@@ -129,10 +133,12 @@ class Evaluation:
 
     @property
     def tf(self) -> float:
+        """Final time (time units)."""
         return float(self.z[-1])
 
     @property
     def xf(self) -> np.ndarray:
+        """End state x(tf), shape (n,)."""
         return self.X[-1]
 
 

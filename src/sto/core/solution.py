@@ -120,35 +120,43 @@ class Solution:
     # -- the numbers ------------------------------------------------------------------
     @property
     def converged(self) -> bool:
+        """True when the certificate passed (the first-order conditions hold)."""
         return self.status == "converged"
 
     @property
     def tf(self) -> float:
+        """Minimum time found (time units)."""
         return float(self.z[-1])
 
     @property
     def switches(self) -> list[np.ndarray]:
+        """Switch times of each control, ascending (time units)."""
         return self.structure.split(self.z)[0]
 
     @property
     def ts(self) -> list[float]:
+        """Switch times of the first control (the arm's shoulder)."""
         return [float(v) for v in self.switches[0]]
 
     @property
     def te(self) -> list[float]:
+        """Switch times of the second control (the arm's elbow); [] with one control."""
         return [float(v) for v in self.switches[1]] if len(self.switches) > 1 else []
 
     @property
     def theta_e0(self) -> float | None:
+        """The first free initial quantity (the arm's theta_e(t0), rad), or None."""
         p0 = self.structure.split(self.z)[1]
         return float(p0[0]) if len(p0) else None
 
     @property
     def us0(self) -> int:
+        """Initial sign of the first control (+1 or -1)."""
         return int(self.structure.signs0[0])
 
     @property
     def ue0(self) -> int | None:
+        """Initial sign of the second control, or None with one control."""
         return int(self.structure.signs0[1]) if len(self.structure.signs0) > 1 else None
 
     # -- time histories ---------------------------------------------------------------

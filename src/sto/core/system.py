@@ -56,20 +56,25 @@ class BangBangSystem:
 
     @property
     def n(self) -> int:
+        """Number of states."""
         return len(self.state_names)
 
     @property
     def m(self) -> int:
+        """Number of controls."""
         return len(self.control_names)
 
     # -- model -------------------------------------------------------------------------
     def rhs(self, x: np.ndarray, u: np.ndarray) -> np.ndarray:  # Eq. (6)
+        """x' = f(x, u): state x (n,), control u (m,) -> (n,)."""
         raise NotImplementedError
 
     def jac_x(self, x: np.ndarray, u: np.ndarray) -> np.ndarray:
+        """f_x, shape (n, n), at state x (n,) and control u (m,)."""
         raise NotImplementedError
 
     def jac_u(self, x: np.ndarray, u: np.ndarray) -> np.ndarray:
+        """f_u, shape (n, m), at state x (n,) and control u (m,)."""
         raise NotImplementedError
 
     def rhs_many(self, X: np.ndarray, U: np.ndarray) -> np.ndarray:

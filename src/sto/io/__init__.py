@@ -1,0 +1,1 @@
+"""Reading and writing: JSON records and parquet tables (``tables``)."""

@@ -85,6 +85,7 @@ def published_cases() -> list[PublishedCase]:
 
 
 def published_case(figure: str) -> PublishedCase:
+    """The printed row of ``figure`` (e.g. "5", "3a", "15opt"); InputError if unknown."""
     cases = {c.figure: c for c in published_cases()}
     if figure not in cases:
         raise InputError("figure", f"must be one of {', '.join(cases)}", figure)
