@@ -38,17 +38,59 @@ DEN0 = 7.0 / 36.0
 # -- Eqs (1)-(4), compiled ---------------------------------------------------------------
 # Every kernel below calls these two, so each formula of the paper is written once.
 @nb.njit(cache=True, inline="always")
-def _accel(ws, we, the, us, ue, mu):
-    """omega_s' and omega_e' of Eqs (1)-(2), with their numerators and denominator."""
+def _affine(ws, we, the, mu):
+    """Eqs (1)-(2) in control-affine form: omega' = (d + G u) / den.
+
+    Returns the drift numerators d1, d2, the control matrix G = [[g11, g12], [g21, g22]]
+    (numerators) and the denominator den = det M (erratum 1: mu = M/m).
+    """
     k = mu + 0.5
     a = mu + 1.0 / 3.0
     b = mu + 4.0 / 3.0
     s = math.sin(the)
     c = math.cos(the)
     den = DEN0 + 2.0 / 3.0 * mu + k * k * s * s  # denominator of Eqs (1)-(2)
-    n1 = k * k * s * c * ws * ws + k * a * s * we * we + a * us - (a + k * c) * ue  # Eq. (1)
-    n2 = -k * b * s * ws * ws - k * k * s * c * we * we - k * c * us + (b + k * c) * ue  # (2)
+    d1 = k * k * s * c * ws * ws + k * a * s * we * we  # Eq. (1), drift
+    d2 = -k * b * s * ws * ws - k * k * s * c * we * we  # Eq. (2), drift
+    return d1, d2, a, -(a + k * c), -k * c, b + k * c, den
+
+
+@nb.njit(cache=True, inline="always")
+def _accel(ws, we, the, us, ue, mu):
+    """omega_s' and omega_e' of Eqs (1)-(2), with their numerators and denominator."""
+    d1, d2, g11, g12, g21, g22, den = _affine(ws, we, the, mu)
+    n1 = d1 + g11 * us + g12 * ue  # Eq. (1)
+    n2 = d2 + g21 * us + g22 * ue  # Eq. (2)
     return n1 / den, n2 / den, n1, n2, den
+
+
+@nb.njit(cache=True)
+def fu_kernel(x, mu, bs, be):
+    """f_u of Eqs (1)-(2), shape (4, 2), with its columns scaled by (bs, be):
+    d f / d v for v = u / bound (bs = be = 1: f_u itself)."""
+    _, _, g11, g12, g21, g22, den = _affine(x[0], x[1], x[2], mu)
+    out = np.zeros((4, 2))
+    out[0, 0] = g11 / den * bs
+    out[0, 1] = g12 / den * be
+    out[1, 0] = g21 / den * bs
+    out[1, 1] = g22 / den * be
+    return out
+
+
+@nb.njit(cache=True)
+def _rhs_many(X, U, mu):
+    out = np.empty_like(X)
+    for i in range(X.shape[0]):
+        out[i] = rhs_kernel(X[i], U[i, 0], U[i, 1], mu)
+    return out
+
+
+@nb.njit(cache=True)
+def _fu_many(X, mu):
+    out = np.empty((X.shape[0], 4, 2))
+    for i in range(X.shape[0]):
+        out[i] = fu_kernel(X[i], mu, 1.0, 1.0)
+    return out
 
 
 @nb.njit(cache=True, inline="always")
@@ -323,47 +365,17 @@ class TwoLinkArm(BangBangSystem):
 
     def jac_u(self, x, u):
         """f_u: the columns multiplying u_s and u_e in Eqs (1)-(2) (f is affine in u)."""
-        mu = self.mu
-        k, a, b = mu + 0.5, mu + 1.0 / 3.0, mu + 4.0 / 3.0
-        s, c = math.sin(x[THETA_E]), math.cos(x[THETA_E])
-        den = DEN0 + 2.0 / 3.0 * mu + k * k * s * s
-        return np.array(
-            [
-                [a / den, -(a + k * c) / den],
-                [-k * c / den, (b + k * c) / den],
-                [0.0, 0.0],
-                [0.0, 0.0],
-            ]
-        )
+        return fu_kernel(np.asarray(x, float), self.mu, 1.0, 1.0)
 
     def rhs_many(self, X, U):
-        X = np.asarray(X, float)
-        U = np.asarray(U, float)
-        fu = self.jac_u_many(X, U)
-        k, a, b = self.mu + 0.5, self.mu + 1.0 / 3.0, self.mu + 4.0 / 3.0
-        ws, we, the = X[:, 0], X[:, 1], X[:, 2]
-        s, c = np.sin(the), np.cos(the)
-        den = DEN0 + 2.0 / 3.0 * self.mu + k * k * s * s
-        out = np.empty_like(X)
-        out[:, 0] = (k * k * s * c * ws**2 + k * a * s * we**2) / den  # Eq. (1), drift
-        out[:, 1] = (-k * b * s * ws**2 - k * k * s * c * we**2) / den  # Eq. (2), drift
-        out[:, :2] += np.einsum("knm,km->kn", fu[:, :2, :], U)
-        out[:, 2] = we - ws  # Eq. (3)
-        out[:, 3] = ws  # Eq. (4)
-        return out
+        """f at many points: X (M, 4), U (M, 2) -> (M, 4)."""
+        X = np.ascontiguousarray(X, dtype=float)
+        U = np.ascontiguousarray(U, dtype=float)
+        return _rhs_many(X, U, self.mu)
 
     def jac_u_many(self, X, U=None):
-        X = np.asarray(X, float)
-        mu = self.mu
-        k, a, b = mu + 0.5, mu + 1.0 / 3.0, mu + 4.0 / 3.0
-        s, c = np.sin(X[:, 2]), np.cos(X[:, 2])
-        den = DEN0 + 2.0 / 3.0 * mu + k * k * s * s
-        out = np.zeros((len(X), 4, 2))
-        out[:, 0, 0] = a / den
-        out[:, 0, 1] = -(a + k * c) / den
-        out[:, 1, 0] = -k * c / den
-        out[:, 1, 1] = (b + k * c) / den
-        return out
+        """f_u at many points: X (M, 4) -> (M, 4, 2) (f is affine in u: U is not used)."""
+        return _fu_many(np.ascontiguousarray(X, dtype=float), self.mu)
 
     def flow_arcs(self, x0, times, U, hgrid):
         return _flow_arcs(

@@ -50,7 +50,7 @@ from dataclasses import dataclass, field
 import numba as nb
 import numpy as np
 
-from sto.arm.model import DEN0, TwoLinkArm, jac_kernel, rhs_kernel
+from sto.arm.model import TwoLinkArm, fu_kernel, jac_kernel, rhs_kernel
 from sto.core.problem import Problem
 from sto.core.solution import Guess
 from sto.errors import InputError, check_number
@@ -65,23 +65,6 @@ FAST_RADIUS = 2.5  # method="fast": trust region of the descent (not the restora
 
 
 # -- discrete dynamics: RK4 steps with their Jacobians ------------------------------------
-@nb.njit(cache=True)
-def _arm_fu(x, mu, bs, be):
-    """f_u of Eqs (1)-(2) times the bounds: d f / d v for v = u / bound."""
-    k = mu + 0.5
-    a = mu + 1.0 / 3.0
-    b = mu + 4.0 / 3.0
-    s = math.sin(x[2])
-    c = math.cos(x[2])
-    den = DEN0 + 2.0 / 3.0 * mu + k * k * s * s
-    out = np.zeros((4, 2))
-    out[0, 0] = a / den * bs
-    out[0, 1] = -(a + k * c) / den * be
-    out[1, 0] = -k * c / den * bs
-    out[1, 1] = (b + k * c) / den * be
-    return out
-
-
 @nb.njit(cache=True)
 def _arm_forward(x0, V, tf, mu, bs, be, jac):
     """RK4 on dx/dtau = tf f(x, v * bounds), one step per interval of h = 1 / N.
@@ -130,7 +113,7 @@ def _arm_forward(x0, V, tf, mu, bs, be, jac):
                         yv[i, j] = a * H * kv[i, j]
                     yh[i] = a * (kp[i] + H * kh[i])
                 J = jac_kernel(y, us, ue, mu)
-                Fu = _arm_fu(y, mu, bs, be)
+                Fu = fu_kernel(y, mu, bs, be)
                 for i in range(4):
                     for j in range(4):
                         acc = 0.0
