@@ -26,8 +26,8 @@ _LAZY = {
     "solve": "api",
     "InputError": "errors",
     "TwoLinkArm": "arm.model",
-    "distance": "arm.model",
-    "tip_position": "arm.model",
+    "distance": "arm.geometry",
+    "tip_position": "arm.geometry",
     "Certificate": "core.pontryagin",
     "Tolerances": "core.pontryagin",
     "FixedEndpoints": "arm.problems",
@@ -41,7 +41,8 @@ _LAZY = {
 
 if TYPE_CHECKING:  # what the lazy names are, for type checkers and IDEs
     from sto.api import solve
-    from sto.arm.model import TwoLinkArm, distance, tip_position
+    from sto.arm.geometry import distance, tip_position
+    from sto.arm.model import TwoLinkArm
     from sto.arm.problems import FixedEndpoints, GivenDistance
     from sto.core.pontryagin import Certificate, Tolerances
     from sto.core.solution import Guess, Solution

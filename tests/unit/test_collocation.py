@@ -12,7 +12,8 @@ import numpy as np
 import pytest
 
 from sto.arm import collocation as col
-from sto.arm.model import TwoLinkArm, distance
+from sto.arm.geometry import distance
+from sto.arm.model import TwoLinkArm
 
 GUESS_14 = {"tf": 2.16, "theta_e0": 0.16, "ts": [1.08], "te": [0.56], "us0": -1, "ue0": 1}
 GUESS_39 = {

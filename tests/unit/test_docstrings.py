@@ -34,7 +34,8 @@ def undocumented(module_name: str) -> list[str]:
             out.append(name)
         if inspect.isclass(obj):
             for attr, raw in vars(obj).items():
-                if attr.startswith("_") or not (inspect.isfunction(raw) or isinstance(raw, property)):
+                is_method = inspect.isfunction(raw) or isinstance(raw, property)
+                if attr.startswith("_") or not is_method:
                     continue
                 if not inspect.getdoc(getattr(obj, attr) if inspect.isfunction(raw) else raw):
                     if isinstance(raw, property) or not _inherited_doc(obj, attr):

@@ -68,6 +68,7 @@ from typing import Any
 import casadi as ca
 import numpy as np
 
+from sto.arm.geometry import D_MAX
 from sto.errors import InputError, check_number
 
 __all__ = [
@@ -670,7 +671,7 @@ def solve_given_distance(
     sto.errors.InputError
         (a ValueError) for D outside (0, 4], non-positive mu or bounds, bad N.
     """
-    D = check_number("D", D, lo=0.0, hi=4.0, lo_open=True)
+    D = check_number("D", D, lo=0.0, hi=D_MAX, lo_open=True)
     _check_common(mu, us_max, ue_max, N, substeps)
     problem = {
         "kind": "distance",

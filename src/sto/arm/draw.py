@@ -11,7 +11,8 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from sto.arm.model import THETA_E, THETA_S, tip_position  # noqa: E402
+from sto.arm.geometry import tip_position  # noqa: E402
+from sto.arm.model import THETA_E, THETA_S  # noqa: E402
 from sto.core.solution import Solution  # noqa: E402
 
 __all__ = ["trajectory_figure", "draw_arm", "draw_controls", "draw_arm_path"]

@@ -23,10 +23,11 @@ import math
 import numba as nb
 import numpy as np
 
+from sto.arm.geometry import D_MAX, distance, tip_offset, tip_position  # noqa: F401 (re-exported)
 from sto.core.system import BangBangSystem
 from sto.errors import check_number
 
-__all__ = ["TwoLinkArm", "tip_position", "distance", "mass_matrix"]
+__all__ = ["TwoLinkArm", "mass_matrix"]
 
 OMEGA_S, OMEGA_E, THETA_E, THETA_S = 0, 1, 2, 3
 
@@ -413,24 +414,3 @@ class TwoLinkArm(BangBangSystem):
     def joint_power(self, x: np.ndarray, u: np.ndarray) -> float:
         """Power of the joint torques: u_s omega_s + u_e (omega_e - omega_s)."""
         return float(u[0] * x[OMEGA_S] + u[1] * (x[OMEGA_E] - x[OMEGA_S]))
-
-
-def tip_position(theta_s, theta_e):
-    """Tip (x, y) in link lengths for shoulder angle theta_s and elbow angle theta_e."""
-    theta_s = np.asarray(theta_s, float)
-    theta_e = np.asarray(theta_e, float)
-    return (
-        np.cos(theta_s) + np.cos(theta_s + theta_e),
-        np.sin(theta_s) + np.sin(theta_s + theta_e),
-    )
-
-
-def distance(theta_e0: float, theta_sf: float, theta_ef: float) -> float:
-    """Tip travel with theta_s(t0) = 0: Eq. (5) corrected by erratum 2.
-
-    D = {[1 + cos theta_e0 - cos theta_sf - cos(theta_sf + theta_ef)]^2
-         + [sin theta_e0 - sin theta_sf - sin(theta_sf + theta_ef)]^2}^(1/2)
-    """
-    dx = 1.0 + math.cos(theta_e0) - math.cos(theta_sf) - math.cos(theta_sf + theta_ef)
-    dy = math.sin(theta_e0) - math.sin(theta_sf) - math.sin(theta_sf + theta_ef)
-    return math.hypot(dx, dy)

@@ -11,15 +11,14 @@ import math
 
 import numpy as np
 
-from sto.arm.model import THETA_E, THETA_S, TwoLinkArm, distance
+from sto.arm.geometry import D_MAX, distance, tip_offset
+from sto.arm.model import THETA_E, THETA_S, TwoLinkArm
 from sto.arm.search import arm_starts, rough_tf
 from sto.arm.symmetry import canonical_fixed_endpoints, canonical_given_distance
 from sto.core.problem import Problem
 from sto.errors import InputError, check_number
 
 __all__ = ["GivenDistance", "FixedEndpoints", "stretched_equivalents", "D_MAX"]
-
-D_MAX = 4.0  # fully stretched at both ends: the largest tip travel, in link lengths
 
 
 class GivenDistance(Problem):
@@ -56,9 +55,7 @@ class GivenDistance(Problem):
     def terminal(self, xf, p0):
         the0 = p0[0]
         ths, the = xf[THETA_S], xf[THETA_E]
-        # Corrected Eq. (5) (erratum 2): outer link at theta_s(tf) + theta_e(tf).
-        dx = 1.0 + math.cos(the0) - math.cos(ths) - math.cos(ths + the)
-        dy = math.sin(the0) - math.sin(ths) - math.sin(ths + the)
+        dx, dy = tip_offset(the0, ths, the)  # corrected Eq. (5) (erratum 2)
         d = math.hypot(dx, dy)
         psi = np.array([xf[0], xf[1], d - self.D])
         Px = np.zeros((3, 4))

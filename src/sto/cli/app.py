@@ -11,6 +11,7 @@ import json
 import math
 import sys
 
+from sto.arm.geometry import D_MAX
 from sto.cli.pipeline import HANDLERS as PIPELINE_HANDLERS
 from sto.cli.pipeline import add_parsers as add_pipeline_parsers
 from sto.errors import InputError, check_number
@@ -197,7 +198,7 @@ def _problem(a):
         return FixedEndpoints(arm, (r[0], r[1]), (r[2], r[3]))
     if a.distance is None:
         raise InputError("--distance", "required (0 < D <= 4), or use --fixed-endpoints")
-    return GivenDistance(arm, check_number("D", a.distance, lo=0.0, hi=4.0, lo_open=True))
+    return GivenDistance(arm, check_number("D", a.distance, lo=0.0, hi=D_MAX, lo_open=True))
 
 
 def _guess(a, problem):
@@ -384,8 +385,8 @@ def cmd_sweep(a) -> int:
     mu = check_number("mu", a.mu, lo=0.0, lo_open=True)
     us = check_number("us_max", a.us_max, lo=0.0, lo_open=True)
     ue = check_number("ue_max", a.ue_max, lo=0.0, lo_open=True)
-    d0 = check_number("d_start", a.d_start, lo=0.0, hi=4.0, lo_open=True)
-    d1 = check_number("d_stop", a.d_stop, lo=d0, hi=4.0)
+    d0 = check_number("d_start", a.d_start, lo=0.0, hi=D_MAX, lo_open=True)
+    d1 = check_number("d_stop", a.d_stop, lo=d0, hi=D_MAX)
     step = check_number("d_step", a.d_step, lo=0.0, lo_open=True)
     anchor = check_number("anchor_step", a.anchor_step, lo=0.0, lo_open=True)
     recs = sweep(

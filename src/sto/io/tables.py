@@ -32,6 +32,7 @@ import numpy as np
 import pyarrow as pa
 import pyarrow.parquet as pq
 
+from sto.arm.geometry import D_MAX
 from sto.arm.regimes import REGIMES, regime
 from sto.errors import InputError, check_number
 from sto.paper.catalog import case_id
@@ -431,7 +432,7 @@ def problem_from_record(record: Mapping):
         ue_max=check_number(f"{where}: ue_max", record.get("ue_max"), lo=0.0, lo_open=True),
     )
     if kind == "given_distance":
-        return GivenDistance(arm, check_number(f"{where}: D", record.get("D"), lo=0.0, hi=4.0))
+        return GivenDistance(arm, check_number(f"{where}: D", record.get("D"), lo=0.0, hi=D_MAX))
     if kind == "fixed_endpoints":
         names = ("ths0_deg", "the0_deg", "ths_f_deg", "the_f_deg")
         deg = [check_number(f"{where}: {k}", record.get(k)) for k in names]

@@ -33,6 +33,8 @@ import time
 from collections.abc import Callable, Iterable, Mapping
 from typing import TYPE_CHECKING, Any
 
+from sto.arm.geometry import D_MAX
+
 if TYPE_CHECKING:  # CasADi is imported only where a collocation is solved
     from sto.arm.collocation import CollocationResult
 
@@ -84,7 +86,7 @@ def colloc_problem(record: Mapping) -> tuple[dict | None, str]:
         out[key] = v
     if kind == "given_distance":
         D = _number(record.get("D"))
-        if D is None or not 0.0 < D <= 4.0:
+        if D is None or not 0.0 < D <= D_MAX:
             return None, "D missing or outside (0, 4]"
         out.update(kind="distance", D=D)
     else:

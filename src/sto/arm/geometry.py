@@ -1,0 +1,41 @@
+"""Geometry of the two-link arm (links of length L = 1): tip position and Eq. (5).
+
+Light on purpose (no numba): the CLI, the tables and the report check distances with it.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+__all__ = ["D_MAX", "tip_position", "distance", "tip_offset"]
+
+D_MAX = 4.0  # fully stretched at both ends: the largest tip travel, in link lengths
+
+
+def tip_position(theta_s, theta_e):
+    """Tip (x, y) in link lengths for shoulder angle theta_s and elbow angle theta_e."""
+    theta_s = np.asarray(theta_s, float)
+    theta_e = np.asarray(theta_e, float)
+    return (
+        np.cos(theta_s) + np.cos(theta_s + theta_e),
+        np.sin(theta_s) + np.sin(theta_s + theta_e),
+    )
+
+
+def distance(theta_e0: float, theta_sf: float, theta_ef: float) -> float:
+    """Tip travel with theta_s(t0) = 0: Eq. (5) corrected by erratum 2.
+
+    D = {[1 + cos theta_e0 - cos theta_sf - cos(theta_sf + theta_ef)]^2
+         + [sin theta_e0 - sin theta_sf - sin(theta_sf + theta_ef)]^2}^(1/2)
+    """
+    return math.hypot(*tip_offset(theta_e0, theta_sf, theta_ef))
+
+
+def tip_offset(theta_e0: float, theta_sf: float, theta_ef: float) -> tuple[float, float]:
+    """The two components under the root of the corrected Eq. (5) (erratum 2: the outer
+    link at theta_sf + theta_ef), with theta_s(t0) = 0; link lengths."""
+    dx = 1.0 + math.cos(theta_e0) - math.cos(theta_sf) - math.cos(theta_sf + theta_ef)
+    dy = math.sin(theta_e0) - math.sin(theta_sf) - math.sin(theta_sf + theta_ef)
+    return dx, dy
