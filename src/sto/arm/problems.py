@@ -18,7 +18,10 @@ from sto.arm.symmetry import canonical_fixed_endpoints, canonical_given_distance
 from sto.core.problem import Problem
 from sto.errors import InputError, check_number
 
-__all__ = ["GivenDistance", "FixedEndpoints", "stretched_equivalents", "D_MAX"]
+__all__ = ["GivenDistance", "FixedEndpoints", "stretched_equivalents", "problem_from_spec", "D_MAX"]
+
+ANGLE_LIMIT_DEG = 720.0  # joint angles of fixed end points: |angle| <= two turns
+END_ANGLES = ("ths0_deg", "the0_deg", "ths_f_deg", "the_f_deg")  # record keys, degrees
 
 
 class GivenDistance(Problem):
@@ -181,3 +184,50 @@ def stretched_equivalents(problem: GivenDistance) -> list[FixedEndpoints]:
         FixedEndpoints(arm, (0.0, 0.0), (math.pi, 0.0)),
         FixedEndpoints(arm, (0.0, 0.0), (math.pi, -2.0 * math.pi)),
     ]
+
+
+def problem_from_spec(spec, where: str = "", labels=None) -> GivenDistance | FixedEndpoints:
+    """The one builder of the arm's problems, from a record-like mapping.
+
+    Parameters
+    ----------
+    spec : mapping
+        ``problem`` ("given_distance" or "fixed_endpoints"), ``mu``, ``us_max``,
+        ``ue_max`` (> 0); with a given distance ``D`` (0 < D <= 4, link lengths); with fixed
+        end points the joint angles in degrees, ``ths0_deg``, ``the0_deg`` (default 0),
+        ``ths_f_deg``, ``the_f_deg`` (each within +-720 deg). The keys of a JSON record.
+    where : str
+        Prefix of the field names in error messages (e.g. the record's file).
+    labels : mapping, optional
+        The name to give each key in error messages (e.g. the command-line flag).
+
+    Raises
+    ------
+    InputError
+        Naming the field and its allowed range.
+    """
+
+    def name(key: str) -> str:
+        label = (labels or {}).get(key, key)
+        return f"{where}: {label}" if where else label
+
+    arm = TwoLinkArm(
+        mu=check_number(name("mu"), spec.get("mu"), lo=0.0, lo_open=True),
+        us_max=check_number(name("us_max"), spec.get("us_max"), lo=0.0, lo_open=True),
+        ue_max=check_number(name("ue_max"), spec.get("ue_max"), lo=0.0, lo_open=True),
+    )
+    kind = spec.get("problem")
+    if kind == "given_distance":
+        D = check_number(name("D"), spec.get("D"), lo=0.0, hi=D_MAX, lo_open=True)
+        return GivenDistance(arm, D)
+    if kind == "fixed_endpoints":
+        lim = ANGLE_LIMIT_DEG
+        deg = [
+            check_number(
+                name(k), spec.get(k, 0.0 if k.endswith("0_deg") else None), lo=-lim, hi=lim
+            )
+            for k in END_ANGLES
+        ]
+        r = [math.radians(v) for v in deg]
+        return FixedEndpoints(arm, (r[0], r[1]), (r[2], r[3]))
+    raise InputError(name("problem"), "must be given_distance or fixed_endpoints", kind)

@@ -168,15 +168,19 @@ def build_parser() -> argparse.ArgumentParser:
     return p
 
 
-def _problem(a):
-    from sto.arm.model import TwoLinkArm
-    from sto.arm.problems import FixedEndpoints, GivenDistance
+# the record keys of the end angles, as the error messages name them here
+_ANGLE_FLAGS = {
+    "ths0_deg": "theta_s0_deg",
+    "the0_deg": "theta_e0_deg",
+    "ths_f_deg": "theta_s_f_deg",
+    "the_f_deg": "theta_e_f_deg",
+}
 
-    arm = TwoLinkArm(
-        mu=check_number("mu", a.mu, lo=0.0, lo_open=True),
-        us_max=check_number("us_max", a.us_max, lo=0.0, lo_open=True),
-        ue_max=check_number("ue_max", a.ue_max, lo=0.0, lo_open=True),
-    )
+
+def _problem(a):
+    from sto.arm.problems import problem_from_spec
+
+    spec = {"mu": a.mu, "us_max": a.us_max, "ue_max": a.ue_max}
     if a.fixed_endpoints:
         if a.distance is not None:
             raise InputError("--distance", "give either --distance or --fixed-endpoints")
@@ -185,20 +189,12 @@ def _problem(a):
                 "--theta-s-f-deg/--theta-e-f-deg",
                 "both final angles are needed with --fixed-endpoints",
             )
-        deg = [
-            check_number(f, v, lo=-720.0, hi=720.0)
-            for f, v in (
-                ("theta_s0_deg", a.theta_s0_deg),
-                ("theta_e0_deg", a.theta_e0_deg),
-                ("theta_s_f_deg", a.theta_s_f_deg),
-                ("theta_e_f_deg", a.theta_e_f_deg),
-            )
-        ]
-        r = [math.radians(v) for v in deg]
-        return FixedEndpoints(arm, (r[0], r[1]), (r[2], r[3]))
+        spec.update(problem="fixed_endpoints", ths0_deg=a.theta_s0_deg, the0_deg=a.theta_e0_deg)
+        spec.update(ths_f_deg=a.theta_s_f_deg, the_f_deg=a.theta_e_f_deg)
+        return problem_from_spec(spec, labels=_ANGLE_FLAGS)
     if a.distance is None:
         raise InputError("--distance", "required (0 < D <= 4), or use --fixed-endpoints")
-    return GivenDistance(arm, check_number("D", a.distance, lo=0.0, hi=D_MAX, lo_open=True))
+    return problem_from_spec({**spec, "problem": "given_distance", "D": a.distance})
 
 
 def _guess(a, problem):

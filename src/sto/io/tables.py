@@ -32,7 +32,6 @@ import numpy as np
 import pyarrow as pa
 import pyarrow.parquet as pq
 
-from sto.arm.geometry import D_MAX
 from sto.arm.regimes import REGIMES, regime
 from sto.errors import InputError, check_number
 from sto.paper.catalog import case_id
@@ -421,24 +420,9 @@ def sweeps_table(rows: list[dict], config: str = "") -> pa.Table:
 # -- histories ---------------------------------------------------------------------------------
 def problem_from_record(record: Mapping):
     """The two-link problem a record describes (given distance or fixed end points)."""
-    from sto.arm.model import TwoLinkArm
-    from sto.arm.problems import FixedEndpoints, GivenDistance
+    from sto.arm.problems import problem_from_spec
 
-    where = record.get("_source", "record")
-    kind = record.get("problem")
-    arm = TwoLinkArm(
-        mu=check_number(f"{where}: mu", record.get("mu"), lo=0.0, lo_open=True),
-        us_max=check_number(f"{where}: us_max", record.get("us_max"), lo=0.0, lo_open=True),
-        ue_max=check_number(f"{where}: ue_max", record.get("ue_max"), lo=0.0, lo_open=True),
-    )
-    if kind == "given_distance":
-        return GivenDistance(arm, check_number(f"{where}: D", record.get("D"), lo=0.0, hi=D_MAX))
-    if kind == "fixed_endpoints":
-        names = ("ths0_deg", "the0_deg", "ths_f_deg", "the_f_deg")
-        deg = [check_number(f"{where}: {k}", record.get(k)) for k in names]
-        r = [math.radians(v) for v in deg]
-        return FixedEndpoints(arm, (r[0], r[1]), (r[2], r[3]))
-    raise InputError(f"{where}: problem", "must be given_distance or fixed_endpoints", kind)
+    return problem_from_spec(record, where=record.get("_source", "record"))
 
 
 def guess_from_record(record: Mapping):

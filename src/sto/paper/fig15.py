@@ -31,7 +31,7 @@ import time
 import numpy as np
 
 from sto.arm.model import TwoLinkArm
-from sto.arm.problems import FixedEndpoints, GivenDistance
+from sto.arm.problems import FixedEndpoints, GivenDistance, problem_from_spec
 from sto.core.search import global_search
 from sto.core.solution import Guess, Solution
 
@@ -112,10 +112,16 @@ def fig15_problems(case: dict = CASE) -> tuple[FixedEndpoints, FixedEndpoints]:
         ``(optimal, conventional)``: the same physical end poses, elbow end angle
         ``thetaf_opt_deg[1]`` and ``thetaf_conv_deg[1]``.
     """
-    arm = TwoLinkArm(case["mu"], case["us_max"], case["ue_max"])
-    th0 = tuple(math.radians(v) for v in case["theta0_deg"])
-    opt = FixedEndpoints(arm, th0, tuple(math.radians(v) for v in case["thetaf_opt_deg"]))
-    conv = FixedEndpoints(arm, th0, tuple(math.radians(v) for v in case["thetaf_conv_deg"]))
+
+    def spec(end: str) -> dict:
+        s0, e0 = case["theta0_deg"]
+        sf, ef = case[end]
+        angles = {"ths0_deg": s0, "the0_deg": e0, "ths_f_deg": sf, "the_f_deg": ef}
+        arm = {k: case[k] for k in ("mu", "us_max", "ue_max")}
+        return {"problem": "fixed_endpoints", **arm, **angles}
+
+    opt = problem_from_spec(spec("thetaf_opt_deg"), where="fig15 case")
+    conv = problem_from_spec(spec("thetaf_conv_deg"), where="fig15 case")
     return opt, conv
 
 

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import csv
-import math
 from dataclasses import dataclass
 from importlib.resources import files
 
@@ -30,17 +29,14 @@ class PublishedCase:
 
     def build_problem(self):
         """The sto problem of this row (None for the unstated case of Fig. 15)."""
-        from sto.arm.model import TwoLinkArm
-        from sto.arm.problems import FixedEndpoints, GivenDistance
+        from sto.arm.problems import problem_from_spec
 
         if self.problem == "unstated":
             return None
-        arm = TwoLinkArm(self.mu, self.us_max, self.ue_max)
-        if self.problem == "given_distance":
-            return GivenDistance(arm, self.D)
-        return FixedEndpoints(
-            arm, (0.0, 0.0), (math.radians(self.ths_f_deg), math.radians(self.the_f_deg))
-        )
+        spec = {"problem": self.problem, "mu": self.mu, "us_max": self.us_max}
+        spec.update(ue_max=self.ue_max, D=self.D, ths_f_deg=self.ths_f_deg)
+        spec.update(the_f_deg=self.the_f_deg)
+        return problem_from_spec(spec, where=f"published Fig. {self.figure}")
 
     def guess(self):
         """The printed switch times as a guess, with u_s(0) = -1, u_e(0) = +1 (the
