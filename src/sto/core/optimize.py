@@ -28,7 +28,6 @@ removed; where a switching function has the wrong sign on an arc without a switc
 from __future__ import annotations
 
 import itertools
-import time
 import warnings
 from dataclasses import dataclass, field
 
@@ -434,9 +433,3 @@ def solve_structure(
 def sign_patterns(m: int):
     """All 2^m initial sign patterns (+1/-1 per control)."""
     return [tuple(p) for p in itertools.product((-1, 1), repeat=m)]
-
-
-def timed(fn, *args, **kwargs):
-    t0 = time.perf_counter()
-    out = fn(*args, **kwargs)
-    return out, time.perf_counter() - t0

@@ -734,16 +734,3 @@ TRAJECTORY_FIGURES: dict[str, TrajectoryFigure] = {
 SWEEP_FIGURES: dict[str, SweepFigure] = {"fig04": fig04, "fig10": fig10, "fig13": fig13}
 #: every figure of the paper reproduced, by output name
 PAPER_FIGURES: dict[str, Callable] = dict(sorted({**TRAJECTORY_FIGURES, **SWEEP_FIGURES}.items()))
-#: the cases whose time histories each trajectory figure draws
-FIGURE_CASES: dict[str, tuple[str, ...]] = {
-    "fig03": ("3a", "3b"),
-    "fig05": ("5",),
-    "fig06": ("6",),
-    "fig07": ("7",),
-    "fig08": ("8",),
-    "fig09": ("9",),
-    "fig11": ("11",),
-    "fig12": ("12",),
-    "fig14": ("14",),
-    "fig15": ("15opt", "15conv"),
-}

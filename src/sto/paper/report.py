@@ -43,7 +43,8 @@ ERRATA = (
         "Printed with cos(theta_e(tf)) and sin(theta_e(tf)); the geometric distance and the "
         "worked example D/L = 3.6955 (theta_s(tf) = 135 deg, theta_e(tf) = 0) need the "
         "absolute angle of the outer link, theta_s(tf) + theta_e(tf).",
-        "`sto.arm.model.distance`, `sto.arm.problems.GivenDistance.terminal`",
+        "`sto.arm.geometry.tip_offset` (used by `distance` and "
+        "`sto.arm.problems.GivenDistance.terminal`)",
     ),
     (
         "Eq. (33)",
