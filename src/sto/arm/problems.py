@@ -24,7 +24,29 @@ ANGLE_LIMIT_DEG = 720.0  # joint angles of fixed end points: |angle| <= two turn
 END_ANGLES = ("ths0_deg", "the0_deg", "ths_f_deg", "the_f_deg")  # record keys, degrees
 
 
-class GivenDistance(Problem):
+class _ArmProblem(Problem):
+    """What the arm's problems share: their parameters and the starts of the search."""
+
+    arm: TwoLinkArm
+    D: float
+
+    def describe(self):
+        """mu, the torque bounds and the tip travel D, as record keys."""
+        a = self.arm
+        out = {"problem": self.kind, "mu": a.mu, "us_max": a.us_max, "ue_max": a.ue_max}
+        out["D"] = self.D
+        return out
+
+    def rough_tf(self):
+        """A time scale for the search's starts (:func:`sto.arm.search.rough_tf`)."""
+        return rough_tf(self)
+
+    def search_starts(self, progress=None, seed=True, templates=True):
+        """The arm's starts (:func:`sto.arm.search.arm_starts`): Seed, templates."""
+        return arm_starts(self, seed=seed, templates=templates, progress=progress)
+
+
+class GivenDistance(_ArmProblem):
     """Rest to rest, the tip travels a given distance D; theta_e(t0) is free.
 
     theta_s(t0) = 0 without loss of generality (the problem is invariant under a rotation
@@ -80,16 +102,6 @@ class GivenDistance(Problem):
         """theta_e0 starts at 0 rad."""
         return np.zeros(1)
 
-    def describe(self):
-        a = self.arm
-        return {
-            "problem": self.kind,
-            "mu": a.mu,
-            "us_max": a.us_max,
-            "ue_max": a.ue_max,
-            "D": self.D,
-        }
-
     def canonical(self, structure, z, xf):
         """Mirror and time reversal (:mod:`sto.arm.symmetry`)."""
         return canonical_given_distance(structure, z, xf)
@@ -98,15 +110,8 @@ class GivenDistance(Problem):
         """At D = 4 the distance condition is degenerate: :func:`stretched_equivalents`."""
         return stretched_equivalents(self) if self.D >= D_MAX else None
 
-    def rough_tf(self):
-        return rough_tf(self)
 
-    def search_starts(self, progress=None, seed=True, templates=True):
-        """The arm's starts (:func:`sto.arm.search.arm_starts`): Seed, templates."""
-        return arm_starts(self, seed=seed, templates=templates, progress=progress)
-
-
-class FixedEndpoints(Problem):
+class FixedEndpoints(_ArmProblem):
     """Rest to rest between given joint angles (the problem of Fig. 3, Eqs 35-36).
 
     ``theta0 = (theta_s0, theta_e0)`` and ``thetaf = (theta_sf, theta_ef)`` in radians.
@@ -147,13 +152,9 @@ class FixedEndpoints(Problem):
         return psi, Px, np.zeros((4, 0))
 
     def describe(self):
-        a = self.arm
+        """The arm's parameters, D and the end angles (degrees), as record keys."""
         return {
-            "problem": self.kind,
-            "mu": a.mu,
-            "us_max": a.us_max,
-            "ue_max": a.ue_max,
-            "D": self.D,
+            **super().describe(),
             "ths0_deg": math.degrees(self.theta0[0]),
             "the0_deg": math.degrees(self.theta0[1]),
             "ths_f_deg": math.degrees(self.thetaf[0]),
@@ -163,13 +164,6 @@ class FixedEndpoints(Problem):
     def canonical(self, structure, z, xf):
         """Reversal + mirror where it maps the end points onto themselves."""
         return canonical_fixed_endpoints(self.theta0, self.thetaf, structure, z)
-
-    def rough_tf(self):
-        return rough_tf(self)
-
-    def search_starts(self, progress=None, seed=True, templates=True):
-        """The arm's starts (:func:`sto.arm.search.arm_starts`): Seed, templates."""
-        return arm_starts(self, seed=seed, templates=templates, progress=progress)
 
 
 def stretched_equivalents(problem: GivenDistance) -> list[FixedEndpoints]:
