@@ -1,0 +1,642 @@
+"""Singular arcs: the singular control from Lie brackets, and a direct fallback on the arc.
+
+The paper stops at "the number of switches is not unique" (Sec. "Singular Regions"): on a
+singular arc of control u_i the switching function H_ui = lambda . g_i(x) vanishes on an
+interval, the control is not bang-bang, and a finite set of switches only approaches the
+optimum from above. This module goes past the bang-bang approximation in two ways.
+
+**The singular control** (:func:`singular_feedback`). The dynamics are control affine,
+x' = F(x) + g_i(x) u_i with F the drift plus the other controls' (bang-bang) columns.
+With lambda' = -f_x^T lambda and the Lie bracket [a, b] = b_x a - a_x b::
+
+    H_ui          = lambda . g_i                                   (Eq. 19's H_u)
+    d/dt H_ui     = lambda . [F, g_i]                              (u_i drops out)
+    d2/dt2 H_ui   = lambda . [F, [F, g_i]] + u_i lambda . [g_i, [F, g_i]]
+
+so on an arc of order 1 the singular control is
+u_i = -lambda . [F, [F, g_i]] / lambda . [g_i, [F, g_i]], and the generalized
+Legendre-Clebsch (Kelley) condition for a minimum of H is
+-d/du_i (d2/dt2 H_ui) = -lambda . [g_i, [F, g_i]] >= 0. The brackets are derived by CasADi's
+automatic differentiation of the model (:func:`sto.arm.collocation.rhs`, Eqs 1-4), not
+typed by hand; the tests check them against finite differences.
+
+**The direct fallback** (:func:`resolve_singular`), issue 11's item 3: following the arc with
+the costates is a two-point problem of its own; instead, inside the detected singular
+interval only, the singular control is a fine piecewise-constant control (M values, free
+within the bounds), and outside it the controls stay bang-bang with their exact switch
+times. The junction times a, b (where the arc starts and ends), the other switch times, the
+free initial state and tf are unknowns beside the M values. The transcription is
+multiple shooting with RK4 (steps of at most ``h_max``, the step of :mod:`sto.core`), solved
+by IPOPT with CasADi's exact Hessian. M is doubled until tf changes by less than ``tol``;
+the error estimate is the last change (the observed order is reported). On the arc, the
+NLP's multipliers of the continuity constraints are the discrete costates; they give
+H_ui (which must vanish there), the singular feedback to compare with the M values, and the
+Kelley condition.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+
+import casadi as ca
+import numpy as np
+
+__all__ = [
+    "HybridProblem",
+    "SingularResult",
+    "singular_feedback",
+    "arm_hybrid_problem",
+    "resolve_solution",
+    "solve_hybrid",
+    "resolve_singular",
+]
+
+M_START = 25  # piecewise-constant values on the singular interval, first refinement level
+M_MAX = 1600  # ... at most
+REFINE_TOL = 1e-7  # stop when tf changes by less than this (time units) from M/2 to M
+H_MAX = 0.01  # largest RK4 step (time units), the step of sto.core
+_IPOPT = {
+    "ipopt.print_level": 0,
+    "ipopt.sb": "yes",
+    "print_time": False,
+    "expand": True,  # an SX graph: evaluations ~10x faster than the MX one
+    "ipopt.max_iter": 3000,
+    "ipopt.tol": 1e-12,
+    "ipopt.acceptable_tol": 1e-9,
+    "ipopt.mu_init": 1e-6,
+    "ipopt.bound_push": 1e-8,
+    "ipopt.bound_frac": 1e-8,
+}
+
+
+# -- the singular control, by automatic differentiation -------------------------------------
+def _bracket(a: ca.SX, b: ca.SX, x: ca.SX) -> ca.SX:
+    """Lie bracket [a, b] = b_x a - a_x b of two vector fields of x."""
+    return ca.jacobian(b, x) @ a - ca.jacobian(a, x) @ b
+
+
+def singular_feedback(rhs: Callable, nx: int, nu: int, i: int) -> ca.Function:
+    """The singular control of u_i and the conditions on its arc, derived symbolically.
+
+    Parameters
+    ----------
+    rhs : callable
+        ``rhs(x, u)`` -> x' for CasADi SX arguments, affine in ``u``.
+    nx, nu : int
+        Numbers of states and controls.
+    i : int
+        The singular control.
+
+    Returns
+    -------
+    casadi.Function
+        ``(x (nx,), lam (nx,), u (nu,))`` -> ``H_u`` (lambda . g_i), ``dH_u`` (its time
+        derivative, lambda . [F, g_i]), ``u_sing`` (the control that keeps
+        d2/dt2 H_ui = 0; ``u[i]`` is not used), ``glc`` (-lambda . [g_i, [F, g_i]], >= 0 for
+        a minimum of H on an arc of order 1) and ``d2H_u`` (d2/dt2 H_ui at the given u).
+        The other controls u_j, j != i, enter the drift F.
+    """
+    x = ca.SX.sym("x", nx)
+    lam = ca.SX.sym("lam", nx)
+    u = ca.SX.sym("u", nu)
+    f = rhs(x, u)
+    g = ca.jacobian(f, u[i])
+    F = ca.substitute(f, u[i], 0.0)
+    Fg = _bracket(F, g, x)
+    FFg = _bracket(F, Fg, x)
+    gFg = _bracket(g, Fg, x)
+    a, b = ca.dot(lam, FFg), ca.dot(lam, gFg)
+    return ca.Function(
+        "singular",
+        [x, lam, u],
+        [ca.dot(lam, g), ca.dot(lam, Fg), -a / b, -b, a + u[i] * b],
+        ["x", "lam", "u"],
+        ["H_u", "dH_u", "u_sing", "glc", "d2H_u"],
+    )
+
+
+# -- the hybrid transcription -----------------------------------------------------------------
+@dataclass
+class HybridProblem:
+    """A minimum-time problem for :func:`solve_hybrid`, in CasADi terms.
+
+    ``rhs(x, u)`` (affine in u), ``bounds`` (nu,), ``initial(p0)`` -> x(0) and
+    ``terminal(x0, xf, p0)`` -> the terminal conditions (= 0) for a vector p0 of ``k1``
+    free initial quantities; ``p0_bounds`` (lo, hi) for each.
+    """
+
+    rhs: Callable
+    nx: int
+    bounds: np.ndarray
+    initial: Callable
+    terminal: Callable
+    k1: int = 0
+    p0_bounds: Sequence[tuple[float, float]] = ()
+
+    @property
+    def nu(self) -> int:
+        """Number of controls."""
+        return len(self.bounds)
+
+
+@dataclass
+class SingularResult:
+    """A solution with a singular arc resolved by :func:`resolve_singular`.
+
+    ``tf`` final time; ``control`` the singular control's index; ``a``, ``b`` the junction
+    times; ``t_grid`` (M + 1,) and ``u_grid`` (M,) the piecewise-constant singular control
+    on [a, b] (torque units); ``switches`` the bang-bang switch times outside it, per
+    control; ``signs0`` the initial signs; ``p0`` the free initial state; ``M`` values;
+    ``bound`` the singular control's bound;
+    ``levels`` the refinement history [(M, tf)]; ``error`` the estimate |tf_M - tf_M/2|;
+    ``order`` the observed order of convergence; ``success`` IPOPT's verdict at every
+    level; ``checks`` the conditions on the arc (max |H_u|, max |u - u_sing| on the
+    unsaturated intervals, min of the Kelley condition, bound violations).
+    """
+
+    tf: float
+    control: int
+    a: float
+    b: float
+    t_grid: np.ndarray
+    u_grid: np.ndarray
+    switches: list
+    signs0: tuple
+    p0: np.ndarray
+    M: int
+    bound: float = 1.0
+    levels: list = field(default_factory=list)
+    error: float = math.nan
+    order: float = math.nan
+    success: bool = False
+    checks: dict = field(default_factory=dict)
+
+    @property
+    def junctions(self) -> tuple[float, float]:
+        """Where the singular control leaves its bounds and where it returns to them: the
+        first and last unsaturated piece of [a, b] (to the grid spacing; time units)."""
+        unsat = np.flatnonzero(np.abs(self.u_grid) < self.bound * (1.0 - 1e-6))
+        if unsat.size == 0:
+            return math.nan, math.nan
+        return float(self.t_grid[unsat[0]]), float(self.t_grid[unsat[-1] + 1])
+
+    def to_dict(self) -> dict:
+        """A JSON-ready summary (the ``singular`` field of a record)."""
+        return {
+            "tf": self.tf,
+            "control": self.control,
+            "a": self.a,
+            "b": self.b,
+            "M": self.M,
+            "junctions": list(self.junctions),
+            "error": self.error,
+            "order": self.order,
+            "success": self.success,
+            "levels": [[int(m), float(t)] for m, t in self.levels],
+            "switches": [[float(v) for v in s] for s in self.switches],
+            "signs0": [int(s) for s in self.signs0],
+            "checks": {k: float(v) for k, v in self.checks.items()},
+        }
+
+
+@dataclass
+class _Layout:
+    """The fixed order of events and the segments between them, from a warm start."""
+
+    events: list  # (kind, control, warm value); kind in {"switch", "a", "b"}
+    segments: list  # (event index of start or -1, end or -2 for tf, controls, free slot)
+    substeps: list  # RK4 steps of each segment
+    free: list  # for segments inside [a, b]: index into the free values, else -1
+
+
+def _layout(switches, signs0, tf, i, a, b, M, h_max, sign_after=None) -> _Layout:
+    """Events: the switches of every control outside [a, b] (those of the other controls
+    inside it too), a and b; the singular interval cut between them into ~M pieces.
+    The sign of u_i after b is ``sign_after``, or the parity of the dropped switches."""
+    ev = [("a", i, a)] + ([("b", i, b)] if b < tf else [])
+    for j, sw in enumerate(switches):
+        for t in sw:
+            if j != i or t < a or t > b:
+                ev.append(("switch", j, float(t)))
+    ev.sort(key=lambda e: e[2])
+    times = [0.0] + [e[2] for e in ev] + [tf]
+    n_drop = sum(1 for t in switches[i] if a <= t <= b)  # switches replaced by the values
+    b_eff = b if b < tf else tf
+    n_sw = np.zeros(len(signs0), int)
+    segs, subs, free = [], [], []
+    slot = 0
+    for k in range(len(times) - 1):
+        if k > 0:
+            kind, j, _ = ev[k - 1]
+            if kind == "switch":
+                n_sw[j] += 1
+            elif kind == "b":  # the bang-bang sign of u_i after the arc
+                if sign_after is None:
+                    n_sw[i] += n_drop
+                elif signs0[i] * (-1) ** n_sw[i] != sign_after:
+                    n_sw[i] += 1
+        signs = [int(signs0[j] * (-1) ** n_sw[j]) for j in range(len(signs0))]
+        inside = times[k] >= a - 1e-12 and times[k + 1] <= b_eff + 1e-12
+        dur = times[k + 1] - times[k]
+        if inside:
+            pieces = max(1, round(M * dur / (b_eff - a)))
+            for q in range(pieces):
+                segs.append((k, q, pieces, signs))
+                subs.append(max(1, math.ceil(dur / pieces / h_max - 1e-9)))
+                free.append(slot)
+                slot += 1
+        else:
+            segs.append((k, 0, 1, signs))
+            subs.append(max(1, math.ceil(dur / h_max - 1e-9)))
+            free.append(-1)
+    return _Layout(ev, segs, subs, free)
+
+
+_STEP_CACHE: dict = {}
+
+
+def _segment_function(problem: HybridProblem, n: int) -> ca.Function:
+    """``n`` RK4 steps of length dur / n with constant control."""
+    key = (id(problem.rhs), problem.nx, problem.nu, n)
+    if key not in _STEP_CACHE:
+        x = ca.SX.sym("x", problem.nx)
+        u = ca.SX.sym("u", problem.nu)
+        dur = ca.SX.sym("dur")
+        h = dur / n
+        y = x
+        for _ in range(n):
+            k1 = problem.rhs(y, u)
+            k2 = problem.rhs(y + 0.5 * h * k1, u)
+            k3 = problem.rhs(y + 0.5 * h * k2, u)
+            k4 = problem.rhs(y + h * k3, u)
+            y = y + h / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
+        _STEP_CACHE[key] = ca.Function("segment", [x, u, dur], [y])
+    return _STEP_CACHE[key]
+
+
+def _times(lay: _Layout, E: ca.MX, tf: ca.MX):
+    """Start and duration of every segment (symbolic)."""
+    ev_t = [0.0] + [E[k] for k in range(len(lay.events))] + [tf]
+    starts, durs = [], []
+    for k, q, pieces, _ in lay.segments:
+        t0, t1 = ev_t[k], ev_t[k + 1]
+        d = (t1 - t0) / pieces
+        starts.append(t0 + q * d)
+        durs.append(d)
+    return starts, durs
+
+
+def solve_hybrid(problem: HybridProblem, warm: dict, i: int, M: int, h_max: float = H_MAX):
+    """One level of the direct fallback: the NLP with M free values on [a, b].
+
+    ``warm``: ``switches`` (per control), ``signs0``, ``tf``, ``p0``, ``a``, ``b`` and
+    optionally ``u_values`` (callable t -> warm value of u_i on [a, b]; default: the
+    average of the bang-bang control). Returns a dict with the solution, the layout and
+    the multipliers.
+    """
+    lay = _layout(
+        warm["switches"],
+        warm["signs0"],
+        warm["tf"],
+        i,
+        warm["a"],
+        warm["b"],
+        M,
+        h_max,
+        warm.get("sign_after"),
+    )
+    nE, nS, nx, nu = len(lay.events), len(lay.segments), problem.nx, problem.nu
+    nV = sum(1 for f in lay.free if f >= 0)
+    E, tf = ca.MX.sym("E", nE), ca.MX.sym("tf")
+    p0 = ca.MX.sym("p0", problem.k1)
+    X = ca.MX.sym("X", nx, nS + 1)
+    V = ca.MX.sym("V", nV)
+    _, durs = _times(lay, E, tf)
+    defects = []
+    for s, (seg, n) in enumerate(zip(lay.segments, lay.substeps, strict=True)):
+        signs = seg[3]
+        u = [signs[j] * float(problem.bounds[j]) for j in range(nu)]
+        if lay.free[s] >= 0:
+            u[i] = V[lay.free[s]]
+        step = _segment_function(problem, n)
+        defects.append(step(X[:, s], ca.vertcat(*u), durs[s]) - X[:, s + 1])
+    ev_t = ca.vertcat(0.0, E, tf)
+    order = ev_t[1:] - ev_t[:-1]
+    g = [
+        ca.vertcat(*defects),
+        X[:, 0] - problem.initial(p0),
+        problem.terminal(X[:, 0], X[:, -1], p0),
+        order,
+    ]
+    ng_eq = nx * nS + nx + int(g[2].shape[0])
+    w = ca.vertcat(E, tf, p0, ca.reshape(X, -1, 1), V)
+    solver = ca.nlpsol("hybrid", "ipopt", {"x": w, "f": tf, "g": ca.vertcat(*g)}, _IPOPT)
+    lbw = np.full(w.shape[0], -np.inf)
+    ubw = np.full(w.shape[0], np.inf)
+    lbw[: nE + 1] = 0.0
+    for k, (lo, hi) in enumerate(problem.p0_bounds):
+        lbw[nE + 1 + k], ubw[nE + 1 + k] = lo, hi
+    lbw[-nV:], ubw[-nV:] = -problem.bounds[i], problem.bounds[i]
+    w0 = _warm_point(problem, lay, warm, i, nV)
+    lbg = np.concatenate([np.zeros(ng_eq), np.zeros(nE + 1)])
+    ubg = np.concatenate([np.zeros(ng_eq), np.full(nE + 1, np.inf)])
+    sol = solver(x0=w0, lbx=lbw, ubx=ubw, lbg=lbg, ubg=ubg)
+    wopt = np.asarray(sol["x"]).ravel()
+    lam = np.asarray(sol["lam_g"]).ravel()[: nx * nS].reshape(nS, nx)
+    return {
+        "success": bool(solver.stats()["success"]),
+        "w": wopt,
+        "layout": lay,
+        "nE": nE,
+        "nV": nV,
+        "lam": lam,
+        "problem": problem,
+        "i": i,
+    }
+
+
+def _warm_point(problem: HybridProblem, lay: _Layout, warm: dict, i: int, nV: int) -> np.ndarray:
+    """The initial NLP point: the warm events, the values (default: bang-bang averages)
+    and the states simulated through the segments."""
+    E0 = np.array([e[2] for e in lay.events])
+    tf0 = float(warm["tf"])
+    p00 = np.asarray(warm.get("p0", np.zeros(problem.k1)), float)
+    ev_t = np.concatenate([[0.0], E0, [tf0]])
+    vals = np.zeros(nV)
+    avg = warm.get("u_values") or _bang_bang_average(warm, i, problem.bounds[i])
+    x = np.asarray(ca.DM(problem.initial(ca.DM(p00)))).ravel()
+    Xs = [x]
+    for s, (k, q, pieces, signs) in enumerate(lay.segments):
+        d = (ev_t[k + 1] - ev_t[k]) / pieces
+        t0 = ev_t[k] + q * d
+        u = [signs[j] * float(problem.bounds[j]) for j in range(problem.nu)]
+        if lay.free[s] >= 0:
+            vals[lay.free[s]] = avg(t0, t0 + d)
+            u[i] = vals[lay.free[s]]
+        x = np.asarray(_segment_function(problem, lay.substeps[s])(x, u, d)).ravel()
+        Xs.append(x)
+    X0 = np.array(Xs).T
+    return np.concatenate([E0, [tf0], p00, X0.ravel(order="F"), vals])
+
+
+def _bang_bang_average(warm: dict, i: int, bound: float) -> Callable:
+    """t0, t1 -> the average over [t0, t1] of the warm bang-bang control u_i."""
+    sw = np.asarray(warm["switches"][i], float)
+    tf = float(warm["tf"])
+    breaks = np.concatenate([[0.0], sw, [tf]])
+    vals = warm["signs0"][i] * bound * (-1.0) ** np.arange(len(breaks) - 1)
+    cum = np.concatenate([[0.0], np.cumsum(np.diff(breaks) * vals)])
+
+    def average(t0: float, t1: float) -> float:
+        c0, c1 = np.interp([t0, t1], breaks, cum)
+        return float((c1 - c0) / (t1 - t0)) if t1 > t0 else float(vals[0])
+
+    return average
+
+
+def _unpack(level: dict) -> dict:
+    """Events, tf, p0, states, values and the segment times of one solved level."""
+    lay, w, nE, nV = level["layout"], level["w"], level["nE"], level["nV"]
+    problem = level["problem"]
+    nx, nS = problem.nx, len(lay.segments)
+    E, tf = w[:nE], float(w[nE])
+    p0 = w[nE + 1 : nE + 1 + problem.k1]
+    off = nE + 1 + problem.k1
+    X = w[off : off + nx * (nS + 1)].reshape(nS + 1, nx)
+    V = w[-nV:] if nV else np.zeros(0)
+    ev_t = np.concatenate([[0.0], E, [tf]])
+    starts, durs = [], []
+    for k, q, pieces, _ in lay.segments:
+        d = (ev_t[k + 1] - ev_t[k]) / pieces
+        starts.append(ev_t[k] + q * d)
+        durs.append(d)
+    return {
+        "E": E,
+        "tf": tf,
+        "p0": p0,
+        "X": X,
+        "V": V,
+        "starts": np.array(starts),
+        "durs": np.array(durs),
+    }
+
+
+def _result(level: dict, levels: list) -> SingularResult:
+    """A :class:`SingularResult` from the finest level solved."""
+    lay, i, problem = level["layout"], level["i"], level["problem"]
+    u = _unpack(level)
+    inside = [s for s, f in enumerate(lay.free) if f >= 0]
+    t_grid = np.concatenate(
+        [u["starts"][inside], [u["starts"][inside[-1]] + u["durs"][inside[-1]]]]
+    )
+    switches = [[] for _ in range(problem.nu)]
+    a = b = math.nan
+    for (kind, j, _), t in zip(lay.events, u["E"], strict=True):
+        if kind == "switch":
+            switches[j].append(float(t))
+        elif kind == "a":
+            a = float(t)
+        else:
+            b = float(t)
+    if math.isnan(b):
+        b = u["tf"]
+    signs0 = tuple(lay.segments[0][3])
+    errs = [abs(levels[k][1] - levels[k - 1][1]) for k in range(1, len(levels))]
+    order = math.log2(errs[-2] / errs[-1]) if len(errs) >= 2 and errs[-1] > 0 else math.nan
+    return SingularResult(
+        tf=u["tf"],
+        control=i,
+        a=a,
+        b=b,
+        t_grid=t_grid,
+        u_grid=u["V"],
+        switches=switches,
+        signs0=signs0,
+        p0=u["p0"],
+        M=len(inside),
+        bound=float(problem.bounds[i]),
+        levels=list(levels),
+        error=errs[-1] if errs else math.nan,
+        order=order,
+        success=level["success"],
+        checks=arc_checks(level),
+    )
+
+
+def arc_checks(level: dict) -> dict:
+    """The conditions on the singular arc from the NLP's discrete costates.
+
+    The multipliers of the continuity constraints x_s+1 - Phi_s(x_s) = 0 are (up to one
+    sign for all) the costates at the segment ends; the sign is the one for which the
+    bang-bang arcs outside minimise H (u_i = -sign(H_ui) bound). Returned: ``H_u_max``
+    (max |H_ui| on the arc over max |H_ui| outside), ``feedback_max`` (max |u - u_sing| on
+    the unsaturated intervals, torque units), ``glc_min`` (min of the Kelley condition on
+    the arc, scaled like H_u_max), ``saturated`` (fraction of the arc's values at a bound).
+    """
+    lay, i, problem = level["layout"], level["i"], level["problem"]
+    u = _unpack(level)
+    fn = singular_feedback(problem.rhs, problem.nx, problem.nu, i)
+    lam = level["lam"]
+    rows = []
+    for s, seg in enumerate(lay.segments):
+        uu = [seg[3][j] * float(problem.bounds[j]) for j in range(problem.nu)]
+        if lay.free[s] >= 0:
+            uu[i] = u["V"][lay.free[s]]
+        out = fn(u["X"][s + 1], lam[s], uu)
+        rows.append([float(v) for v in out] + [uu[i], lay.free[s] >= 0])
+    R = np.array(rows, dtype=object)
+    Hu = R[:, 0].astype(float)
+    on = R[:, 6].astype(bool)
+    off = ~on
+    sign = 1.0
+    if off.any():  # outside: u_i = -sign(H_ui) bound
+        agree = np.sign(Hu[off]) == -np.sign(R[off, 5].astype(float))
+        sign = 1.0 if agree.mean() >= 0.5 else -1.0
+    scale = float(np.max(np.abs(Hu[off]))) if off.any() else 1.0
+    bound = float(problem.bounds[i])
+    vals = R[:, 5].astype(float)
+    arc = on & (np.abs(vals) < bound * (1.0 - 1e-6))  # the unsaturated values: the arc
+    if not arc.any():
+        nan = math.nan
+        return {"H_u_max": nan, "feedback_max": nan, "glc_min": nan, "saturated": 1.0}
+    return {
+        "H_u_max": float(np.max(np.abs(Hu[arc]))) / scale,
+        "feedback_max": float(np.max(np.abs(vals[arc] - R[arc, 2].astype(float)))),
+        "glc_min": float(np.min(sign * R[arc, 3].astype(float))) / scale,
+        "saturated": float(1.0 - arc.sum() / on.sum()),
+    }
+
+
+def _refine_warm(level: dict) -> dict:
+    """The warm start of the next level (2M values): this level's solution, each value
+    used on both halves of its interval."""
+    lay, i = level["layout"], level["i"]
+    u = _unpack(level)
+    switches = [[] for _ in range(level["problem"].nu)]
+    a = b = None
+    for (kind, j, _), t in zip(lay.events, u["E"], strict=True):
+        if kind == "switch":
+            switches[j].append(float(t))
+        elif kind == "a":
+            a = float(t)
+        else:
+            b = float(t)
+    inside = [s for s, f in enumerate(lay.free) if f >= 0]
+    ends = u["starts"][inside] + u["durs"][inside]
+    vals = u["V"]
+
+    def values(t0: float, t1: float) -> float:
+        k = int(np.clip(np.searchsorted(ends, 0.5 * (t0 + t1)), 0, len(vals) - 1))
+        return float(vals[k])
+
+    after = [seg[3][i] for seg, f in zip(lay.segments, lay.free, strict=True) if f < 0]
+    past_b = [
+        seg[3][i]
+        for k, (seg, f) in enumerate(zip(lay.segments, lay.free, strict=True))
+        if f < 0 and k > max(inside)
+    ]
+    return {
+        "switches": switches,
+        "signs0": tuple(lay.segments[0][3]),
+        "tf": u["tf"],
+        "p0": u["p0"],
+        "a": a,
+        "b": b if b is not None else u["tf"],
+        "u_values": values,
+        "sign_after": past_b[0] if past_b else (after[-1] if after else None),
+    }
+
+
+def resolve_singular(
+    problem: HybridProblem,
+    warm: dict,
+    i: int,
+    tol: float = REFINE_TOL,
+    m_start: int = M_START,
+    m_max: int = M_MAX,
+    h_max: float = H_MAX,
+) -> SingularResult:
+    """The direct fallback on a singular arc, refined until tf changes by < ``tol``.
+
+    Parameters
+    ----------
+    problem : HybridProblem
+    warm : dict
+        The bang-bang solution to start from: ``switches`` (per control, time units),
+        ``signs0``, ``tf``, ``p0`` (k1,), and the singular-arc candidate ``a``, ``b``.
+    i : int
+        The singular control.
+    tol : float
+        Stop when |tf_M - tf_M/2| < tol (time units).
+
+    Returns
+    -------
+    SingularResult
+    """
+    levels: list = []
+    M, w = m_start, dict(warm)
+    while True:
+        level = solve_hybrid(problem, w, i, M, h_max)
+        tf = _unpack(level)["tf"]
+        levels.append((M, tf))
+        done = len(levels) >= 2 and abs(levels[-1][1] - levels[-2][1]) < tol
+        if done or 2 * M > m_max or not level["success"]:
+            return _result(level, levels)
+        w = _refine_warm(level)
+        M *= 2
+
+
+def arm_hybrid_problem(problem) -> HybridProblem:
+    """The arm's given-distance or fixed-end-point problem in CasADi terms (Eqs 1-5;
+    the model of :func:`sto.arm.collocation.rhs`, an independent implementation)."""
+    from sto.arm.collocation import distance, rhs
+
+    arm = problem.arm
+    mu = float(arm.mu)
+    bounds = np.array([arm.us_max, arm.ue_max], float)
+    if problem.kind == "given_distance":
+        D = float(problem.D)
+        return HybridProblem(
+            rhs=lambda x, u: rhs(x, u, mu),
+            nx=4,
+            bounds=bounds,
+            initial=lambda p0: ca.vertcat(0.0, 0.0, p0[0], 0.0),
+            # omega_s = omega_e = 0 and the corrected Eq. (5) (erratum 2), squared
+            terminal=lambda x0, xf, p0: ca.vertcat(
+                xf[0], xf[1], distance(x0[2], xf[3], xf[2]) ** 2 - D**2
+            ),
+            k1=1,
+            p0_bounds=[(-2.0 * math.pi, 2.0 * math.pi)],
+        )
+    (s0, e0), (sf, ef) = problem.theta0, problem.thetaf
+    return HybridProblem(
+        rhs=lambda x, u: rhs(x, u, mu),
+        nx=4,
+        bounds=bounds,
+        initial=lambda p0: ca.DM([0.0, 0.0, e0, s0]),
+        terminal=lambda x0, xf, p0: ca.vertcat(xf[0], xf[1], xf[2] - ef, xf[3] - sf),
+    )
+
+
+def resolve_solution(sol, arc: tuple | None = None, **options) -> SingularResult | None:
+    """:func:`resolve_singular` from a bang-bang :class:`~sto.Solution` of the arm and
+    its singular-arc candidate (``arc`` = (control name, t_start, t_end); default: the
+    longest of ``sol.certificate.singular_arcs``). None where there is none."""
+    arcs = list(sol.certificate.singular_arcs)
+    if arc is None:
+        if not arcs:
+            return None
+        arc = max(arcs, key=lambda r: r[2] - r[1])
+    name, a, b = arc
+    i = list(sol.problem.system.control_names).index(name)
+    warm = {
+        "switches": [list(map(float, s)) for s in sol.switches],
+        "signs0": tuple(int(v) for v in sol.structure.signs0),
+        "tf": float(sol.tf),
+        "p0": np.array(sol.structure.split(sol.z)[1], float),
+        "a": float(a),
+        "b": float(min(b, sol.tf)),
+    }
+    return resolve_singular(arm_hybrid_problem(sol.problem), warm, i, **options)
