@@ -61,7 +61,7 @@ _IPOPT = {
     "ipopt.print_level": 0,
     "ipopt.sb": "yes",
     "print_time": False,
-    "expand": True,  # an SX graph: evaluations ~10x faster than the MX one
+    "expand": False,  # measured: building the expanded SX graph costs more than it saves
     "ipopt.max_iter": 3000,
     "ipopt.tol": 1e-12,
     "ipopt.acceptable_tol": 1e-9,
@@ -134,6 +134,7 @@ class HybridProblem:
     terminal: Callable
     k1: int = 0
     p0_bounds: Sequence[tuple[float, float]] = ()
+    key: tuple | None = None  # equal keys: the same rhs (its integrators are reused)
 
     @property
     def nu(self) -> int:
@@ -258,21 +259,21 @@ _STEP_CACHE: dict = {}
 
 
 def _segment_function(problem: HybridProblem, n: int) -> ca.Function:
-    """``n`` RK4 steps of length dur / n with constant control."""
-    key = (id(problem.rhs), problem.nx, problem.nu, n)
+    """``n`` RK4 steps of length dur / n with constant control (one step, mapped)."""
+    key = (problem.key or id(problem.rhs), problem.nx, problem.nu, n)
     if key not in _STEP_CACHE:
         x = ca.SX.sym("x", problem.nx)
         u = ca.SX.sym("u", problem.nu)
-        dur = ca.SX.sym("dur")
-        h = dur / n
-        y = x
-        for _ in range(n):
-            k1 = problem.rhs(y, u)
-            k2 = problem.rhs(y + 0.5 * h * k1, u)
-            k3 = problem.rhs(y + 0.5 * h * k2, u)
-            k4 = problem.rhs(y + h * k3, u)
-            y = y + h / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
-        _STEP_CACHE[key] = ca.Function("segment", [x, u, dur], [y])
+        h = ca.SX.sym("h")
+        k1 = problem.rhs(x, u)
+        k2 = problem.rhs(x + 0.5 * h * k1, u)
+        k3 = problem.rhs(x + 0.5 * h * k2, u)
+        k4 = problem.rhs(x + h * k3, u)
+        step = ca.Function("rk4", [x, u, h], [x + h / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4)])
+        xm, um, dur = ca.MX.sym("x", problem.nx), ca.MX.sym("u", problem.nu), ca.MX.sym("dur")
+        steps = step.mapaccum(n)
+        X = steps(xm, ca.repmat(um, 1, n), ca.repmat(dur / n, 1, n))
+        _STEP_CACHE[key] = ca.Function("segment", [xm, um, dur], [X[:, -1]])
     return _STEP_CACHE[key]
 
 
@@ -602,6 +603,7 @@ def arm_hybrid_problem(problem) -> HybridProblem:
             rhs=lambda x, u: rhs(x, u, mu),
             nx=4,
             bounds=bounds,
+            key=("arm", mu),
             initial=lambda p0: ca.vertcat(0.0, 0.0, p0[0], 0.0),
             # omega_s = omega_e = 0 and the corrected Eq. (5) (erratum 2), squared
             terminal=lambda x0, xf, p0: ca.vertcat(
@@ -615,6 +617,7 @@ def arm_hybrid_problem(problem) -> HybridProblem:
         rhs=lambda x, u: rhs(x, u, mu),
         nx=4,
         bounds=bounds,
+        key=("arm", mu),
         initial=lambda p0: ca.DM([0.0, 0.0, e0, s0]),
         terminal=lambda x0, xf, p0: ca.vertcat(xf[0], xf[1], xf[2] - ef, xf[3] - sf),
     )
