@@ -44,24 +44,17 @@ def test_switching_function_derivatives_match_finite_differences(i):
         x = rng.uniform(-1, 1, 4)
         lam = rng.uniform(-1, 1, 4)
         u = rng.choice([-1.0, 1.0], 2) * rng.uniform(0.3, 1.0, 2)
-
-        def H_u(t):
-            xt, lt = _flow(arm, x, lam, u, t) if t > 0 else _flow(arm, x, lam, u, 0.0, 1)
-            return float(lt @ arm.jac_u(xt, u)[:, i])
-
         dt = 1e-3
-        h = [H_u(k * dt) for k in (0, 1, 2)]
-        hm = H_u_back(arm, x, lam, u, dt, i)
-        d1 = (h[1] - hm) / (2 * dt)
-        d2 = (h[1] - 2 * h[0] + hm) / dt**2
+        hm, h0, hp = (_switching(arm, x, lam, u, t, i) for t in (-dt, 0.0, dt))
         out = fn(x, lam, u)
-        assert float(out[0]) == pytest.approx(h[0], rel=1e-12, abs=1e-12)
-        assert float(out[1]) == pytest.approx(d1, rel=1e-5, abs=1e-8)
-        assert float(out[4]) == pytest.approx(d2, rel=1e-4, abs=1e-6)
+        assert float(out[0]) == pytest.approx(h0, rel=1e-12, abs=1e-12)
+        assert float(out[1]) == pytest.approx((hp - hm) / (2 * dt), rel=1e-5, abs=1e-8)
+        assert float(out[4]) == pytest.approx((hp - 2 * h0 + hm) / dt**2, rel=1e-4, abs=1e-6)
 
 
-def H_u_back(arm, x, lam, u, dt, i):
-    xt, lt = _flow(arm, x, lam, u, -dt)
+def _switching(arm, x, lam, u, t, i):
+    """H_ui = lambda . g_i(x) at time t along the flow from (x, lambda)."""
+    xt, lt = _flow(arm, x, lam, u, t) if t != 0.0 else (x, lam)
     return float(lt @ arm.jac_u(xt, u)[:, i])
 
 
