@@ -49,6 +49,7 @@ __all__ = [
     "singular_feedback",
     "arm_hybrid_problem",
     "resolve_solution",
+    "singular_record",
     "solve_hybrid",
     "resolve_singular",
 ]
@@ -643,3 +644,24 @@ def resolve_solution(sol, arc: tuple | None = None, **options) -> SingularResult
         "b": float(min(b, sol.tf)),
     }
     return resolve_singular(arm_hybrid_problem(sol.problem), warm, i, **options)
+
+
+def singular_record(sol, **options) -> dict | None:
+    """The ``singular`` field of a solution record: :func:`resolve_solution` on the
+    solution's longest singular-arc candidate, with the piecewise-constant control on
+    the arc (``t_grid`` (M + 1,), ``u_grid`` (M,)) and the bang-bang approximation it
+    replaces (``bang_bang_tf``, ``bang_bang_switches`` per control). None without a
+    candidate or when the fallback does not converge (then the bang-bang record stands)."""
+    if not sol.certificate.singular_arcs:
+        return None
+    r = resolve_solution(sol, **options)
+    if r is None or not r.success:
+        return None
+    out = r.to_dict()
+    out.update(
+        t_grid=[float(v) for v in r.t_grid],
+        u_grid=[float(v) for v in r.u_grid],
+        bang_bang_tf=float(sol.tf),
+        bang_bang_switches=[len(s) for s in sol.switches],
+    )
+    return out

@@ -1,0 +1,124 @@
+"""Singular arcs resolved (sto.arm.singular) against the bang-bang approximation and a
+mesh-converged collocation (issue 11).
+
+For Fig. 7 (mu = 1, D = 2.6): the warm STO solve (bang-bang, switches inserted where
+Eq. 21 fails), the direct fallback on its singular-arc candidate (median time over
+``--repeat`` runs), and the project's collocation (sto.arm.collocation) at N = 200, 400 and
+800 warm from the STO solution, with Richardson extrapolation of those three tf values
+(observed order p from the ratio of the differences). Then every point of the singular
+regime D = 2.1 .. 2.6 (mu = 1, unit bounds), and every point of the us_max = 0.5 set
+(D = 0.2 .. 3.8) with a singular-arc candidate, solved with no guess: the fallback against
+collocation at N = 200 from the same structure.
+
+    python benchmarks/bench_singular.py [--repeat 3] [--out benchmarks/singular.md]
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import platform
+import statistics
+import time
+from datetime import date
+
+import sto
+from sto.arm.collocation import solve_given_distance
+from sto.arm.singular import resolve_solution
+from sto.paper.crosscheck import warm_guess
+from sto.paper.published import published_case
+
+
+def median_time(fn, repeat: int):
+    times, out = [], None
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        out = fn()
+        times.append(time.perf_counter() - t0)
+    return statistics.median(times), out
+
+
+def richardson(tfs: list[float]) -> tuple[float, float, float]:
+    """(extrapolated tf, observed order p, error estimate) from tf at N, 2N, 4N."""
+    d1, d2 = tfs[0] - tfs[1], tfs[1] - tfs[2]
+    p = math.log2(d1 / d2) if d1 * d2 > 0 else math.nan
+    if not math.isfinite(p) or p <= 0:
+        return tfs[2], p, abs(d2)
+    ext = tfs[2] - d2 / (2.0**p - 1.0)
+    return ext, p, abs(ext - tfs[2])
+
+
+def fig07(repeat: int) -> list[str]:
+    case = published_case("7")
+    t_sto, bang = median_time(lambda: sto.solve(case.build_problem(), case.guess()), repeat)
+    resolve_solution(bang)  # warm-up: CasADi builds its integrators once per model
+    t_sing, sing = median_time(lambda: resolve_solution(bang), repeat)
+    record = bang.to_dict()
+    cols = []
+    for N in (200, 400, 800):
+        t0 = time.perf_counter()
+        r = solve_given_distance(2.6, N=N, guess=warm_guess(record))
+        cols.append((N, r.tf, r.success, time.perf_counter() - t0))
+    ext, p, err = richardson([c[1] for c in cols])
+    lines = [
+        "### Fig. 7 (mu = 1, D = 2.6)",
+        "",
+        "| method | tf | note | seconds |",
+        "| --- | --- | --- | --- |",
+        f"| STO, bang-bang (warm) | {bang.tf:.7f} | {len(bang.ts)} shoulder switches, "
+        f"{bang.status} | {t_sto:.3f} |",
+        f"| STO + singular arc (direct fallback) | {sing.tf:.7f} | M = {sing.M}, "
+        f"levels {[(m, round(t, 9)) for m, t in sing.levels]}, error {sing.error:.1e}, "
+        f"junctions {sing.junctions[0]:.4f}, {sing.junctions[1]:.4f} | {t_sing:.3f} |",
+    ]
+    for N, tf, ok, sec in cols:
+        lines.append(f"| collocation N = {N} (warm) | {tf:.7f} | success {ok} | {sec:.2f} |")
+    lines += [
+        f"| collocation, Richardson (N = 200, 400, 800) | {ext:.7f} | observed order "
+        f"{p:.2f}, error estimate {err:.1e} | |",
+        "",
+        f"Singular fallback minus extrapolated collocation: {sing.tf - ext:+.2e} "
+        f"(target: within 1e-5). Arc checks: {sing.checks}.",
+        "",
+    ]
+    return lines
+
+
+def regime(mu: float, us_max: float, distances) -> list[str]:
+    """Every point of ``distances`` with a singular-arc candidate: the fallback against
+    collocation at N = 200 warm from the same (bang-bang) structure."""
+    lines = [
+        f"### Singular-arc candidates, mu = {mu:g}, us_max = {us_max:g}, ue_max = 1 (no guess)",
+        "",
+        "| D | STO bang-bang | singular fallback | collocation N = 200 | fallback - colloc |",
+        "| --- | --- | --- | --- | --- |",
+    ]
+    arm = sto.TwoLinkArm(mu=mu, us_max=us_max)
+    for D in distances:
+        bang = sto.solve(sto.GivenDistance(arm, D))
+        sing = resolve_solution(bang)
+        if sing is None:
+            continue
+        col = solve_given_distance(D, mu=mu, us_max=us_max, N=200, guess=warm_guess(bang.to_dict()))
+        diff = sing.tf - col.tf
+        lines.append(f"| {D:.1f} | {bang.tf:.7f} | {sing.tf:.7f} | {col.tf:.7f} | {diff:+.1e} |")
+    return lines + [""]
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--repeat", type=int, default=3)
+    ap.add_argument("--out", default=None, help="also write the Markdown here")
+    a = ap.parse_args()
+    head = [f"# {platform.machine()}, python {platform.python_version()}, {date.today()}", ""]
+    singular_set = regime(1.0, 1.0, [2.1, 2.2, 2.3, 2.4, 2.5, 2.6])
+    half_shoulder = regime(1.0, 0.5, [round(0.2 * k, 1) for k in range(1, 20)])
+    text = "\n".join(head + fig07(a.repeat) + singular_set + half_shoulder)
+    print(text)
+    if a.out:
+        with open(a.out, "w") as fh:
+            fh.write(text + "\n")
+
+
+if __name__ == "__main__":
+    main()
