@@ -58,6 +58,7 @@ M_START = 25  # piecewise-constant values on the singular interval, first refine
 M_MAX = 1600  # ... at most
 REFINE_TOL = 1e-7  # stop when tf changes by less than this (time units) from M/2 to M
 H_MAX = 0.01  # largest RK4 step (time units), the step of sto.core
+COLLAPSED = 1e-6  # an interval [a, b] shorter than this (time units) has vanished: no arc
 _IPOPT = {
     "ipopt.print_level": 0,
     "ipopt.sb": "yes",
@@ -155,7 +156,8 @@ class SingularResult:
     ``levels`` the refinement history [(M, tf)]; ``error`` the estimate |tf_M - tf_M/2|;
     ``order`` the observed order of convergence; ``success`` IPOPT's verdict at every
     level; ``checks`` the conditions on the arc (max |H_u|, max |u - u_sing| on the
-    unsaturated intervals, min of the Kelley condition, bound violations).
+    unsaturated intervals, min of the Kelley condition, bound violations); ``collapsed``
+    the interval [a, b] vanished (the candidate is no arc).
     """
 
     tf: float
@@ -173,7 +175,21 @@ class SingularResult:
     error: float = math.nan
     order: float = math.nan
     success: bool = False
+    collapsed: bool = False
     checks: dict = field(default_factory=dict)
+
+    def is_arc(self, bang_bang_tf: float) -> bool:
+        """Whether the candidate is a singular arc: the interval did not vanish, the
+        control leaves its bounds on it, Kelley's condition holds there, and tf is lower
+        than the bang-bang ``bang_bang_tf`` by more than the error estimate."""
+        c = self.checks
+        return (
+            self.success
+            and not self.collapsed
+            and c.get("saturated", 1.0) < 1.0
+            and c.get("glc_min", -1.0) >= 0.0
+            and self.tf < bang_bang_tf - max(self.error, REFINE_TOL)
+        )
 
     @property
     def junctions(self) -> tuple[float, float]:
@@ -196,6 +212,7 @@ class SingularResult:
             "error": self.error,
             "order": self.order,
             "success": self.success,
+            "collapsed": self.collapsed,
             "levels": [[int(m), float(t)] for m, t in self.levels],
             "switches": [[float(v) for v in s] for s in self.switches],
             "signs0": [int(s) for s in self.signs0],
@@ -425,11 +442,13 @@ def _unpack(level: dict) -> dict:
     }
 
 
-def _result(level: dict, levels: list) -> SingularResult:
+def _result(level: dict, levels: list, collapsed: bool = False) -> SingularResult:
     """A :class:`SingularResult` from the finest level solved."""
     lay, i, problem = level["layout"], level["i"], level["problem"]
     u = _unpack(level)
     inside = [s for s, f in enumerate(lay.free) if f >= 0]
+    if not inside:  # cannot happen for a layout of _layout; kept for safety
+        raise ValueError("no piece of the singular interval in the layout")
     t_grid = np.concatenate(
         [u["starts"][inside], [u["starts"][inside[-1]] + u["durs"][inside[-1]]]]
     )
@@ -463,6 +482,7 @@ def _result(level: dict, levels: list) -> SingularResult:
         error=errs[-1] if errs else math.nan,
         order=order,
         success=level["success"],
+        collapsed=collapsed,
         checks=arc_checks(level),
     )
 
@@ -545,7 +565,7 @@ def _refine_warm(level: dict) -> dict:
         "tf": u["tf"],
         "p0": u["p0"],
         "a": a,
-        "b": b if b is not None else u["tf"],
+        "b": max(b, a) if b is not None else u["tf"],
         "u_values": values,
         "sign_after": past_b[0] if past_b else (after[-1] if after else None),
     }
@@ -584,9 +604,10 @@ def resolve_singular(
         tf = _unpack(level)["tf"]
         levels.append((M, tf))
         done = len(levels) >= 2 and abs(levels[-1][1] - levels[-2][1]) < tol
-        if done or 2 * M > m_max or not level["success"]:
-            return _result(level, levels)
         w = _refine_warm(level)
+        collapsed = w["b"] - w["a"] < COLLAPSED
+        if done or collapsed or 2 * M > m_max or not level["success"]:
+            return _result(level, levels, collapsed)
         M *= 2
 
 
@@ -651,11 +672,12 @@ def singular_record(sol, **options) -> dict | None:
     solution's longest singular-arc candidate, with the piecewise-constant control on
     the arc (``t_grid`` (M + 1,), ``u_grid`` (M,)) and the bang-bang approximation it
     replaces (``bang_bang_tf``, ``bang_bang_switches`` per control). None without a
-    candidate or when the fallback does not converge (then the bang-bang record stands)."""
+    candidate, or where the candidate is no arc (:meth:`SingularResult.is_arc`): then the
+    bang-bang record stands."""
     if not sol.certificate.singular_arcs:
         return None
     r = resolve_solution(sol, **options)
-    if r is None or not r.success:
+    if r is None or not r.is_arc(float(sol.tf)):
         return None
     out = r.to_dict()
     out.update(
