@@ -90,8 +90,9 @@ def regime(mu: float, us_max: float, distances) -> list[str]:
     lines = [
         f"### Singular-arc candidates, mu = {mu:g}, us_max = {us_max:g}, ue_max = 1 (no guess)",
         "",
-        "| D | STO bang-bang | singular fallback | collocation N = 200 | fallback - colloc |",
-        "| --- | --- | --- | --- | --- |",
+        "| D | STO bang-bang | singular fallback | collocation N = 200 | fallback - colloc "
+        "| verdict |",
+        "| --- | --- | --- | --- | --- | --- |",
     ]
     arm = sto.TwoLinkArm(mu=mu, us_max=us_max)
     for D in distances:
@@ -101,7 +102,11 @@ def regime(mu: float, us_max: float, distances) -> list[str]:
             continue
         col = solve_given_distance(D, mu=mu, us_max=us_max, N=200, guess=warm_guess(bang.to_dict()))
         diff = sing.tf - col.tf
-        lines.append(f"| {D:.1f} | {bang.tf:.7f} | {sing.tf:.7f} | {col.tf:.7f} | {diff:+.1e} |")
+        verdict = "singular arc" if sing.is_arc(bang.tf) else "no arc"
+        if sing.collapsed:
+            verdict += " (the interval vanished: a bang-bang switch)"
+        row = f"| {D:.1f} | {bang.tf:.7f} | {sing.tf:.7f} | {col.tf:.7f} | {diff:+.1e} "
+        lines.append(row + f"| {verdict} |")
     return lines + [""]
 
 
