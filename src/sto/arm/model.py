@@ -336,6 +336,17 @@ class TwoLinkArm(BangBangSystem):
             ]
         )
 
+    def rhs_symbolic(self, x, u):
+        """Eqs (1)-(4) for CasADi symbols (the CasADi form of :mod:`sto.arm.collocation`,
+        so the formulas are not typed a third time); differentiated automatically by
+        :mod:`sto.core.second_order`."""
+        from sto.arm.collocation import rhs
+
+        return rhs(x, u, self.mu)
+
+    def rhs_symbolic_key(self):
+        return self.mu  # the bounds enter through u only
+
     def rhs_many(self, X, U):
         X = np.asarray(X, float)
         U = np.asarray(U, float)

@@ -76,6 +76,20 @@ class GivenDistance(Problem):
             Pp = np.zeros((3, 1))
         return psi, Px, Pp
 
+    def initial_state_symbolic(self, p0):
+        import casadi as ca
+
+        return ca.vertcat(0.0, 0.0, p0[0], 0.0)
+
+    def terminal_symbolic(self, xf, p0):
+        """Psi for CasADi symbols (second derivatives, :mod:`sto.core.second_order`)."""
+        import casadi as ca
+
+        from sto.arm.collocation import distance as distance_symbolic
+
+        d = distance_symbolic(p0[0], xf[THETA_S], xf[THETA_E])  # corrected Eq. (5)
+        return ca.vertcat(xf[0], xf[1], d - self.D)
+
     def default_free(self):
         return np.zeros(1)
 
@@ -144,6 +158,12 @@ class FixedEndpoints(Problem):
         Px = np.zeros((4, 4))
         Px[0, 0] = Px[1, 1] = Px[2, THETA_E] = Px[3, THETA_S] = 1.0
         return psi, Px, np.zeros((4, 0))
+
+    def terminal_symbolic(self, xf, p0):
+        """Psi for CasADi symbols (second derivatives, :mod:`sto.core.second_order`)."""
+        import casadi as ca
+
+        return ca.vertcat(xf[0], xf[1], xf[THETA_E] - self.thetaf[1], xf[THETA_S] - self.thetaf[0])
 
     def describe(self):
         a = self.arm

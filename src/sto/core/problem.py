@@ -40,6 +40,24 @@ class Problem:
         """Psi (q,), Psi_x (q, n) and Psi_p0 (q, k1): Eq. (8)."""
         raise NotImplementedError
 
+    def initial_state_symbolic(self, p0):
+        """x(t0) of Eq. (7) for a CasADi symbol ``p0`` (k1,): a CasADi expression (n,).
+
+        Used for the second derivatives (:mod:`sto.core.second_order`). Default: the
+        constant initial state when nothing is free (k1 = 0).
+        """
+        if self.k1:
+            raise NotImplementedError(f"{type(self).__name__} has no initial_state_symbolic")
+        return self.initial_state(np.zeros(0))[0]
+
+    def terminal_symbolic(self, xf, p0):
+        """Psi of Eq. (8) for CasADi symbols ``xf`` (n,), ``p0`` (k1,): an expression (q,).
+
+        Used for the second derivatives (:mod:`sto.core.second_order`); problems without
+        it get "undecided" SSC verdicts.
+        """
+        raise NotImplementedError(f"{type(self).__name__} has no terminal_symbolic")
+
     def default_free(self) -> np.ndarray:
         return np.zeros(self.k1)
 

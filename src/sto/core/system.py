@@ -72,6 +72,21 @@ class BangBangSystem:
     def jac_u(self, x: np.ndarray, u: np.ndarray) -> np.ndarray:
         raise NotImplementedError
 
+    def rhs_symbolic(self, x, u):
+        """f(x, u) for CasADi symbols ``x`` (n,) and ``u`` (m,): a CasADi expression (n,).
+
+        Optional; the second derivatives of :mod:`sto.core.second_order` (and hence the
+        second-order sufficient conditions and ``method="newton"``) differentiate it
+        automatically. Systems without it get "undecided" SSC verdicts.
+        """
+        raise NotImplementedError(f"{type(self).__name__} has no rhs_symbolic")
+
+    def rhs_symbolic_key(self):
+        """What :meth:`rhs_symbolic` depends on besides (x, u) (hashable): systems of the
+        same class and key share one compiled second-derivative kernel. Default None:
+        no sharing (one kernel per instance)."""
+        return None
+
     def rhs_many(self, X: np.ndarray, U: np.ndarray) -> np.ndarray:
         """f at many points: X (M, n), U (M, m) -> (M, n)."""
         return np.array([self.rhs(x, u) for x, u in zip(X, U, strict=True)])

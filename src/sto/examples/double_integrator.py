@@ -39,6 +39,14 @@ class DoubleIntegrator(BangBangSystem):
     def jac_u(self, x, u):
         return np.array([[0.0], [1.0]])
 
+    def rhs_symbolic(self, x, u):
+        import casadi as ca
+
+        return ca.vertcat(x[1], u[0])
+
+    def rhs_symbolic_key(self):
+        return 0  # u_max enters through u only
+
     def flow_arcs(self, x0, times, U, hgrid):
         """Exact flow (what RK4 gives for this system, without the steps)."""
         taus = np.maximum(np.diff(times), 0.0)
@@ -68,6 +76,11 @@ class RestToRest(Problem):
 
     def terminal(self, xf, p0):
         return np.array([xf[0] - self.d, xf[1]]), np.eye(2), np.zeros((2, 0))
+
+    def terminal_symbolic(self, xf, p0):
+        import casadi as ca
+
+        return ca.vertcat(xf[0] - self.d, xf[1])
 
     def describe(self):
         return {"problem": self.kind, "d": self.d, "u_max": self.system.u_max}

@@ -1,0 +1,427 @@
+"""Exact first and second derivatives of the discrete switch-time map, and the SSC.
+
+The solver's map z -> Psi(z) (:func:`sto.core.simulate.evaluate`) is a composition of
+classical RK4 steps x_{j+1} = S(x_j, h_j; u_j) on the step nodes of
+:func:`sto.core.system.substeps`: arc boundaries (the switch times, Eq. 6) and the nodes
+m tf / N of the uniform grid. Every step length h_j is an affine function of z (a
+switch time, tf, or a grid node m tf / N), so with the grid count N fixed the map is
+smooth and its derivatives follow by the chain rule through the steps:
+
+    D_{j+1} = S_x D_j + S_h dh_j / dz                         (Eq. 23 for the discrete map)
+    lambda_j = S_x^T lambda_{j+1},  lambda_N = Psi_x^T nu      (Eqs 10 and 15, discrete)
+    d^2 L / dz^2 = sum_j W_j^T [lambda_{j+1}^T S_ww] W_j + terminal and initial terms
+
+with L = tf + nu^T Psi the Lagrangian of the switch-time problem (Eq. 27), D_j = dx_j/dz,
+W_j = d(x_j, h_j)/dz and S_ww the second derivative of one RK4 step in (x, h). The step
+derivatives S_x, S_h, S_ww come from CasADi's automatic differentiation of the RK4 step of
+the system's symbolic right-hand side (:meth:`BangBangSystem.rhs_symbolic`), so they are
+exact for the discrete map (no finite differences, no hand-typed second derivatives).
+
+:func:`ssc` checks the second-order sufficient conditions of the induced optimization
+problem (Agrachev, Stefani & Zezza 2002; Maurer & Osmolovskii 2004): the Hessian of L
+restricted to the tangent space {dz : A dz = 0} of the terminal conditions is positive
+definite, at distinct (non-coalescing) switches. Together with the first-order
+conditions and the strict bang-bang property of the switching functions this makes the
+bang-bang extremal a strict (strong) local minimum.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import os
+import subprocess
+import tempfile
+from dataclasses import asdict, dataclass
+from pathlib import Path
+
+import numba as nb
+import numpy as np
+from scipy.linalg import null_space
+
+from sto.core.problem import Problem
+from sto.core.simulate import Structure, schedule
+
+__all__ = ["SecondOrder", "SSC", "derivatives", "ssc", "SSC_TOL", "SWITCH_GAP"]
+
+SSC_TOL = 1e-7  # smallest reduced eigenvalue counted as positive, relative to max |eig|
+SWITCH_GAP = 1e-6  # consecutive switches closer than this (time units) coalesce
+
+
+# -- the RK4 step and its derivatives, by CasADi ------------------------------------------
+def _step_expressions(system):
+    """CasADi functions of one RK4 step x_{j+1} = S(x, h; u) of ``system``.
+
+    ``step_w(x (n), u (m), h) -> S_w`` (n (n + 1),): the Jacobian in w = (x, h), column
+    by column; ``step_ww(x, u, h, lam (n)) -> d^2 (lam^T S) / dw^2`` ((n + 1)^2,).
+    """
+    import casadi as ca
+
+    n, m = system.n, system.m
+    x, u, h, lam = ca.SX.sym("x", n), ca.SX.sym("u", m), ca.SX.sym("h"), ca.SX.sym("lam", n)
+
+    def f(xx):
+        return ca.vec(system.rhs_symbolic(xx, u))
+
+    k1 = f(x)
+    k2 = f(x + 0.5 * h * k1)
+    k3 = f(x + 0.5 * h * k2)
+    k4 = f(x + h * k3)
+    S = x + h / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4)  # the RK4 step of sto.core.system
+    w = ca.vertcat(x, h)
+    step_w = ca.Function("sto_step_w", [x, u, h], [ca.densify(ca.vec(ca.jacobian(S, w)))])
+    Hw = ca.hessian(ca.dot(lam, S), w)[0]
+    step_ww = ca.Function("sto_step_ww", [x, u, h, lam], [ca.densify(ca.vec(Hw))])
+    return step_w, step_ww
+
+
+_WRAPPER = """
+int {name}_many(long M, const double* X, const double* U, const double* H,
+                const double* L, double* out) {{
+  const casadi_real* arg[{sz_arg}]; casadi_real* res[{sz_res}];
+  casadi_int iw[{sz_iw}]; casadi_real w[{sz_w}];
+  long j;
+  for (j = 0; j < M; ++j) {{
+    arg[0] = X + j * {n}; arg[1] = U + j * {m}; arg[2] = H + j; arg[3] = L + j * {n};
+    res[0] = out + j * {nout};
+    if ({name}(arg, res, iw, w, 0)) return 1;
+  }}
+  return 0;
+}}
+"""
+
+
+def _compile(functions, n: int, m: int):
+    """C code of the CasADi ``functions`` plus a loop over the steps, compiled once and
+    cached on disk (keyed by the hash of the code); None where no C compiler works."""
+    import ctypes
+
+    import casadi as ca
+
+    cg = ca.CodeGenerator("sto_steps.c", {"with_header": False})
+    for fn in functions:
+        cg.add(fn)
+    src = cg.dump()
+    for fn in functions:
+        src += _WRAPPER.format(
+            name=fn.name(),
+            sz_arg=max(fn.sz_arg(), 4),
+            sz_res=max(fn.sz_res(), 1),
+            sz_iw=fn.sz_iw() + 1,
+            sz_w=fn.sz_w() + 1,
+            n=n,
+            m=m,
+            nout=fn.size1_out(0),
+        )
+    key = hashlib.sha1(src.encode()).hexdigest()[:16]
+    cache = Path(os.environ.get("STO_CACHE", Path.home() / ".cache" / "sto"))
+    lib = cache / f"sto_steps_{key}.so"
+    try:
+        if not lib.exists():
+            cache.mkdir(parents=True, exist_ok=True)
+            with tempfile.TemporaryDirectory(dir=cache) as tmp:
+                c_file = Path(tmp) / "steps.c"
+                c_file.write_text(src)
+                out = Path(tmp) / "steps.so"
+                cc = os.environ.get("CC", "cc")
+                subprocess.run(
+                    [cc, "-O2", "-shared", "-fPIC", str(c_file), "-o", str(out)],
+                    check=True,
+                    capture_output=True,
+                )
+                os.replace(out, lib)  # atomic: parallel processes may race here
+        dll = ctypes.CDLL(str(lib))
+    except (OSError, subprocess.CalledProcessError):
+        return None
+    ptr = np.ctypeslib.ndpointer(dtype=np.float64, flags="C_CONTIGUOUS")
+    out = []
+    for fn in functions:
+        c = getattr(dll, f"{fn.name()}_many")
+        c.argtypes = [ctypes.c_long, ptr, ptr, ptr, ptr, ptr]
+        c.restype = ctypes.c_int
+        out.append(c)
+    return out
+
+
+class _Steps:
+    """Step derivatives of one system, evaluated for M steps at once.
+
+    Compiled C (CasADi code generation, one compile per system model, cached on disk)
+    where a C compiler is available, else CasADi's virtual machine (same numbers, slower).
+    """
+
+    def __init__(self, system):
+        self.n, self.m = system.n, system.m
+        self.fw, self.fww = _step_expressions(system)
+        self.compiled = _compile([self.fw, self.fww], self.n, self.m)
+
+    def _run(self, k, fn, X, U, H, L, nout):
+        M = len(H)
+        if self.compiled is not None:
+            out = np.empty((M, nout))
+            if self.compiled[k](M, X, U, H, L, out):
+                raise FloatingPointError("RK4 step derivatives failed")
+            return out
+        args = (X.T, U.T, H[None, :]) + ((L.T,) if k else ())
+        return np.asarray(fn.map(M)(*args)).T
+
+    def jacobians(self, X, U, H):
+        """(M, n + 1, n): [j, a, i] = d S_i / d w_a at step j."""
+        n = self.n
+        out = self._run(0, self.fw, X, U, H, X, n * (n + 1))
+        return out.reshape(len(H), n + 1, n)
+
+    def hessians(self, X, U, H, L):
+        """(M, n + 1, n + 1): d^2 (lam_{j+1}^T S) / dw^2 at step j."""
+        n1 = self.n + 1
+        return self._run(1, self.fww, X, U, H, L, n1 * n1).reshape(len(H), n1, n1)
+
+
+def _steps(system) -> _Steps:
+    """The :class:`_Steps` of ``system``, built once per model (cached on the instance
+    and, by ``symbolic_key``, across instances of the same model)."""
+    own = system.rhs_symbolic_key()
+    if own is None:
+        if "_sto_steps" not in system.__dict__:
+            system.__dict__["_sto_steps"] = _Steps(system)
+        return system.__dict__["_sto_steps"]
+    key = (type(system).__module__, type(system).__qualname__, repr(own))
+    if key not in _STEPS:
+        _STEPS[key] = _Steps(system)
+    return _STEPS[key]
+
+
+_STEPS: dict = {}
+
+
+def _terminal_function(problem: Problem):
+    """CasADi function (xf, p0, nu) -> (Psi, Psi_x, Psi_p0, Hessian of nu^T Psi in
+    (xf, p0), Hessians of x0(p0) stacked per state), cached on the problem."""
+    cache = problem.__dict__.setdefault("_sto_second_order", {})
+    if "terminal" in cache:
+        return cache["terminal"]
+    import casadi as ca
+
+    n, k1, q = problem.system.n, problem.k1, problem.q
+    xf, p0 = ca.SX.sym("xf", n), ca.SX.sym("p0", k1)
+    nu, lam0 = ca.SX.sym("nu", q), ca.SX.sym("lam0", n)
+    psi = ca.vec(problem.terminal_symbolic(xf, p0))
+    x0 = ca.vec(problem.initial_state_symbolic(p0))
+    v = ca.vertcat(xf, p0)
+    Hv = ca.hessian(ca.dot(nu, psi), v)[0]
+    H0 = ca.hessian(ca.dot(lam0, x0), p0)[0] if k1 else ca.SX(0, 0)
+    fn = ca.Function(
+        "terminal_d2",
+        [xf, p0, nu, lam0],
+        [psi, ca.jacobian(psi, xf), ca.jacobian(psi, p0), Hv, H0],
+    )
+    cache["terminal"] = fn
+    return fn
+
+
+# -- recursions through the steps (compiled: a few hundred small products) -------------
+@nb.njit(cache=True)
+def _forward(D0, Sx, Sh, dh):
+    """D_{j+1} = S_x D_j + S_h dh_j: (M + 1, n, nz) sensitivities of the step nodes."""
+    M, n = Sh.shape
+    nz = D0.shape[1]
+    D = np.empty((M + 1, n, nz))
+    D[0] = D0
+    for j in range(M):
+        for i in range(n):
+            for c in range(nz):
+                acc = Sh[j, i] * dh[j, c]
+                for a in range(n):
+                    acc += Sx[j, i, a] * D[j, a, c]
+                D[j + 1, i, c] = acc
+    return D
+
+
+@nb.njit(cache=True)
+def _backward(lamN, Sx):
+    """lambda_j = S_x^T lambda_{j+1}: (M + 1, n) adjoints of the step nodes."""
+    M, n = Sx.shape[0], Sx.shape[1]
+    lam = np.empty((M + 1, n))
+    lam[M] = lamN
+    for j in range(M - 1, -1, -1):
+        for a in range(n):
+            acc = 0.0
+            for i in range(n):
+                acc += Sx[j, i, a] * lam[j + 1, i]
+            lam[j, a] = acc
+    return lam
+
+
+@dataclass
+class SecondOrder:
+    """Exact derivatives of the discrete map at one z (all times in time units).
+
+    ``psi`` (q,), ``A`` (q, nz) dPsi/dz, ``nu`` (q,) the multipliers used, ``grad``
+    (nz,) dL/dz and ``hess`` (nz, nz) d^2 L/dz^2 of L = tf + nu^T Psi, ``dxf`` (n, nz)
+    dx(tf)/dz, ``n_steps`` the number of RK4 steps.
+    """
+
+    z: np.ndarray
+    psi: np.ndarray
+    A: np.ndarray
+    nu: np.ndarray
+    grad: np.ndarray
+    hess: np.ndarray
+    dxf: np.ndarray
+    n_steps: int
+
+
+def _node_derivatives(structure: Structure, sched, T, arc, tf: float, nz: int):
+    """dh_j/dz (M, nz) of the step lengths: each node is a switch time, tf or m tf / N."""
+    K = len(sched.times) - 1
+    dtimes = np.zeros((K + 1, nz))
+    dtimes[K, -1] = 1.0
+    for k in range(1, K):
+        dtimes[k, sched.event_z[k - 1]] = 1.0
+    M = len(T) - 1
+    a = arc[1:]
+    first = np.ones(M, bool)
+    first[1:] = arc[1:-1] != a[1:]
+    end_is_b = T[1:] == sched.times[a + 1]
+    d_end = np.zeros((M, nz))
+    d_end[end_is_b] = dtimes[a[end_is_b] + 1]
+    d_end[~end_is_b, -1] = T[1:][~end_is_b] / tf  # a grid node m tf / N
+    d_start = np.zeros((M, nz))
+    d_start[1:] = d_end[:-1]
+    d_start[first] = dtimes[a[first]]
+    return d_end - d_start
+
+
+def derivatives(
+    problem: Problem,
+    structure: Structure,
+    z: np.ndarray,
+    n_grid: int,
+    nu: np.ndarray | None = None,
+) -> SecondOrder:
+    """Exact Jacobian of Psi and Hessian of L = tf + nu^T Psi for the discrete map.
+
+    Parameters
+    ----------
+    problem, structure : the switch-time problem (:mod:`sto.core.simulate`).
+    z : (nz,) switch times, free initial states, tf.
+    n_grid : number N of grid steps over [0, tf] (held fixed, as in the solve).
+    nu : (q,) multipliers of Psi; default the least-squares solution of
+        e_tf + A^T nu = 0 (Eq. 27).
+
+    Returns
+    -------
+    SecondOrder
+    """
+    system = problem.system
+    z = np.asarray(z, float)
+    nz, n, k1 = structure.nz, system.n, structure.k1
+    nsw = structure.n_switch
+    sched = schedule(structure, z)
+    _, p0, tf = structure.split(z)
+    x0, dx0 = problem.initial_state(p0)
+    U = sched.signs * system.bounds
+    T, X, arc = system.nodes_arcs(x0, sched.times, U, tf / n_grid)
+    M = len(T) - 1
+    a = arc[1:]
+    dh = _node_derivatives(structure, sched, T, arc, tf, nz)
+    steps = _steps(system)
+    Xs = np.ascontiguousarray(X[:-1])
+    Us = np.ascontiguousarray(U[a], dtype=float)
+    Hs = np.ascontiguousarray(np.diff(T))
+    Sw = steps.jacobians(Xs, Us, Hs)  # [j, a, i] = dS_i / dw_a
+    Sx = np.ascontiguousarray(Sw[:, :n, :].transpose(0, 2, 1))
+    Sh = np.ascontiguousarray(Sw[:, n, :])
+    D0 = np.zeros((n, nz))
+    D0[:, nsw : nsw + k1] = dx0
+    D = _forward(D0, Sx, Sh, dh)
+    dp = np.zeros((k1, nz))
+    dp[:, nsw : nsw + k1] = np.eye(k1)
+    term = _terminal_function(problem)
+    psi, Px, Pp, _, _ = (np.asarray(v) for v in term(X[-1], p0, np.zeros(problem.q), x0))
+    psi = psi.ravel()
+    A = Px @ D[-1] + Pp @ dp
+    e = np.zeros(nz)
+    e[-1] = 1.0
+    if nu is None:
+        nu = np.linalg.lstsq(A.T, -e, rcond=None)[0]
+    nu = np.asarray(nu, float)
+    lam = _backward(np.ascontiguousarray(Px.T @ nu), Sx)
+    _, _, _, Hv, H0 = (np.asarray(v) for v in term(X[-1], p0, nu, lam[0]))
+    W = np.concatenate([D[:-1], dh[:, None, :]], axis=1)  # (M, n + 1, nz)
+    Hw = steps.hessians(Xs, Us, Hs, np.ascontiguousarray(lam[1:]))  # lambda_{j+1}^T S_ww
+    hess = np.einsum("jaz,jab,jby->zy", W, Hw, W, optimize=True)
+    V = np.concatenate([D[-1], dp])
+    hess += V.T @ Hv @ V
+    if k1:
+        hess += dp.T @ H0 @ dp
+    hess = 0.5 * (hess + hess.T)
+    return SecondOrder(z, psi, A, nu, e + A.T @ nu, hess, D[-1], M)
+
+
+@dataclass
+class SSC:
+    """Second-order sufficient conditions of the switch-time problem at one z.
+
+    ``min_eigenvalue``: smallest eigenvalue of Z^T (d^2 L/dz^2) Z, Z an orthonormal basis
+    of the tangent space {A dz = 0} (dimension ``tangent_dim``), in units of 1/time;
+    ``verdict``: "holds", "fails" (an eigenvalue <= -tol: a direction of negative
+    curvature, a saddle or maximum of the switch-time problem) or "undecided" (with the
+    ``reason``); ``kkt_residual``: |dL/dz| with the exact derivatives.
+    """
+
+    min_eigenvalue: float
+    max_eigenvalue: float
+    tangent_dim: int
+    verdict: str
+    reason: str
+    kkt_residual: float
+    min_switch_gap: float
+
+    @property
+    def holds(self) -> bool:
+        return self.verdict == "holds"
+
+    def to_dict(self) -> dict:
+        return asdict(self)
+
+
+def reduced_hessian(A: np.ndarray, hess: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(Z, Z^T H Z) with Z (nz, nz - rank A) an orthonormal basis of the kernel of A."""
+    Z = null_space(A) if A.size else np.eye(hess.shape[0])
+    return Z, Z.T @ hess @ Z
+
+
+def ssc(
+    problem: Problem,
+    structure: Structure,
+    z: np.ndarray,
+    n_grid: int,
+    tol: float = SSC_TOL,
+    second: SecondOrder | None = None,
+) -> SSC:
+    """Check the SSC of the induced optimization problem (Maurer-Osmolovskii form).
+
+    The Hessian of L = tf + nu^T Psi (exact for the discrete map, :func:`derivatives`) is
+    restricted to the tangent space of the terminal conditions; positive definite there,
+    with distinct switches, is "holds". An eigenvalue below -tol max|eig| is "fails";
+    between the two, or at coalescing switches, "undecided".
+    """
+    so = second if second is not None else derivatives(problem, structure, z, n_grid)
+    gaps = [np.diff(s) for s in structure.split(np.asarray(z, float))[0] if len(s) > 1]
+    gap = float(min((float(np.min(g)) for g in gaps), default=np.inf))
+    _, R = reduced_hessian(so.A, so.hess)
+    eig = np.linalg.eigvalsh(R) if R.size else np.array([np.inf])
+    lo, hi = float(eig[0]), float(eig[-1])
+    scale = max(float(np.max(np.abs(eig))) if R.size else 1.0, 1e-300)
+    kkt = float(np.max(np.abs(so.grad)))
+    if not R.size:
+        verdict, reason = "holds", "tangent space is {0}: isolated feasible point"
+    elif lo > tol * scale:
+        verdict, reason = "holds", "reduced Hessian positive definite"
+    elif lo < -tol * scale:
+        verdict, reason = "fails", "reduced Hessian has a negative eigenvalue"
+    else:
+        verdict, reason = "undecided", "smallest reduced eigenvalue within tolerance of 0"
+    if gap <= SWITCH_GAP and verdict == "holds":
+        verdict, reason = "undecided", f"switches coalesce (gap {gap:.1e})"
+    return SSC(lo, hi, int(R.shape[0]), verdict, reason, kkt, gap)

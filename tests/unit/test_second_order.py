@@ -1,0 +1,102 @@
+"""Exact second derivatives of the discrete switch-time map (sto.core.second_order)."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+import sto
+from sto.arm.problems import FixedEndpoints, GivenDistance
+from sto.core.second_order import derivatives
+from sto.core.simulate import Structure, evaluate, grid_count
+from sto.examples.double_integrator import RestToRest
+
+FD_EPS = 1e-6  # central differences of the exact gradient
+FD_RTOL = 1e-5  # the acceptance of issue 13
+
+CASES = [  # (problem, structure, z): away from an optimum, switches off the grid nodes
+    (
+        GivenDistance(sto.TwoLinkArm(1.0), 1.4),
+        Structure((-1, 1), (1, 1), 1),
+        np.array([1.0337, 0.6113, 0.2, 2.2]),
+    ),
+    (
+        GivenDistance(sto.TwoLinkArm(2.0, 0.5, 1.0), 3.8),
+        Structure((-1, 1), (3, 1), 1),
+        np.array([0.9337, 1.7113, 2.5341, 1.8327, -0.3, 3.6]),
+    ),
+    (
+        FixedEndpoints(sto.TwoLinkArm(1.0), (0.0, 0.0), (math.radians(135.0), 0.0)),
+        Structure((1, -1), (3, 1), 0),
+        np.array([0.9137, 1.5213, 2.1171, 1.4957, 3.0]),
+    ),
+    (RestToRest(1.7), Structure((1,), (2,), 0), np.array([1.2037, 1.6021, 2.5])),
+]
+IDS = ["fig5-like", "mu2-weak", "fig3b-like", "double-int"]
+
+
+def _off_grid(z, n_grid, margin):
+    """Every switch at least ``margin`` (time units) from a grid node: the discrete map is
+    smooth within the finite-difference stencil (it has kinks where a switch crosses a
+    node of the uniform grid)."""
+    h = z[-1] / n_grid
+    frac = np.asarray(z[:-1]) / h
+    return bool(np.all(np.abs(frac - np.round(frac)) * h > margin))
+
+
+def _fd_hessian(problem, st, z, n_grid, nu):
+    cols = []
+    for j in range(len(z)):
+        dz = np.zeros(len(z))
+        dz[j] = FD_EPS
+        gp = derivatives(problem, st, z + dz, n_grid, nu=nu).grad
+        gm = derivatives(problem, st, z - dz, n_grid, nu=nu).grad
+        cols.append((gp - gm) / (2 * FD_EPS))
+    return np.column_stack(cols)
+
+
+@pytest.mark.parametrize("problem,st,z", CASES, ids=IDS)
+def test_hessian_matches_finite_differences_of_the_exact_gradient(problem, st, z):
+    """d^2 (tf + nu^T Psi) / dz^2 against central differences of d(tf + nu^T Psi)/dz."""
+    n_grid = grid_count(z[-1])
+    assert _off_grid(z[: st.n_switch].tolist() + [z[-1]], n_grid, 100 * FD_EPS)
+    so = derivatives(problem, st, z, n_grid)
+    fd = _fd_hessian(problem, st, z, n_grid, so.nu)
+    err = np.max(np.abs(so.hess - fd)) / np.max(np.abs(fd))
+    assert err <= FD_RTOL, err
+    assert np.allclose(so.hess, so.hess.T)
+
+
+@pytest.mark.parametrize("problem,st,z", CASES, ids=IDS)
+def test_exact_jacobian_matches_finite_differences_of_psi(problem, st, z):
+    """dPsi/dz of the discrete map; the continuous-time formulas of
+    :func:`sto.core.simulate.evaluate` agree with it to the RK4 accuracy."""
+    n_grid = grid_count(z[-1])
+    so = derivatives(problem, st, z, n_grid)
+    cols = []
+    for j in range(len(z)):
+        dz = np.zeros(len(z))
+        dz[j] = FD_EPS
+        psi_p = evaluate(problem, st, z + dz, n_grid, jacobian=False).psi
+        psi_m = evaluate(problem, st, z - dz, n_grid, jacobian=False).psi
+        cols.append((psi_p - psi_m) / (2 * FD_EPS))
+    fd = np.column_stack(cols)
+    assert np.max(np.abs(so.A - fd)) <= 1e-7 * max(1.0, np.max(np.abs(fd)))
+    ev = evaluate(problem, st, z, n_grid)
+    assert np.allclose(so.psi, ev.psi, rtol=0, atol=1e-13)
+    assert np.max(np.abs(so.A - ev.A)) <= 1e-5 * np.max(np.abs(fd))
+
+
+def test_double_integrator_hessian_is_analytic():
+    """x'' = u, u = +1 then -1 from t1: x(tf) = t1^2/2 + t1 (tf - t1) - (tf - t1)^2/2 and
+    v(tf) = 2 t1 - tf. RK4 is exact for this system, so the Hessian of nu^T Psi is
+    nu_x [[-2, 2], [2, -1]] (v(tf) is linear)."""
+    d = 1.0
+    problem, st = RestToRest(d), Structure((1,), (1,), 0)
+    t1, tf = 0.8137, 1.9311
+    so = derivatives(problem, st, np.array([t1, tf]), grid_count(tf), nu=np.array([0.3, -0.7]))
+    # x(tf) = t1^2/2 + t1 (tf - t1) - (tf - t1)^2/2,  v(tf) = 2 t1 - tf
+    hx = np.array([[-2.0, 2.0], [2.0, -1.0]])
+    assert np.allclose(so.hess, 0.3 * hx, atol=1e-12)
