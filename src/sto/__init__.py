@@ -8,7 +8,7 @@ Control of a Two-Link Manipulator", J. Guidance, Control, and Dynamics (1990).
 >>> sol = sto.solve(sto.GivenDistance(arm, 1.4),
 ...                 sto.Guess(ts=[1.08], te=[0.56], tf=2.16, theta_e0=0.16))
 >>> round(sol.tf, 2), sol.status
-(2.16, 'converged')
+(2.16, 'strict local minimum')
 """
 
 from importlib import import_module

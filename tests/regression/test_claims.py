@@ -16,7 +16,7 @@ def curve(sweeps, mu, us_max):
 
 
 def test_every_sweep_point_is_certified(sweeps):
-    bad = sweeps[sweeps.status != "converged"]
+    bad = sweeps[~sweeps.converged.astype(bool)]
     assert bad.empty, bad[["mu", "us_max", "D", "tf", "status"]]
 
 

@@ -14,6 +14,8 @@ from pathlib import Path
 
 import pytest
 
+from sto.core.status import is_extremal
+
 DATA = Path(__file__).parent / "data" / "published_values.csv"
 ROWS = list(csv.DictReader(DATA.open()))
 PRINTED_TOL = 0.01
@@ -52,7 +54,7 @@ def test_printed_row(cases, row):
     fig = row["figure"]
     assert fig in cases.index, f"figure {fig} missing from results/cases.parquet"
     rec = cases.loc[fig]
-    assert rec["status"] == "converged", rec["status"]
+    assert is_extremal(rec["status"]), rec["status"]
     tf = float(row["tf"])
     assert rec["tf"] == pytest.approx(tf, abs=PRINTED_TOL)
     if fig in ABOVE_PRINTED:

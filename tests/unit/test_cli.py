@@ -46,14 +46,14 @@ def test_solve_json(capsys):
         "certificate",
     ):
         assert key in d
-    assert d["status"] == "converged" and abs(d["tf"] - 2.1589) < 1e-3
+    assert d["status"] == "strict local minimum" and abs(d["tf"] - 2.1589) < 1e-3
 
 
 def test_solve_summary_and_plot(capsys, tmp_path):
     out = tmp_path / "fig.png"
     assert main([*FIG5, "--plot", str(out)]) == 0
     text = capsys.readouterr().out
-    assert "converged" in text and "tf" in text
+    assert "strict local minimum" in text and "tf" in text
     assert out.stat().st_size > 10_000
 
 

@@ -35,7 +35,7 @@ def test_identified_case(fig15):
 
 def test_optimal_row_reproduced(fig15):
     opt = fig15["opt"]
-    assert opt["status"] == "converged"
+    assert opt["status"] == "strict local minimum"
     assert (len(opt["ts"]), len(opt["te"])) == (3, 1)
     assert fig15["match"]["opt"] <= OPT_MISMATCH
     assert fig15["match"]["opt_without_te1"] <= ROUNDING
@@ -58,7 +58,7 @@ def test_conventional_is_slower_and_does_not_turn_the_elbow(fig15):
     assert conv["tf"] > opt["tf"]
     assert conv["elbow_travel_deg"] < 360.0
     # the certified no-winding minimum (an extra end pulse) is as slow, to 0.002
-    assert cert["status"] == "converged"
+    assert cert["status"] == "strict local minimum"
     assert cert["elbow_travel_deg"] < 360.0
     assert opt["tf"] < cert["tf"] <= conv["tf"]
     assert conv["tf"] - cert["tf"] < 0.002

@@ -100,3 +100,74 @@ def test_double_integrator_hessian_is_analytic():
     # x(tf) = t1^2/2 + t1 (tf - t1) - (tf - t1)^2/2,  v(tf) = 2 t1 - tf
     hx = np.array([[-2.0, 2.0], [2.0, -1.0]])
     assert np.allclose(so.hess, 0.3 * hx, atol=1e-12)
+
+
+# -- a stationary point that is a maximum: the SSC must fail -----------------------------
+class SwitchTimeCircle(RestToRest):
+    """x'' = u from rest, u = +1 then -1 after t1, and one terminal condition that puts
+    the feasible set on a circle in the switch-time plane.
+
+    With c = tf - t1 the end state is p = t1^2/2 + t1 c - c^2/2, v = t1 - c, so
+    t1 = sqrt(p + v^2/2) and c = t1 - v are smooth functions of (p, v). The condition
+    Psi = (t1 - 1)^2 + (c - 1)^2 - R^2 = 0 makes {(t1, c)} a circle of radius R about
+    (1, 1); tf = t1 + c is smallest at t1 = c = 1 - R/sqrt(2) and *largest* at
+    t1 = c = 1 + R/sqrt(2). Both are stationary points of the switch-time problem; the
+    second is a strict local maximum of tf on the feasible set, so the Hessian of the
+    Lagrangian on the tangent space is negative there.
+    """
+
+    R = 0.5
+    psi_names = ("circle",)
+
+    def __init__(self):
+        super().__init__(1.0)
+        import casadi as ca
+
+        xf = ca.SX.sym("xf", 2)
+        psi = self.terminal_symbolic(xf, ca.SX.sym("p0", 0))
+        self._fn = ca.Function("psi", [xf], [psi, ca.jacobian(psi, xf)])
+
+    def terminal_symbolic(self, xf, p0):
+        import casadi as ca
+
+        t1 = ca.sqrt(xf[0] + xf[1] ** 2 / 2)
+        c = t1 - xf[1]
+        return (t1 - 1) ** 2 + (c - 1) ** 2 - self.R**2
+
+    def terminal(self, xf, p0):
+        psi, Px = self._fn(xf)
+        return np.atleast_1d(float(psi)), np.asarray(Px).reshape(1, 2), np.zeros((1, 0))
+
+
+@pytest.mark.parametrize("sign,verdict", [(-1.0, "holds"), (1.0, "fails")])
+def test_ssc_tells_the_minimum_from_the_maximum(sign, verdict):
+    """The two stationary points of :class:`SwitchTimeCircle`: first-order conditions of
+    the switch-time problem at both, SSC holds at the minimum and fails at the maximum."""
+    from sto.core.second_order import ssc
+
+    problem, st = SwitchTimeCircle(), Structure((1,), (1,), 0)
+    t1 = 1.0 + sign * problem.R / math.sqrt(2.0)
+    z = np.array([t1, 2.0 * t1])
+    n_grid = grid_count(z[-1])
+    so = derivatives(problem, st, z, n_grid)
+    assert abs(so.psi[0]) < 1e-12 and np.max(np.abs(so.grad)) < 1e-10  # stationary
+    res = ssc(problem, st, z, n_grid)
+    assert res.verdict == verdict and res.tangent_dim == 1
+    assert (res.min_eigenvalue > 0) == (verdict == "holds")
+
+
+def test_a_maximum_is_not_called_a_strict_local_minimum():
+    """Through the whole certificate: the maximum of :class:`SwitchTimeCircle` gets the
+    SSC verdict "fails" and a status other than "strict local minimum"."""
+    from sto.core.pontryagin import certify
+    from sto.core.second_order import attach_ssc
+    from sto.core.status import STRICT_LOCAL_MINIMUM, status_of
+
+    problem, st = SwitchTimeCircle(), Structure((1,), (1,), 0)
+    t1 = 1.0 + problem.R / math.sqrt(2.0)
+    z = np.array([t1, 2.0 * t1])
+    ev = evaluate(problem, st, z, grid_count(z[-1]))
+    cert, hist = certify(problem, st, ev)
+    attach_ssc(problem, st, ev, cert, hist)
+    assert cert.ssc == "fails" and cert.ssc_min_eigenvalue < 0
+    assert status_of(cert) != STRICT_LOCAL_MINIMUM

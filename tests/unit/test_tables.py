@@ -30,7 +30,7 @@ def record(**kw) -> dict:
         "te": [0.56],
         "us0": -1,
         "ue0": 1,
-        "status": "converged",
+        "status": "strict local minimum",
         "iterations": 9,
         "seconds": 0.01,
         "method": "newton",

@@ -13,6 +13,7 @@ import sys
 
 from sto.cli.pipeline import HANDLERS as PIPELINE_HANDLERS
 from sto.cli.pipeline import add_parsers as add_pipeline_parsers
+from sto.core.status import is_extremal
 from sto.errors import InputError, check_number
 
 EXIT_INPUT = 2
@@ -32,7 +33,8 @@ examples:
             --theta-s-f-deg 135 --theta-e-f-deg -360 --ts 0.4 1.5 2.6 --te 1.5 --tf 3.0
   sto solve --distance 2.6          # no guess: Seed + STO global search
 
-exit status: 0 converged, 2 bad input, 3 solved but not certified (see "status").
+exit status: 0 first-order conditions hold ("strict local minimum", "extremal" or
+"extremal, singular arc approximated"), 2 bad input, 3 not converged (see "status").
 """
 
 
@@ -375,7 +377,7 @@ def cmd_case(a) -> int:
             file=sys.stderr,
             flush=True,
         )
-    return 0 if rec["status"] == "converged" else EXIT_NOT_CONVERGED
+    return 0 if is_extremal(rec["status"]) else EXIT_NOT_CONVERGED
 
 
 def cmd_sweep(a) -> int:

@@ -37,6 +37,7 @@ from scipy.optimize import minimize
 
 from sto.core.pontryagin import Certificate, Tolerances, certify, runs
 from sto.core.problem import Problem
+from sto.core.second_order import derivatives, reduced_hessian
 from sto.core.simulate import H_MAX, Evaluation, Structure, evaluate, grid_count
 
 __all__ = [
@@ -48,11 +49,13 @@ __all__ = [
     "DEFAULT_METHOD",
 ]
 
-METHODS = ("newton", "gradient")
-DEFAULT_METHOD = "newton"  # reaches the same optimum as "gradient" in fewer evaluations
+METHODS = ("newton", "slsqp", "gradient")
+DEFAULT_METHOD = "newton"  # Newton-KKT, SLSQP fallback: fastest on every printed case
 MERGE_TOL = 1e-6  # switches closer than this (time units) coalesce
 MAX_ROUNDS = 25  # rounds of solve -> remove/insert switches -> solve
 STALL_ITERATIONS = 100  # gradient method: give up when |Psi| has not halved for this long
+NEWTON_CURVATURE = 1e-6  # Newton-KKT: smallest |reduced curvature| kept, relative to max
+KINK_KKT = 1e-6  # Newton-KKT: KKT residual accepted where tf has stopped decreasing
 
 
 @dataclass
@@ -62,6 +65,8 @@ class StepResult:
     evaluations: int
     message: str
     coalesced: bool = False
+    second: object = None  # SecondOrder at the returned z (Newton-KKT only)
+    note: str = ""  # e.g. the fallback from Newton-KKT to SLSQP
 
 
 @dataclass
@@ -80,6 +85,7 @@ class StructureResult:
     method: str
     message: str
     log: list = field(default_factory=list)
+    second: object = None  # the SecondOrder of the last Newton-KKT iterate, if any
 
     @property
     def tf(self) -> float:
@@ -307,6 +313,131 @@ def newton_method(
     )
 
 
+def _kkt_step(so) -> tuple[np.ndarray, float]:
+    """Newton-KKT step of min tf s.t. Psi = 0 in null-space form, exact Hessian.
+
+    dz = -A^+ Psi + Z p with Z an orthonormal basis of {A dz = 0} and
+    (Z^T H Z) p = -Z^T (e_tf + H dz_n): the solution of the KKT system
+    [[H, A^T], [A, 0]] (dz, nu) = -(e_tf, Psi) where the reduced Hessian Z^T H Z is
+    positive definite. Elsewhere its eigenvalues are replaced by their absolute values
+    (at least NEWTON_CURVATURE max|eig|), so dz is a descent direction of tf on Psi = 0.
+    Returns (dz, smallest reduced eigenvalue).
+    """
+    H, A, psi = so.hess, so.A, so.psi
+    nz = H.shape[0]
+    e = np.zeros(nz)
+    e[-1] = 1.0
+    dz_n = -_min_norm(A, psi)
+    Z, R = reduced_hessian(A, H)
+    if not R.size:
+        return dz_n, np.inf
+    lam, V = np.linalg.eigh(R)
+    floor = NEWTON_CURVATURE * max(float(np.max(np.abs(lam))), 1e-300)
+    mod = np.maximum(np.abs(lam), floor)
+    g = Z.T @ (e + H @ dz_n)
+    p = -V @ ((V.T @ g) / mod)
+    return dz_n + Z @ p, float(lam[0])
+
+
+def _min_norm(A: np.ndarray, r: np.ndarray) -> np.ndarray:
+    """A^+ r for A of full row rank: A^T (A A^T)^-1 r (least squares if singular)."""
+    try:
+        return A.T @ np.linalg.solve(A @ A.T, r)
+    except np.linalg.LinAlgError:
+        return np.linalg.lstsq(A, r, rcond=None)[0]
+
+
+def _restore_exactly(problem, structure, z, n_grid, tol: float, A=None, maxiter: int = 8):
+    """Minimum-norm Newton steps z <- z - A^+ Psi back onto Psi = 0: chord steps with a
+    fixed ``A`` (the exact Jacobian at the point the step started from) or, without it,
+    Gauss-Newton with the Jacobian of :func:`sto.core.simulate.evaluate`. Returns
+    (z, evaluations), z None if |Psi| does not fall below ``tol`` (or stops shrinking)."""
+    chord = A is not None
+    ev = evaluate(problem, structure, z, n_grid, jacobian=not chord)
+    nev, r_old = 1, np.inf
+    for _ in range(maxiter):
+        r = float(np.max(np.abs(ev.psi)))
+        if r < tol:
+            return z, nev
+        if not np.isfinite(r):
+            return None, nev
+        if r > 0.5 * r_old:
+            if not chord:
+                return None, nev
+            chord = False  # the chord stalls: fresh Jacobians from here
+            ev = evaluate(problem, structure, z, n_grid)
+            nev += 1
+        r_old = r
+        z = z - _min_norm(A if chord else ev.A, ev.psi)
+        ev = evaluate(problem, structure, z, n_grid, jacobian=not chord)
+        nev += 1
+    return (z, nev) if float(np.max(np.abs(ev.psi))) < tol else (None, nev)
+
+
+def newton_kkt_method(
+    problem: Problem,
+    structure: Structure,
+    z0: np.ndarray,
+    n_grid: int,
+    maxiter: int = 30,
+    tol_psi: float = 1e-12,
+    tol_kkt: float = 1e-9,
+    max_step: float = 0.1,
+) -> StepResult:
+    """Newton's method on the KKT conditions of min tf s.t. Psi(z) = 0, exact Hessian.
+
+    Each iteration solves [[H, A^T], [A, 0]] (dz, nu) = -(e_tf, Psi) with H the exact
+    Hessian of the Lagrangian tf + nu^T Psi (Eq. 27 and its second derivative, nu the
+    least-squares multipliers) and A = dPsi/dz of the discrete map
+    (:func:`sto.core.second_order.derivatives`); where the Hessian reduced to {A dz = 0}
+    is not positive definite it is shifted on that subspace. The iterates are kept on
+    Psi = 0 (Gauss-Newton restoration after each step, the restoration of Eq. 24), so tf
+    itself is the merit function. Safeguards: a trust region (|dz| <= ``max_step`` tf,
+    inf-norm), the switch ordering (at most half way to a coalescence, as in
+    :func:`gradient_method`) and backtracking until tf decreases. A message other than
+    "converged" makes :func:`solve_structure` fall back to SLSQP.
+    """
+    G = ordering_matrix(structure)
+    z, _, nev = restore(problem, structure, z0, n_grid)  # damped, keeps the ordering
+    z, k = _restore_exactly(problem, structure, z, n_grid, tol_psi)
+    nev += k
+    if z is None:
+        return StepResult(np.array(z0, float), 0, nev, "restoration failed")
+    if np.min(G @ z, initial=np.inf) < MERGE_TOL:
+        return StepResult(z, 0, nev, "switches coalesced", coalesced=True)
+    noise = 1e-12 * z[-1]  # tf changes below this are rounding
+    tf_prev = np.inf
+    for it in range(1, maxiter + 1):
+        so = derivatives(problem, structure, z, n_grid)
+        nev += 1
+        kkt = float(np.max(np.abs(so.grad)))
+        # A switch on a node of the RK4 grid is a kink of the discrete map (its one-sided
+        # derivatives differ by ~1e-8); a minimum there stops tf from decreasing with a
+        # small KKT residual left: also convergence.
+        if kkt < tol_kkt or (kkt < KINK_KKT and z[-1] > tf_prev - noise):
+            return StepResult(z, it, nev, "converged", second=so)
+        tf_prev = z[-1]
+        dz, _ = _kkt_step(so)
+        size = float(np.max(np.abs(dz))) / (max_step * z[-1])
+        lam = 1.0 / size if size > 1.0 else 1.0
+        frac = _fraction_to_boundary(G, z, lam * dz)
+        lam *= 1.0 if frac >= 1.0 else 0.5 * frac
+        for _ in range(12):
+            z1, k = _restore_exactly(problem, structure, z + lam * dz, n_grid, tol_psi, so.A)
+            nev += k
+            if z1 is not None and z1[-1] <= z[-1] + noise and np.min(G @ z1) >= 0:
+                break
+            lam *= 0.5
+        else:
+            return StepResult(z, it, nev, "line search failed")
+        if np.max(np.abs(z1 - z)) < 1e-13 * z[-1]:
+            return StepResult(z1, it, nev, "step below rounding")
+        z = z1
+        if np.min(G @ z, initial=np.inf) < MERGE_TOL:
+            return StepResult(z, it, nev, "switches coalesced", coalesced=True)
+    return StepResult(z, maxiter, nev, "iteration limit")
+
+
 # -- switch management ----------------------------------------------------------------
 def prune(structure: Structure, z: np.ndarray, tol: float = MERGE_TOL):
     """Remove coalesced switch pairs and switches that left [0, tf].
@@ -392,7 +523,7 @@ def solve_structure(
     """Solve for one initial sign pattern, adding and removing switches as needed."""
     if method not in METHODS:
         raise ValueError(f"method: must be one of {METHODS} (got {method!r})")
-    step = newton_method if method == "newton" else gradient_method
+    step = STEPS[method]
     options = options or {}
     z = np.array(z0, float)
     st = structure
@@ -407,6 +538,8 @@ def solve_structure(
         iters += r.iterations
         nevs += r.evaluations
         z, msg = r.z, r.message
+        if getattr(r, "note", ""):
+            log.append(f"round {rounds}: {r.note}")
         log.append(f"round {rounds}: {st.counts} signs {st.signs0}: {msg}, tf={z[-1]:.6f}")
         st2, z2, changed = prune(st, z)
         if changed or r.coalesced:
@@ -427,7 +560,29 @@ def solve_structure(
         msg = f"{msg}; switch management did not settle in {max_rounds} rounds"
     if msg != "converged" and "optimizer" not in cert.failed:
         cert.failed.append("optimizer")
-    return StructureResult(problem, st, z, ev, cert, hist, iters, nevs, rounds, method, msg, log)
+    res = StructureResult(problem, st, z, ev, cert, hist, iters, nevs, rounds, method, msg, log)
+    so = r.second
+    if so is not None and so.z.shape == z.shape and np.array_equal(so.z, z):
+        res.second = so  # the exact Hessian at the solution, reused by the SSC check
+    return res
+
+
+def newton_with_fallback(
+    problem: Problem, structure: Structure, z0: np.ndarray, n_grid: int, **options
+) -> StepResult:
+    """:func:`newton_kkt_method`; where it does not converge, SLSQP
+    (:func:`newton_method`) from the same start, so it fails only where SLSQP fails."""
+    r = newton_kkt_method(problem, structure, z0, n_grid, **options)
+    if r.message == "converged" or r.coalesced:
+        return r
+    r2 = newton_method(problem, structure, z0, n_grid)
+    r2.iterations += r.iterations
+    r2.evaluations += r.evaluations
+    r2.note = f"Newton-KKT: {r.message}; SLSQP fallback"
+    return r2
+
+
+STEPS = {"newton": newton_with_fallback, "slsqp": newton_method, "gradient": gradient_method}
 
 
 def sign_patterns(m: int):

@@ -51,8 +51,20 @@ class Certificate:
     switch_gradient: float
     singular_arcs: list = field(default_factory=list)  # [(control, t_start, t_end)]
     singular_violation: float = 0.0  # Eq. (21) violation inside the singular candidates
+    # the bang-bang switches only approximate a singular arc: Eq. (21) is violated (by
+    # more than the switching tolerance) inside a singular candidate
+    singular_approximated: bool = False
     nu: list = field(default_factory=list)
     failed: list = field(default_factory=list)
+    # second order (sto.core.second_order): the SSC verdict "holds" / "fails" /
+    # "undecided", why, the smallest eigenvalue of the reduced Hessian of the Lagrangian
+    # (1/time) and the dimension of the tangent space it is restricted to
+    ssc: str = "undecided"
+    ssc_reason: str = "not checked"
+    ssc_min_eigenvalue: float | None = None
+    ssc_tangent_dim: int | None = None
+    # strict bang-bang property: min over switches of |dH_ui/dt| tf / max|H_ui|
+    switching_slope_min: float | None = None
 
     @property
     def passed(self) -> bool:
@@ -137,9 +149,10 @@ def certify(
             if T[i1] - T[i0] >= tol.singular_min_length * tf:
                 singular.append((system.control_names[i], float(T[i0]), float(T[i1])))
 
-    # Eq. (21) away from the switches of each control, sign(u_i) H_ui <= 0, and outside
-    # the singular candidates, where |H_ui| ~ 0 and a bang-bang law is only approximate
-    # (their largest violation is reported as singular_violation).
+    # Eq. (21) away from the switches of each control, sign(u_i) H_ui <= 0. Inside the
+    # singular candidates, where |H_ui| ~ 0, the violation is reported separately
+    # (singular_violation); above the switching tolerance the solution is a bang-bang
+    # approximation of a singular arc, and its status says so (sto.core.status).
     switches, p0, tf = structure.split(ev.z)
     margin = 2.0 * tf / ev.extra["n_grid"]
     viol = sing_viol = 0.0
@@ -179,6 +192,7 @@ def certify(
         switch_gradient=sw_grad,
         singular_arcs=singular,
         singular_violation=sing_viol,
+        singular_approximated=bool(sing_viol > tol.switching),
         nu=[float(v) for v in nu],
     )
     if cert.terminal_residual > tol.terminal:

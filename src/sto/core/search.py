@@ -35,8 +35,9 @@ from sto.core.optimize import (
 )
 from sto.core.pontryagin import Tolerances, certify
 from sto.core.problem import Problem
+from sto.core.second_order import attach_ssc
 from sto.core.simulate import H_MAX, Structure, evaluate, grid_count
-from sto.core.solution import Solution
+from sto.core.solution import Solution, status_of
 
 __all__ = ["global_search", "structure_starts", "Start", "best_result", "to_solution"]
 
@@ -92,10 +93,6 @@ def best_result(results: list[StructureResult]) -> StructureResult:
     )
 
 
-def _status(cert) -> str:
-    return "converged" if cert.passed else "not converged: " + ", ".join(cert.failed)
-
-
 def to_solution(
     result: StructureResult,
     seconds: float,
@@ -107,6 +104,7 @@ def to_solution(
     (:meth:`Problem.canonical`; the identity unless the problem has symmetries)."""
     problem, st, z = result.problem, result.structure, result.z
     ev, cert, hist = result.evaluation, result.certificate, result.history
+    second = result.second
     name = "identity"
     if use_canonical:
         name, st2, z2 = problem.canonical(st, z, ev.xf)
@@ -121,11 +119,13 @@ def to_solution(
             cert = polished.certificate
             if "optimizer" in result.certificate.failed and "optimizer" not in cert.failed:
                 cert.failed.append("optimizer")
+    if cert.passed:
+        attach_ssc(problem, st, ev, cert, hist, second=second if name == "identity" else None)
     return Solution(
         problem=problem,
         structure=st,
         z=np.asarray(z, float),
-        status=_status(cert),
+        status=status_of(cert),
         certificate=cert,
         iterations=result.iterations,
         evaluations=result.evaluations,
@@ -292,7 +292,7 @@ def global_search(
     ]
     sol.message = (
         f"global search: {len(all_starts)} starts, {len(tried)} solves, "
-        f"{len(minima)} distinct certified minima"
+        f"{len(minima)} distinct extremals"
     )
     sol.seconds = time.perf_counter() - t0
     say(f"done in {sol.seconds:.2f} s: tf = {sol.tf:.5f} ({sol.status})")
@@ -319,5 +319,7 @@ def _minimum_record(st: Structure, sw, tf: float, r: StructureResult, start: str
             signs0=[int(v) for v in st.signs0],
             free0=free0,
         )
-    rec.update(status="converged", start=start)
+    if r.certificate.passed and r.certificate.ssc_reason == "not checked":
+        attach_ssc(r.problem, r.structure, r.evaluation, r.certificate, r.history, r.second)
+    rec.update(status=status_of(r.certificate), start=start)
     return rec

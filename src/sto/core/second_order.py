@@ -41,7 +41,7 @@ from scipy.linalg import null_space
 from sto.core.problem import Problem
 from sto.core.simulate import Structure, schedule
 
-__all__ = ["SecondOrder", "SSC", "derivatives", "ssc", "SSC_TOL", "SWITCH_GAP"]
+__all__ = ["SecondOrder", "SSC", "derivatives", "ssc", "attach_ssc", "SSC_TOL", "SWITCH_GAP"]
 
 SSC_TOL = 1e-7  # smallest reduced eigenvalue counted as positive, relative to max |eig|
 SWITCH_GAP = 1e-6  # consecutive switches closer than this (time units) coalesce
@@ -349,7 +349,8 @@ def derivatives(
     _, _, _, Hv, H0 = (np.asarray(v) for v in term(X[-1], p0, nu, lam[0]))
     W = np.concatenate([D[:-1], dh[:, None, :]], axis=1)  # (M, n + 1, nz)
     Hw = steps.hessians(Xs, Us, Hs, np.ascontiguousarray(lam[1:]))  # lambda_{j+1}^T S_ww
-    hess = np.einsum("jaz,jab,jby->zy", W, Hw, W, optimize=True)
+    HW = np.matmul(Hw, W)  # (M, n + 1, nz)
+    hess = W.reshape(-1, nz).T @ HW.reshape(-1, nz)  # sum_j W_j^T Hw_j W_j
     V = np.concatenate([D[-1], dp])
     hess += V.T @ Hv @ V
     if k1:
@@ -425,3 +426,51 @@ def ssc(
     if gap <= SWITCH_GAP and verdict == "holds":
         verdict, reason = "undecided", f"switches coalesce (gap {gap:.1e})"
     return SSC(lo, hi, int(R.shape[0]), verdict, reason, kkt, gap)
+
+
+STRICT_SLOPE = 1e-3  # |dH_ui/dt| tf / max|H_ui| at a switch below this: not strict bang-bang
+
+
+def switching_slopes(structure: Structure, z: np.ndarray, hist: dict) -> float | None:
+    """min over switches of |dH_ui/dt| tf / max|H_ui| (dimensionless), from the backward
+    costates of the certificate (``hist`` of :func:`sto.core.pontryagin.certify`).
+
+    A simple switch of a strict bang-bang control has H_ui crossing zero with a nonzero
+    slope (Maurer & Osmolovskii); None without switches.
+    """
+    T, Hu = hist["t"], hist["H_u"]
+    tf = float(z[-1])
+    out = None
+    for i, s in enumerate(structure.split(np.asarray(z, float))[0]):
+        scale = max(float(np.max(np.abs(Hu[:, i]))), 1e-300)
+        for ts in s:
+            k = int(np.clip(np.searchsorted(T, ts), 1, len(T) - 2))
+            slope = abs(Hu[k + 1, i] - Hu[k - 1, i]) / max(T[k + 1] - T[k - 1], 1e-300)
+            v = slope * tf / scale
+            out = v if out is None else min(out, v)
+    return out
+
+
+def attach_ssc(problem: Problem, structure: Structure, ev, cert, hist, second=None) -> None:
+    """Fill the second-order fields of ``cert`` (a :class:`sto.core.pontryagin.Certificate`).
+
+    The SSC verdict of :func:`ssc` ("holds" / "fails" / "undecided") is downgraded to
+    "undecided" where a switching function has (numerically) zero slope at a switch
+    (the strict bang-bang property fails) or the system or problem has no symbolic form.
+    """
+    cert.switching_slope_min = switching_slopes(structure, ev.z, hist)
+    try:
+        res = ssc(problem, structure, ev.z, ev.extra["n_grid"], second=second)
+    except NotImplementedError as exc:
+        cert.ssc, cert.ssc_reason = "undecided", f"no second derivatives: {exc}"
+        return
+    cert.ssc, cert.ssc_reason = res.verdict, res.reason
+    cert.ssc_min_eigenvalue = res.min_eigenvalue if res.tangent_dim else None
+    cert.ssc_tangent_dim = res.tangent_dim
+    slope = cert.switching_slope_min
+    if res.verdict == "holds" and slope is not None and slope < STRICT_SLOPE:
+        cert.ssc = "undecided"
+        cert.ssc_reason = (
+            f"reduced Hessian positive definite, but a switching function has slope "
+            f"{slope:.1e} at a switch (not strict bang-bang)"
+        )

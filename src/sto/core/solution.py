@@ -12,9 +12,26 @@ from scipy.interpolate import CubicHermiteSpline
 from sto.core.pontryagin import Certificate
 from sto.core.problem import Problem
 from sto.core.simulate import Structure, schedule
+from sto.core.status import (
+    EXTREMAL,
+    NOT_CONVERGED,
+    SINGULAR_APPROXIMATED,
+    STRICT_LOCAL_MINIMUM,
+    is_extremal,
+    status_of,
+)
 from sto.errors import InputError, check_number
 
-__all__ = ["Guess", "Solution"]
+__all__ = [
+    "Guess",
+    "Solution",
+    "status_of",
+    "is_extremal",
+    "STRICT_LOCAL_MINIMUM",
+    "EXTREMAL",
+    "SINGULAR_APPROXIMATED",
+    "NOT_CONVERGED",
+]
 
 
 @dataclass
@@ -97,8 +114,10 @@ class Guess:
 class Solution:
     """A solved minimum-time problem with its optimality certificate.
 
-    ``status`` is ``"converged"`` only when the optimizer converged and every check of
-    the certificate passed; otherwise ``"not converged: <failed checks>"``.
+    ``status`` is one of the words of :func:`status_of`: ``"strict local minimum"``,
+    ``"extremal"``, ``"extremal, singular arc approximated"`` or ``"not converged:
+    <failed checks>"``; ``converged`` is True for the first three (the optimizer
+    converged and every first-order check of the certificate passed).
     """
 
     problem: Problem
@@ -120,7 +139,8 @@ class Solution:
     # -- the numbers ------------------------------------------------------------------
     @property
     def converged(self) -> bool:
-        return self.status == "converged"
+        """First-order conditions hold (the status is one of the extremal words)."""
+        return is_extremal(self.status)
 
     @property
     def tf(self) -> float:

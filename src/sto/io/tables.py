@@ -33,6 +33,7 @@ import pyarrow as pa
 import pyarrow.parquet as pq
 
 from sto.arm.regimes import REGIMES, regime
+from sto.core.status import is_extremal
 from sto.errors import InputError, check_number
 from sto.paper.catalog import case_id
 
@@ -107,6 +108,8 @@ _SOLUTION_FIELDS = [
     pa.field("switch_gradient", pa.float64()),
     pa.field("singular_violation", pa.float64()),
     pa.field("singular_arcs", pa.list_(_SINGULAR_ARC)),
+    pa.field("ssc", pa.string()),  # second-order sufficient conditions: holds/fails/undecided
+    pa.field("ssc_min_eigenvalue", pa.float64()),  # smallest reduced Hessian eigenvalue, 1/time
     pa.field("failed", pa.list_(pa.string())),
     pa.field("iterations", pa.int32(), nullable=False),
     pa.field("seconds", pa.float64(), nullable=False),
@@ -190,6 +193,7 @@ _CERT_OPTIONAL = (
     "transversality_residual",
     "switch_gradient",
     "singular_violation",
+    "ssc_min_eigenvalue",
 )
 
 
@@ -290,7 +294,8 @@ def validate_record(record: Mapping) -> dict:
     row["singular_arcs"] = arcs
     row["failed"] = [str(v) for v in cert.get("failed") or []]
     row["status"] = record["status"]
-    row["converged"] = record["status"] == "converged"
+    row["converged"] = is_extremal(record["status"])  # first-order conditions hold
+    row["ssc"] = str(cert["ssc"]) if cert.get("ssc") is not None else None
     row["n_ts"], row["n_te"] = len(ts), len(te)
     reg = record.get("regime")
     if reg is None:

@@ -609,12 +609,20 @@ def crosscheck_section(crosscheck: pd.DataFrame, meta: Mapping[str, str] | None 
 
 
 # -- the report --------------------------------------------------------------------------------
+def _status_counts(df: pd.DataFrame) -> str:
+    """'strict local minimum: 9, extremal: 1, ...' (the status words of sto.core.status)."""
+    if not len(df):
+        return "none"
+    counts = df["status"].value_counts()
+    return ", ".join(f"{k}: {int(v)}" for k, v in counts.items())
+
+
 def _not_reproduced(cases: pd.DataFrame, tolerance: float) -> list[list[str]]:
     rows = []
     for _, r in cases.iterrows():
         reasons = []
         if not bool(r["converged"]):
-            reasons.append(f"not certified ({r['status']})")
+            reasons.append(f"first-order conditions fail ({r['status']})")
         if _present(r.get("tf_printed")) and abs(r["tf"] - r["tf_printed"]) > tolerance:
             reasons.append(f"tf off by {r['tf'] - r['tf_printed']:+.4f}")
         for key in ("ts", "te"):
@@ -700,10 +708,16 @@ def report_markdown(
     lines += [
         "## Summary",
         "",
-        f"- printed trajectories: {len(cases)}; certified optimal (Pontryagin certificate "
-        f"passed): {n_conv}",
+        f"- printed trajectories: {len(cases)}; first-order conditions hold: {n_conv} "
+        f"({_status_counts(cases)})",
         f"- printed numbers compared: {n_cmp}; reproduced within {tolerance:g}: {n_ok}",
-        f"- sweep points: {len(sweeps)}; certified: {s_conv}",
+        f"- sweep points: {len(sweeps)}; first-order conditions hold: {s_conv} "
+        f"({_status_counts(sweeps)})",
+        "- status words: strict local minimum = first-order conditions and the second-order "
+        "sufficient conditions (reduced Hessian of the switch-time Lagrangian positive "
+        "definite, strict bang-bang) hold; extremal = first-order conditions only; "
+        "extremal, singular arc approximated = Eq. (21) violated inside an interval where "
+        "|H_u| stays near zero. None of them is a claim of global optimality.",
     ]
     if crosscheck is not None:
         n_flag = int(crosscheck["flag_lower"].astype(bool).sum()) if len(crosscheck) else 0
@@ -745,13 +759,16 @@ def report_markdown(
             r["regime"],
             r["status"],
             *(_sci(r.get(c)) for c in _CERT_COLUMNS),
+            _sci(r.get("singular_violation")),
+            _sci(r.get("ssc_min_eigenvalue")),
             int(r["iterations"]),
             f"{float(r['seconds']):.2f}",
         ]
         for _, r in cases.iterrows()
     ]
     lines += [
-        "Certificates of the cases (Eqs 15-21):",
+        "Certificates of the cases (Eqs 15-21; Eq. (21) inside the singular-arc candidates; "
+        "smallest eigenvalue of the reduced Hessian of the switch-time Lagrangian):",
         "",
         _table(
             [
@@ -763,6 +780,8 @@ def report_markdown(
                 "Eq. (21) violation",
                 "H spread",
                 "max |H|",
+                "Eq. (21) in singular candidate",
+                "SSC min eig.",
                 "iterations",
                 "seconds",
             ],
@@ -815,11 +834,11 @@ def report_markdown(
             "",
         ]
     else:
-        lines += ["Every printed case is reproduced and certified.", ""]
+        lines += ["Every printed case is reproduced and satisfies the first-order conditions.", ""]
     bad = sweeps[~sweeps["converged"].astype(bool)] if len(sweeps) else sweeps
     if len(bad):
         lines += [
-            "Sweep points without a passed certificate:",
+            "Sweep points where the first-order conditions fail:",
             "",
             _table(
                 [
@@ -853,7 +872,7 @@ def report_markdown(
             "",
         ]
     else:
-        lines += ["Every sweep point is certified.", ""]
+        lines += ["Every sweep point satisfies the first-order conditions.", ""]
 
     if crosscheck is not None:
         lines += crosscheck_section(crosscheck, crosscheck_meta)
