@@ -1,62 +1,174 @@
-"""Median wall time of a warm-started solve of each published case (issue: core solver).
+"""Median wall time of a warm-started solve of each published case (issue 13).
 
 Warm start: the printed switch times, tf and theta_e0 with the canonical initial signs
-(u_s(0) = -1, u_e(0) = +1). One process, one warm-up solve per case and method (numba
-compilation, caches), then ``--repeat`` timed solves; the median is reported.
+(u_s(0) = -1, u_e(0) = +1; Fig. 3: the guesses below). One process, one warm-up solve per
+case and method (numba compilation, the compiled second-derivative kernels, caches), then
+``--repeat`` timed solves; the median is reported. In the same run:
 
-    python benchmarks/bench_solve.py [--repeat 20] [--method newton gradient]
+- ``ssc ms`` / ``ssc %``: the time spent in the second-order check
+  (:func:`sto.core.second_order.attach_ssc`, timed inside the solve) and its share of the
+  solve (target <= 20%);
+- ``colloc ms``: the project's direct collocation (:mod:`sto.arm.collocation`, N = 200,
+  warm from the same guess, IPOPT), median of ``--repeat-colloc`` runs after one warm-up,
+  and ``ratio`` = colloc / STO (target >= 10x).
+
+    python benchmarks/bench_solve.py [--repeat 20] [--method newton slsqp gradient]
+        [--no-colloc] [--write]
+
+``--write`` replaces the section of benchmarks/RESULTS.md between the bench_solve markers.
 """
 
 from __future__ import annotations
 
 import argparse
 import math
+import os
 import platform
 import statistics
+import sys
 import time
+from pathlib import Path
 
 import sto
+import sto.core.search as search
 from sto.paper.published import published_cases
 
 FIG3_GUESSES = {
     "3a": sto.Guess(ts=[1.8, 3.8], te=[0.66, 2.7], tf=4.0, us0=1, ue0=-1),
     "3b": sto.Guess(ts=[0.9, 1.5, 2.1], te=[1.5], tf=3.0, us0=1, ue0=-1),
 }
+RESULTS = Path(__file__).resolve().parent / "RESULTS.md"
+BEGIN = "<!-- bench_solve: begin -->"
+END = "<!-- bench_solve: end -->"
+COLLOC_N = 200
 
 
 def cases():
+    """(figure, problem, guess, collocation keyword arguments) of every printed case."""
     for c in published_cases():
         if c.problem == "given_distance":
-            yield c.figure, c.build_problem(), c.guess()
+            kw = {"kind": "distance", "D": c.D, "mu": c.mu, "us_max": c.us_max, "ue_max": c.ue_max}
+            yield c.figure, c.build_problem(), c.guess(), kw
         elif c.problem == "fixed_endpoints":
-            p = sto.FixedEndpoints(
-                sto.TwoLinkArm(), (0.0, 0.0), (math.radians(c.ths_f_deg), math.radians(c.the_f_deg))
-            )
-            yield c.figure, p, FIG3_GUESSES[c.figure]
+            thf = (math.radians(c.ths_f_deg), math.radians(c.the_f_deg))
+            p = sto.FixedEndpoints(sto.TwoLinkArm(), (0.0, 0.0), thf)
+            kw = {"kind": "endpoints", "theta0": (0.0, 0.0), "thetaf": thf}
+            kw.update(mu=1.0, us_max=1.0, ue_max=1.0)
+            yield c.figure, p, FIG3_GUESSES[c.figure], kw
+
+
+class SSCTimer:
+    """Wraps the search module's ``attach_ssc`` to add up the time spent in it."""
+
+    def __init__(self):
+        self.inner = search.attach_ssc
+        self.seconds = 0.0
+
+    def __call__(self, *args, **kwargs):
+        t0 = time.perf_counter()
+        try:
+            return self.inner(*args, **kwargs)
+        finally:
+            self.seconds += time.perf_counter() - t0
+
+
+def time_sto(problem, guess, method: str, repeat: int, timer: SSCTimer):
+    """(median solve s, median SSC s, last solution) of ``repeat`` warm solves."""
+    sol = sto.solve(problem, guess, method=method)  # warm-up
+    solves, sscs = [], []
+    for _ in range(repeat):
+        timer.seconds = 0.0
+        t0 = time.perf_counter()
+        sol = sto.solve(problem, guess, method=method)
+        solves.append(time.perf_counter() - t0)
+        sscs.append(timer.seconds)
+    return statistics.median(solves), statistics.median(sscs), sol
+
+
+def time_colloc(kw: dict, guess, repeat: int):
+    """(median s, tf, success) of the collocation warm from ``guess`` (N = 200)."""
+    sys.path.insert(0, str(Path(__file__).resolve().parent))
+    from bench_collocation import colloc, colloc_guess
+
+    cg = colloc_guess(guess)
+    res = colloc(kw, COLLOC_N, cg)  # warm-up: IPOPT solver construction
+    times = []
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        res = colloc(kw, COLLOC_N, cg)
+        times.append(time.perf_counter() - t0)
+    return statistics.median(times), float(res.tf), bool(res.success)
 
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--repeat", type=int, default=20)
-    ap.add_argument("--method", nargs="+", default=["newton", "gradient"])
+    ap.add_argument("--repeat-colloc", type=int, default=3)
+    ap.add_argument("--method", nargs="+", default=["newton", "slsqp", "gradient"])
+    ap.add_argument("--no-colloc", action="store_true")
+    ap.add_argument("--write", action="store_true", help="update benchmarks/RESULTS.md")
     a = ap.parse_args()
-    print(
+    timer = SSCTimer()
+    search.attach_ssc = timer
+    load = os.getloadavg()[0] if hasattr(os, "getloadavg") else float("nan")
+    head = (
         f"# {platform.node()} {platform.processor() or platform.machine()}, "
-        f"python {platform.python_version()}, {time.strftime('%Y-%m-%d')}"
+        f"python {platform.python_version()}, {time.strftime('%Y-%m-%d %H:%M')}, "
+        f"load average {load:.1f}, repeat {a.repeat}"
     )
-    print(f"{'figure':>7} {'method':>9} {'median ms':>10} {'min ms':>8} {'tf':>9} status")
+    cols = f"{'figure':>6} {'method':>8} {'median ms':>9} {'ssc ms':>6} {'ssc %':>5}"
+    cols += f" {'tf':>9} {'colloc ms':>9} {'colloc tf':>9} {'ratio':>6}  status"
+    lines = [head, cols]
+    print(head)
+    print(cols, flush=True)
+    colloc_cache: dict = {}
     for method in a.method:
-        for fig, problem, guess in cases():
-            sol = sto.solve(problem, guess, method=method)  # warm-up
-            times = []
-            for _ in range(a.repeat):
-                t0 = time.perf_counter()
-                sol = sto.solve(problem, guess, method=method)
-                times.append(time.perf_counter() - t0)
-            print(
-                f"{fig:>7} {method:>9} {1e3 * statistics.median(times):10.2f} "
-                f"{1e3 * min(times):8.2f} {sol.tf:9.5f} {sol.status}"
+        for fig, problem, guess, kw in cases():
+            med, ssc, sol = time_sto(problem, guess, method, a.repeat, timer)
+            row = (
+                f"{fig:>6} {method:>8} {1e3 * med:9.2f} {1e3 * ssc:6.2f} "
+                f"{100 * ssc / med:5.1f} {sol.tf:9.5f}"
             )
+            if not a.no_colloc and method == a.method[0]:
+                colloc_cache[fig] = time_colloc(kw, guess, a.repeat_colloc)
+            if fig in colloc_cache and method == a.method[0]:
+                cs, ctf, ok = colloc_cache[fig]
+                row += f" {1e3 * cs:9.1f} {ctf:9.5f}{'' if ok else '!'} {cs / med:5.0f}x"
+            else:
+                row += f" {'':>9} {'':>9} {'':>6}"
+            row += f"  {sol.status}"
+            lines.append(row)
+            print(row, flush=True)
+    if a.write:
+        write_section(lines)
+
+
+def write_section(lines: list[str], path: Path = RESULTS) -> None:
+    """Replace the bench_solve section of RESULTS.md (between BEGIN and END)."""
+    body = "\n".join(
+        [
+            BEGIN,
+            "## Warm-started STO per published case (`benchmarks/bench_solve.py`)",
+            "",
+            "Warm start: the printed switch times, tf and theta_e0, canonical signs. Targets "
+            "(issue 13): <= 10 ms median per case, SSC check <= 20% of the solve, >= 10x "
+            "faster than the collocation (N = 200, warm from the same guess; `!`: IPOPT "
+            "not successful).",
+            "",
+            "```",
+            *lines,
+            "```",
+            END,
+        ]
+    )
+    text = path.read_text()
+    if BEGIN in text and END in text:
+        pre, rest = text.split(BEGIN, 1)
+        post = rest.split(END, 1)[1]
+        text = pre + body + post
+    else:
+        text = text.rstrip() + "\n\n" + body + "\n"
+    path.write_text(text)
 
 
 if __name__ == "__main__":

@@ -89,6 +89,22 @@ def test_exact_jacobian_matches_finite_differences_of_psi(problem, st, z):
     assert np.max(np.abs(so.A - ev.A)) <= 1e-5 * np.max(np.abs(fd))
 
 
+@pytest.mark.parametrize("problem,st,z", CASES, ids=IDS)
+def test_symbolic_terminal_conditions_match_the_numeric_ones(problem, st, z):
+    """Problem.terminal_symbolic (differentiated for the Hessian) is the same Psi as
+    Problem.terminal (Eq. 8), with the same Jacobians."""
+    from sto.core.second_order import _terminal_function
+
+    _, check = _terminal_function(problem)
+    xf = evaluate(problem, st, z, grid_count(z[-1])).xf
+    p0 = st.split(z)[1]
+    psi, Px, Pp = problem.terminal(xf, p0)
+    s_psi, s_Px, s_Pp = (np.asarray(v) for v in check(xf, p0))
+    assert np.allclose(psi, s_psi.ravel(), atol=1e-13)
+    assert np.allclose(Px, s_Px, atol=1e-13)
+    assert np.allclose(Pp, s_Pp.reshape(Pp.shape), atol=1e-13)
+
+
 def test_double_integrator_hessian_is_analytic():
     """x'' = u, u = +1 then -1 from t1: x(tf) = t1^2/2 + t1 (tf - t1) - (tf - t1)^2/2 and
     v(tf) = 2 t1 - tf. RK4 is exact for this system, so the Hessian of nu^T Psi is

@@ -104,8 +104,9 @@ def build_parser() -> argparse.ArgumentParser:
     g.add_argument(
         "--method",
         default="newton",
-        choices=("newton", "gradient"),
-        help="newton: SQP with exact gradients (default); gradient: the paper's Eqs (28)-(30)",
+        choices=("newton", "slsqp", "gradient"),
+        help="newton: Newton-KKT with the exact Hessian, SLSQP fallback (default); "
+        "slsqp: quasi-Newton SQP; gradient: the paper's Eqs (28)-(30)",
     )
     g.add_argument("--json", action="store_true", help="print one JSON object")
     g.add_argument("--plot", metavar="FILE", help="draw the trajectory (PNG, PDF, SVG)")

@@ -11,15 +11,21 @@ drive dJ^1 (Eq. 27) and Psi to zero:
     the integral replaced by a sum over the dt_ij). Weights W (per control), V and b are
     parameters; the step along the projected gradient is adapted by a merit test.
 
-``method="newton"``
-    A second-order method: sequential quadratic programming (scipy's SLSQP, a
-    quasi-Newton Hessian of the Lagrangian) with exact first derivatives from the
-    sensitivities of :func:`sto.core.simulate.evaluate`, the switch ordering as linear
-    inequalities, after damped minimum-norm Newton steps that restore Psi = 0. (A Newton
-    iteration with a finite-difference Hessian of the exact gradient was tried and was
-    slower on every printed case: nz extra evaluations per iteration.)
+``method="newton"`` (the default)
+    Newton's method on the KKT conditions with the exact Hessian of the Lagrangian
+    tf + nu^T Psi of the discrete map (:mod:`sto.core.second_order`): null-space steps,
+    the reduced Hessian made positive definite where it is not, iterates restored onto
+    Psi = 0 after each step, a trust region and backtracking on tf. Where it does not
+    converge, SLSQP from the same start (so it fails only where SLSQP fails).
 
-Around either method, :func:`solve_structure` manages the switches (Sec. "Singular
+``method="slsqp"``
+    Sequential quadratic programming (scipy's SLSQP, a quasi-Newton Hessian) with exact
+    first derivatives from :func:`sto.core.simulate.evaluate`, the switch ordering as
+    linear inequalities, after damped minimum-norm Newton steps that restore Psi = 0
+    (the default before the exact Hessian: 4-20x slower on the near-singular cases,
+    where BFGS crawls along flat directions).
+
+Around every method, :func:`solve_structure` manages the switches (Sec. "Singular
 Regions"): a pair of switches that coalesces, or a switch that leaves [0, tf], is
 removed; where a switching function has the wrong sign on an arc without a switch
 (Eq. 21 violated), a pair of switches is inserted there and the solve goes on.
@@ -55,6 +61,7 @@ MERGE_TOL = 1e-6  # switches closer than this (time units) coalesce
 MAX_ROUNDS = 25  # rounds of solve -> remove/insert switches -> solve
 STALL_ITERATIONS = 100  # gradient method: give up when |Psi| has not halved for this long
 NEWTON_CURVATURE = 1e-6  # Newton-KKT: smallest |reduced curvature| kept, relative to max
+NC_RADIUS = 0.02  # Newton-KKT: step along negative curvature, fraction of tf
 KINK_KKT = 1e-6  # Newton-KKT: KKT residual accepted where tf has stopped decreasing
 
 
@@ -313,15 +320,16 @@ def newton_method(
     )
 
 
-def _kkt_step(so) -> tuple[np.ndarray, float]:
+def _kkt_step(so, radius: float = 0.0) -> tuple[np.ndarray, float]:
     """Newton-KKT step of min tf s.t. Psi = 0 in null-space form, exact Hessian.
 
     dz = -A^+ Psi + Z p with Z an orthonormal basis of {A dz = 0} and
     (Z^T H Z) p = -Z^T (e_tf + H dz_n): the solution of the KKT system
     [[H, A^T], [A, 0]] (dz, nu) = -(e_tf, Psi) where the reduced Hessian Z^T H Z is
     positive definite. Elsewhere its eigenvalues are replaced by their absolute values
-    (at least NEWTON_CURVATURE max|eig|), so dz is a descent direction of tf on Psi = 0.
-    Returns (dz, smallest reduced eigenvalue).
+    (at least NEWTON_CURVATURE max|eig|), so dz is a descent direction of tf on Psi = 0,
+    and, with a negative eigenvalue, its eigenvector (downhill) is added up to an
+    inf-norm step of ``radius`` (time units). Returns (dz, smallest reduced eigenvalue).
     """
     H, A, psi = so.hess, so.A, so.psi
     nz = H.shape[0]
@@ -336,6 +344,11 @@ def _kkt_step(so) -> tuple[np.ndarray, float]:
     mod = np.maximum(np.abs(lam), floor)
     g = Z.T @ (e + H @ dz_n)
     p = -V @ ((V.T @ g) / mod)
+    if lam[0] < -floor and radius > 0:
+        # negative curvature: also move along its direction, downhill, to the radius
+        # (the trust region's step on a nonconvex model)
+        v = V[:, 0] if V[:, 0] @ g <= 0 else -V[:, 0]
+        p = p + max(radius - float(np.max(np.abs(Z @ p))), 0.0) * v / np.max(np.abs(Z @ v))
     return dz_n + Z @ p, float(lam[0])
 
 
@@ -349,21 +362,22 @@ def _min_norm(A: np.ndarray, r: np.ndarray) -> np.ndarray:
 
 def _restore_exactly(problem, structure, z, n_grid, tol: float, A=None, maxiter: int = 8):
     """Minimum-norm Newton steps z <- z - A^+ Psi back onto Psi = 0: chord steps with a
-    fixed ``A`` (the exact Jacobian at the point the step started from) or, without it,
-    Gauss-Newton with the Jacobian of :func:`sto.core.simulate.evaluate`. Returns
-    (z, evaluations), z None if |Psi| does not fall below ``tol`` (or stops shrinking)."""
+    fixed ``A`` (the exact Jacobian at the point the step started from) or, without it
+    or where the chord stalls, Gauss-Newton with the Jacobian of
+    :func:`sto.core.simulate.evaluate`. Returns (z, evaluations, Psi(z)); z is None if
+    |Psi| does not fall below ``tol`` within ``maxiter`` steps."""
     chord = A is not None
     ev = evaluate(problem, structure, z, n_grid, jacobian=not chord)
     nev, r_old = 1, np.inf
     for _ in range(maxiter):
         r = float(np.max(np.abs(ev.psi)))
         if r < tol:
-            return z, nev
+            return z, nev, ev.psi
         if not np.isfinite(r):
-            return None, nev
+            return None, nev, ev.psi
         if r > 0.5 * r_old:
             if not chord:
-                return None, nev
+                return None, nev, ev.psi
             chord = False  # the chord stalls: fresh Jacobians from here
             ev = evaluate(problem, structure, z, n_grid)
             nev += 1
@@ -371,7 +385,8 @@ def _restore_exactly(problem, structure, z, n_grid, tol: float, A=None, maxiter:
         z = z - _min_norm(A if chord else ev.A, ev.psi)
         ev = evaluate(problem, structure, z, n_grid, jacobian=not chord)
         nev += 1
-    return (z, nev) if float(np.max(np.abs(ev.psi))) < tol else (None, nev)
+    ok = float(np.max(np.abs(ev.psi))) < tol
+    return (z if ok else None), nev, ev.psi
 
 
 def newton_kkt_method(
@@ -399,7 +414,7 @@ def newton_kkt_method(
     """
     G = ordering_matrix(structure)
     z, _, nev = restore(problem, structure, z0, n_grid)  # damped, keeps the ordering
-    z, k = _restore_exactly(problem, structure, z, n_grid, tol_psi)
+    z, k, _ = _restore_exactly(problem, structure, z, n_grid, tol_psi)
     nev += k
     if z is None:
         return StepResult(np.array(z0, float), 0, nev, "restoration failed")
@@ -414,18 +429,27 @@ def newton_kkt_method(
         # A switch on a node of the RK4 grid is a kink of the discrete map (its one-sided
         # derivatives differ by ~1e-8); a minimum there stops tf from decreasing with a
         # small KKT residual left: also convergence.
-        if kkt < tol_kkt or (kkt < KINK_KKT and z[-1] > tf_prev - noise):
+        feasible = float(np.max(np.abs(so.psi))) < 1e2 * tol_psi
+        if feasible and (kkt < tol_kkt or (kkt < KINK_KKT and z[-1] > tf_prev - noise)):
             return StepResult(z, it, nev, "converged", second=so)
         tf_prev = z[-1]
-        dz, _ = _kkt_step(so)
+        dz, _ = _kkt_step(so, NC_RADIUS * z[-1])
         size = float(np.max(np.abs(dz))) / (max_step * z[-1])
         lam = 1.0 / size if size > 1.0 else 1.0
         frac = _fraction_to_boundary(G, z, lam * dz)
         lam *= 1.0 if frac >= 1.0 else 0.5 * frac
+        # far from the solution the iterates need not sit on Psi = 0 to rounding: the
+        # merit tf + nu^T Psi is compared, with Psi restored to ~ |dL/dz|^2
+        tol_r = float(np.clip(1e-2 * kkt * kkt, tol_psi, 1e-7))
+        merit0 = z[-1] + float(so.nu @ so.psi)
         for _ in range(12):
-            z1, k = _restore_exactly(problem, structure, z + lam * dz, n_grid, tol_psi, so.A)
+            z1, k, psi1 = _restore_exactly(problem, structure, z + lam * dz, n_grid, tol_r, so.A)
             nev += k
-            if z1 is not None and z1[-1] <= z[-1] + noise and np.min(G @ z1) >= 0:
+            if (
+                z1 is not None
+                and z1[-1] + float(so.nu @ psi1) <= merit0 + noise
+                and np.min(G @ z1) >= 0
+            ):
                 break
             lam *= 0.5
         else:

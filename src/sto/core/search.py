@@ -116,11 +116,12 @@ def to_solution(
             )
             st, z = polished.structure, polished.z
             ev, hist = polished.evaluation, polished.history
+            second = polished.second
             cert = polished.certificate
             if "optimizer" in result.certificate.failed and "optimizer" not in cert.failed:
                 cert.failed.append("optimizer")
     if cert.passed:
-        attach_ssc(problem, st, ev, cert, hist, second=second if name == "identity" else None)
+        attach_ssc(problem, st, ev, cert, hist, second=second)
     return Solution(
         problem=problem,
         structure=st,

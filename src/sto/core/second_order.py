@@ -194,8 +194,9 @@ _STEPS: dict = {}
 
 
 def _terminal_function(problem: Problem):
-    """CasADi function (xf, p0, nu) -> (Psi, Psi_x, Psi_p0, Hessian of nu^T Psi in
-    (xf, p0), Hessians of x0(p0) stacked per state), cached on the problem."""
+    """CasADi function (xf, p0, nu, lam0) -> (Hessian of nu^T Psi in (xf, p0), Hessian
+    of lam0^T x0(p0) in p0), and the symbolic (Psi, Psi_x, Psi_p0) for checks; cached
+    on the problem."""
     cache = problem.__dict__.setdefault("_sto_second_order", {})
     if "terminal" in cache:
         return cache["terminal"]
@@ -209,13 +210,10 @@ def _terminal_function(problem: Problem):
     v = ca.vertcat(xf, p0)
     Hv = ca.hessian(ca.dot(nu, psi), v)[0]
     H0 = ca.hessian(ca.dot(lam0, x0), p0)[0] if k1 else ca.SX(0, 0)
-    fn = ca.Function(
-        "terminal_d2",
-        [xf, p0, nu, lam0],
-        [psi, ca.jacobian(psi, xf), ca.jacobian(psi, p0), Hv, H0],
-    )
-    cache["terminal"] = fn
-    return fn
+    fn = ca.Function("terminal_d2", [xf, p0, nu, lam0], [Hv, H0])
+    check = ca.Function("terminal_d1", [xf, p0], [psi, ca.jacobian(psi, xf), ca.jacobian(psi, p0)])
+    cache["terminal"] = (fn, check)
+    return cache["terminal"]
 
 
 # -- recursions through the steps (compiled: a few hundred small products) -------------
@@ -336,9 +334,8 @@ def derivatives(
     D = _forward(D0, Sx, Sh, dh)
     dp = np.zeros((k1, nz))
     dp[:, nsw : nsw + k1] = np.eye(k1)
-    term = _terminal_function(problem)
-    psi, Px, Pp, _, _ = (np.asarray(v) for v in term(X[-1], p0, np.zeros(problem.q), x0))
-    psi = psi.ravel()
+    term, _ = _terminal_function(problem)
+    psi, Px, Pp = problem.terminal(X[-1], p0)  # Eq. (8)
     A = Px @ D[-1] + Pp @ dp
     e = np.zeros(nz)
     e[-1] = 1.0
@@ -346,7 +343,7 @@ def derivatives(
         nu = np.linalg.lstsq(A.T, -e, rcond=None)[0]
     nu = np.asarray(nu, float)
     lam = _backward(np.ascontiguousarray(Px.T @ nu), Sx)
-    _, _, _, Hv, H0 = (np.asarray(v) for v in term(X[-1], p0, nu, lam[0]))
+    Hv, H0 = (np.asarray(v) for v in term(X[-1], p0, nu, lam[0]))
     W = np.concatenate([D[:-1], dh[:, None, :]], axis=1)  # (M, n + 1, nz)
     Hw = steps.hessians(Xs, Us, Hs, np.ascontiguousarray(lam[1:]))  # lambda_{j+1}^T S_ww
     HW = np.matmul(Hw, W)  # (M, n + 1, nz)
@@ -388,7 +385,16 @@ class SSC:
 
 def reduced_hessian(A: np.ndarray, hess: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """(Z, Z^T H Z) with Z (nz, nz - rank A) an orthonormal basis of the kernel of A."""
-    Z = null_space(A) if A.size else np.eye(hess.shape[0])
+    nz = hess.shape[0]
+    if not A.size:
+        return np.eye(nz), hess
+    Q, Rq = np.linalg.qr(A.T, mode="complete")
+    d = np.abs(np.diag(Rq))
+    rank = int(np.sum(d > 1e-12 * max(float(np.max(d, initial=0.0)), 1e-300)))
+    if rank < min(A.shape):  # rank-deficient Jacobian: the SVD decides the kernel
+        Z = null_space(A)
+    else:
+        Z = Q[:, rank:]
     return Z, Z.T @ hess @ Z
 
 

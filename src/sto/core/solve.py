@@ -36,7 +36,8 @@ def solve(
         initial signs every sign pattern is tried and the best certified result kept.
         Without a guess, the search of :mod:`sto.core.search` runs from the
         problem's own starts (for the arm: Seed + structures, :mod:`sto.arm.search`).
-    method : ``"newton"`` (SQP, the default: fewer evaluations) or ``"gradient"`` (the
+    method : ``"newton"`` (Newton-KKT with the exact Hessian, SLSQP fallback; the
+        default), ``"slsqp"`` (quasi-Newton SQP) or ``"gradient"`` (the
         paper's Eqs 28-30).
     tol : pass marks of the certificate.
     h_max : largest RK4 step.
