@@ -410,7 +410,8 @@ def newton_kkt_method(
     itself is the merit function. Safeguards: a trust region (|dz| <= ``max_step`` tf,
     inf-norm), the switch ordering (at most half way to a coalescence, as in
     :func:`gradient_method`) and backtracking until tf decreases. A message other than
-    "converged" makes :func:`solve_structure` fall back to SLSQP.
+    "converged" (including "switch ordering reached": a pair of switches about to
+    coalesce) makes :func:`newton_with_fallback` fall back to SLSQP.
     """
     G = ordering_matrix(structure)
     z, _, nev = restore(problem, structure, z0, n_grid)  # damped, keeps the ordering
@@ -419,7 +420,7 @@ def newton_kkt_method(
     if z is None:
         return StepResult(np.array(z0, float), 0, nev, "restoration failed")
     if np.min(G @ z, initial=np.inf) < MERGE_TOL:
-        return StepResult(z, 0, nev, "switches coalesced", coalesced=True)
+        return StepResult(z, 0, nev, "switch ordering reached")
     noise = 1e-12 * z[-1]  # tf changes below this are rounding
     tf_prev = np.inf
     for it in range(1, maxiter + 1):
@@ -458,7 +459,11 @@ def newton_kkt_method(
             return StepResult(z1, it, nev, "step below rounding")
         z = z1
         if np.min(G @ z, initial=np.inf) < MERGE_TOL:
-            return StepResult(z, it, nev, "switches coalesced", coalesced=True)
+            # a pair of switches meets or one reaches 0 or tf: the equality-constrained
+            # Newton step cannot tell a real coalescence from a path along the ordering
+            # constraint that leaves it again, so SLSQP (which treats it as an
+            # inequality) decides from the same start
+            return StepResult(z, it, nev, "switch ordering reached")
     return StepResult(z, maxiter, nev, "iteration limit")
 
 
@@ -597,7 +602,7 @@ def newton_with_fallback(
     """:func:`newton_kkt_method`; where it does not converge, SLSQP
     (:func:`newton_method`) from the same start, so it fails only where SLSQP fails."""
     r = newton_kkt_method(problem, structure, z0, n_grid, **options)
-    if r.message == "converged" or r.coalesced:
+    if r.message == "converged":
         return r
     r2 = newton_method(problem, structure, z0, n_grid)
     r2.iterations += r.iterations

@@ -384,7 +384,19 @@ class SSC:
 
 
 def reduced_hessian(A: np.ndarray, hess: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """(Z, Z^T H Z) with Z (nz, nz - rank A) an orthonormal basis of the kernel of A."""
+    """Hessian restricted to the kernel of the constraint Jacobian.
+
+    Parameters
+    ----------
+    A : (q, nz) dPsi/dz.
+    hess : (nz, nz) Hessian of the Lagrangian.
+
+    Returns
+    -------
+    Z : (nz, nz - rank A) orthonormal basis of {A dz = 0} (QR of A^T; SVD if A is
+        rank-deficient).
+    R : (nz - rank A, nz - rank A) Z^T hess Z.
+    """
     nz = hess.shape[0]
     if not A.size:
         return np.eye(nz), hess
@@ -412,6 +424,20 @@ def ssc(
     restricted to the tangent space of the terminal conditions; positive definite there,
     with distinct switches, is "holds". An eigenvalue below -tol max|eig| is "fails";
     between the two, or at coalescing switches, "undecided".
+
+    Parameters
+    ----------
+    problem, structure : the switch-time problem.
+    z : (nz,) switch times, free initial states, tf (time units).
+    n_grid : number N of RK4 grid steps over [0, tf].
+    tol : relative tolerance of the eigenvalue test (:data:`SSC_TOL`).
+    second : the :class:`SecondOrder` at ``z`` if already computed (Newton-KKT's last).
+
+    Returns
+    -------
+    SSC
+        Verdict, reason, smallest and largest reduced eigenvalue (1/time), tangent
+        dimension nz - q, the KKT residual and the smallest gap between switches.
     """
     so = second if second is not None else derivatives(problem, structure, z, n_grid)
     gaps = [np.diff(s) for s in structure.split(np.asarray(z, float))[0] if len(s) > 1]
@@ -458,7 +484,13 @@ def switching_slopes(structure: Structure, z: np.ndarray, hist: dict) -> float |
 
 
 def attach_ssc(problem: Problem, structure: Structure, ev, cert, hist, second=None) -> None:
-    """Fill the second-order fields of ``cert`` (a :class:`sto.core.pontryagin.Certificate`).
+    """Fill the second-order fields of ``cert`` (a :class:`sto.core.pontryagin.Certificate`)
+    in place: ``ssc``, ``ssc_reason``, ``ssc_min_eigenvalue`` (1/time),
+    ``ssc_tangent_dim``, ``switching_slope_min``.
+
+    ``ev`` is the :class:`sto.core.simulate.Evaluation` of the solution, ``hist`` the
+    histories of :func:`sto.core.pontryagin.certify`, ``second`` an already computed
+    :class:`SecondOrder` at ``ev.z`` (or None).
 
     The SSC verdict of :func:`ssc` ("holds" / "fails" / "undecided") is downgraded to
     "undecided" where a switching function has (numerically) zero slope at a switch
