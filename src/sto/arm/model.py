@@ -368,6 +368,17 @@ class TwoLinkArm(BangBangSystem):
         """f_u: the columns multiplying u_s and u_e in Eqs (1)-(2) (f is affine in u)."""
         return fu_kernel(np.asarray(x, float), self.mu, 1.0, 1.0)
 
+    def rhs_symbolic(self, x, u):
+        """Eqs (1)-(4) for CasADi symbols (the CasADi form of :mod:`sto.arm.collocation`,
+        so the formulas are not typed a third time); differentiated automatically by
+        :mod:`sto.core.second_order`."""
+        from sto.arm.collocation import rhs
+
+        return rhs(x, u, self.mu)
+
+    def rhs_symbolic_key(self):
+        return self.mu  # the bounds enter through u only
+
     def rhs_many(self, X, U):
         """f at many points: X (M, 4), U (M, 2) -> (M, 4)."""
         X = np.ascontiguousarray(X, dtype=float)

@@ -14,6 +14,7 @@ import sys
 from sto.arm.geometry import D_MAX
 from sto.cli.pipeline import HANDLERS as PIPELINE_HANDLERS
 from sto.cli.pipeline import add_parsers as add_pipeline_parsers
+from sto.core.status import is_extremal
 from sto.errors import InputError, check_number
 
 EXIT_INPUT = 2
@@ -33,7 +34,8 @@ examples:
             --theta-s-f-deg 135 --theta-e-f-deg -360 --ts 0.4 1.5 2.6 --te 1.5 --tf 3.0
   sto solve --distance 2.6          # no guess: Seed + STO global search
 
-exit status: 0 converged, 2 bad input, 3 solved but not certified (see "status").
+exit status: 0 first-order conditions hold ("strict local minimum", "extremal" or
+"extremal, singular arc approximated"), 2 bad input, 3 not converged (see "status").
 """
 
 
@@ -103,8 +105,9 @@ def build_parser() -> argparse.ArgumentParser:
     g.add_argument(
         "--method",
         default="newton",
-        choices=("newton", "gradient"),
-        help="newton: SQP with exact gradients (default); gradient: the paper's Eqs (28)-(30)",
+        choices=("newton", "slsqp", "gradient"),
+        help="newton: Newton-KKT with the exact Hessian, SLSQP fallback (default); "
+        "slsqp: quasi-Newton SQP; gradient: the paper's Eqs (28)-(30)",
     )
     g.add_argument("--json", action="store_true", help="print one JSON object")
     g.add_argument("--plot", metavar="FILE", help="draw the trajectory (PNG, PDF, SVG)")
@@ -372,7 +375,7 @@ def cmd_case(a) -> int:
             file=sys.stderr,
             flush=True,
         )
-    return 0 if rec["status"] == "converged" else EXIT_NOT_CONVERGED
+    return 0 if is_extremal(rec["status"]) else EXIT_NOT_CONVERGED
 
 
 def cmd_sweep(a) -> int:

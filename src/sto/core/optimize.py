@@ -11,15 +11,21 @@ drive dJ^1 (Eq. 27) and Psi to zero:
     the integral replaced by a sum over the dt_ij). Weights W (per control), V and b are
     parameters; the step along the projected gradient is adapted by a merit test.
 
-``method="newton"``
-    A second-order method: sequential quadratic programming (scipy's SLSQP, a
-    quasi-Newton Hessian of the Lagrangian) with exact first derivatives from the
-    sensitivities of :func:`sto.core.simulate.evaluate`, the switch ordering as linear
-    inequalities, after damped minimum-norm Newton steps that restore Psi = 0. (A Newton
-    iteration with a finite-difference Hessian of the exact gradient was tried and was
-    slower on every printed case: nz extra evaluations per iteration.)
+``method="newton"`` (the default)
+    Newton's method on the KKT conditions with the exact Hessian of the Lagrangian
+    tf + nu^T Psi of the discrete map (:mod:`sto.core.second_order`): null-space steps,
+    the reduced Hessian made positive definite where it is not, iterates restored onto
+    Psi = 0 after each step, a trust region and backtracking on tf. Where it does not
+    converge, SLSQP from the same start (so it fails only where SLSQP fails).
 
-Around either method, :func:`solve_structure` manages the switches (Sec. "Singular
+``method="slsqp"``
+    Sequential quadratic programming (scipy's SLSQP, a quasi-Newton Hessian) with exact
+    first derivatives from :func:`sto.core.simulate.evaluate`, the switch ordering as
+    linear inequalities, after damped minimum-norm Newton steps that restore Psi = 0
+    (the default before the exact Hessian: 4-20x slower on the near-singular cases,
+    where BFGS crawls along flat directions).
+
+Around every method, :func:`solve_structure` manages the switches (Sec. "Singular
 Regions"): a pair of switches that coalesces, or a switch that leaves [0, tf], is
 removed; where a switching function has the wrong sign on an arc without a switch
 (Eq. 21 violated), a pair of switches is inserted there and the solve goes on.
@@ -36,6 +42,7 @@ from scipy.optimize import minimize
 
 from sto.core.pontryagin import Certificate, Tolerances, certify, runs
 from sto.core.problem import Problem
+from sto.core.second_order import derivatives, reduced_hessian
 from sto.core.simulate import H_MAX, Evaluation, Structure, evaluate, grid_count
 
 __all__ = [
@@ -47,11 +54,14 @@ __all__ = [
     "DEFAULT_METHOD",
 ]
 
-METHODS = ("newton", "gradient")
-DEFAULT_METHOD = "newton"  # reaches the same optimum as "gradient" in fewer evaluations
+METHODS = ("newton", "slsqp", "gradient")
+DEFAULT_METHOD = "newton"  # Newton-KKT, SLSQP fallback: fastest on every printed case
 MERGE_TOL = 1e-6  # switches closer than this (time units) coalesce
 MAX_ROUNDS = 25  # rounds of solve -> remove/insert switches -> solve
 STALL_ITERATIONS = 100  # gradient method: give up when |Psi| has not halved for this long
+NEWTON_CURVATURE = 1e-6  # Newton-KKT: smallest |reduced curvature| kept, relative to max
+NC_RADIUS = 0.02  # Newton-KKT: step along negative curvature, fraction of tf
+KINK_KKT = 1e-6  # Newton-KKT: KKT residual accepted where tf has stopped decreasing
 
 
 @dataclass
@@ -61,6 +71,8 @@ class StepResult:
     evaluations: int
     message: str
     coalesced: bool = False
+    second: object = None  # SecondOrder at the returned z (Newton-KKT only)
+    note: str = ""  # e.g. the fallback from Newton-KKT to SLSQP
 
 
 @dataclass
@@ -79,6 +91,7 @@ class StructureResult:
     method: str
     message: str
     log: list = field(default_factory=list)
+    second: object = None  # the SecondOrder of the last Newton-KKT iterate, if any
 
     @property
     def tf(self) -> float:
@@ -307,6 +320,153 @@ def newton_method(
     )
 
 
+def _kkt_step(so, radius: float = 0.0) -> tuple[np.ndarray, float]:
+    """Newton-KKT step of min tf s.t. Psi = 0 in null-space form, exact Hessian.
+
+    dz = -A^+ Psi + Z p with Z an orthonormal basis of {A dz = 0} and
+    (Z^T H Z) p = -Z^T (e_tf + H dz_n): the solution of the KKT system
+    [[H, A^T], [A, 0]] (dz, nu) = -(e_tf, Psi) where the reduced Hessian Z^T H Z is
+    positive definite. Elsewhere its eigenvalues are replaced by their absolute values
+    (at least NEWTON_CURVATURE max|eig|), so dz is a descent direction of tf on Psi = 0,
+    and, with a negative eigenvalue, its eigenvector (downhill) is added up to an
+    inf-norm step of ``radius`` (time units). Returns (dz, smallest reduced eigenvalue).
+    """
+    H, A, psi = so.hess, so.A, so.psi
+    nz = H.shape[0]
+    e = np.zeros(nz)
+    e[-1] = 1.0
+    dz_n = -_min_norm(A, psi)
+    Z, R = reduced_hessian(A, H)
+    if not R.size:
+        return dz_n, np.inf
+    lam, V = np.linalg.eigh(R)
+    floor = NEWTON_CURVATURE * max(float(np.max(np.abs(lam))), 1e-300)
+    mod = np.maximum(np.abs(lam), floor)
+    g = Z.T @ (e + H @ dz_n)
+    p = -V @ ((V.T @ g) / mod)
+    if lam[0] < -floor and radius > 0:
+        # negative curvature: also move along its direction, downhill, to the radius
+        # (the trust region's step on a nonconvex model)
+        v = V[:, 0] if V[:, 0] @ g <= 0 else -V[:, 0]
+        p = p + max(radius - float(np.max(np.abs(Z @ p))), 0.0) * v / np.max(np.abs(Z @ v))
+    return dz_n + Z @ p, float(lam[0])
+
+
+def _min_norm(A: np.ndarray, r: np.ndarray) -> np.ndarray:
+    """A^+ r for A of full row rank: A^T (A A^T)^-1 r (least squares if singular)."""
+    try:
+        return A.T @ np.linalg.solve(A @ A.T, r)
+    except np.linalg.LinAlgError:
+        return np.linalg.lstsq(A, r, rcond=None)[0]
+
+
+def _restore_exactly(problem, structure, z, n_grid, tol: float, A=None, maxiter: int = 8):
+    """Minimum-norm Newton steps z <- z - A^+ Psi back onto Psi = 0: chord steps with a
+    fixed ``A`` (the exact Jacobian at the point the step started from) or, without it
+    or where the chord stalls, Gauss-Newton with the Jacobian of
+    :func:`sto.core.simulate.evaluate`. Returns (z, evaluations, Psi(z)); z is None if
+    |Psi| does not fall below ``tol`` within ``maxiter`` steps."""
+    chord = A is not None
+    ev = evaluate(problem, structure, z, n_grid, jacobian=not chord)
+    nev, r_old = 1, np.inf
+    for _ in range(maxiter):
+        r = float(np.max(np.abs(ev.psi)))
+        if r < tol:
+            return z, nev, ev.psi
+        if not np.isfinite(r):
+            return None, nev, ev.psi
+        if r > 0.5 * r_old:
+            if not chord:
+                return None, nev, ev.psi
+            chord = False  # the chord stalls: fresh Jacobians from here
+            ev = evaluate(problem, structure, z, n_grid)
+            nev += 1
+        r_old = r
+        z = z - _min_norm(A if chord else ev.A, ev.psi)
+        ev = evaluate(problem, structure, z, n_grid, jacobian=not chord)
+        nev += 1
+    ok = float(np.max(np.abs(ev.psi))) < tol
+    return (z if ok else None), nev, ev.psi
+
+
+def newton_kkt_method(
+    problem: Problem,
+    structure: Structure,
+    z0: np.ndarray,
+    n_grid: int,
+    maxiter: int = 30,
+    tol_psi: float = 1e-12,
+    tol_kkt: float = 1e-9,
+    max_step: float = 0.1,
+) -> StepResult:
+    """Newton's method on the KKT conditions of min tf s.t. Psi(z) = 0, exact Hessian.
+
+    Each iteration solves [[H, A^T], [A, 0]] (dz, nu) = -(e_tf, Psi) with H the exact
+    Hessian of the Lagrangian tf + nu^T Psi (Eq. 27 and its second derivative, nu the
+    least-squares multipliers) and A = dPsi/dz of the discrete map
+    (:func:`sto.core.second_order.derivatives`); where the Hessian reduced to {A dz = 0}
+    is not positive definite it is shifted on that subspace. The iterates are kept on
+    Psi = 0 (Gauss-Newton restoration after each step, the restoration of Eq. 24), so tf
+    itself is the merit function. Safeguards: a trust region (|dz| <= ``max_step`` tf,
+    inf-norm), the switch ordering (at most half way to a coalescence, as in
+    :func:`gradient_method`) and backtracking until tf decreases. A message other than
+    "converged" (including "switch ordering reached": a pair of switches about to
+    coalesce) makes :func:`newton_with_fallback` fall back to SLSQP.
+    """
+    G = ordering_matrix(structure)
+    z, _, nev = restore(problem, structure, z0, n_grid)  # damped, keeps the ordering
+    z, k, _ = _restore_exactly(problem, structure, z, n_grid, tol_psi)
+    nev += k
+    if z is None:
+        return StepResult(np.array(z0, float), 0, nev, "restoration failed")
+    if np.min(G @ z, initial=np.inf) < MERGE_TOL:
+        return StepResult(z, 0, nev, "switch ordering reached")
+    noise = 1e-12 * z[-1]  # tf changes below this are rounding
+    tf_prev = np.inf
+    for it in range(1, maxiter + 1):
+        so = derivatives(problem, structure, z, n_grid)
+        nev += 1
+        kkt = float(np.max(np.abs(so.grad)))
+        # A switch on a node of the RK4 grid is a kink of the discrete map (its one-sided
+        # derivatives differ by ~1e-8); a minimum there stops tf from decreasing with a
+        # small KKT residual left: also convergence.
+        feasible = float(np.max(np.abs(so.psi))) < 1e2 * tol_psi
+        if feasible and (kkt < tol_kkt or (kkt < KINK_KKT and z[-1] > tf_prev - noise)):
+            return StepResult(z, it, nev, "converged", second=so)
+        tf_prev = z[-1]
+        dz, _ = _kkt_step(so, NC_RADIUS * z[-1])
+        size = float(np.max(np.abs(dz))) / (max_step * z[-1])
+        lam = 1.0 / size if size > 1.0 else 1.0
+        frac = _fraction_to_boundary(G, z, lam * dz)
+        lam *= 1.0 if frac >= 1.0 else 0.5 * frac
+        # far from the solution the iterates need not sit on Psi = 0 to rounding: the
+        # merit tf + nu^T Psi is compared, with Psi restored to ~ |dL/dz|^2
+        tol_r = float(np.clip(1e-2 * kkt * kkt, tol_psi, 1e-7))
+        merit0 = z[-1] + float(so.nu @ so.psi)
+        for _ in range(12):
+            z1, k, psi1 = _restore_exactly(problem, structure, z + lam * dz, n_grid, tol_r, so.A)
+            nev += k
+            if (
+                z1 is not None
+                and z1[-1] + float(so.nu @ psi1) <= merit0 + noise
+                and np.min(G @ z1) >= 0
+            ):
+                break
+            lam *= 0.5
+        else:
+            return StepResult(z, it, nev, "line search failed")
+        if np.max(np.abs(z1 - z)) < 1e-13 * z[-1]:
+            return StepResult(z1, it, nev, "step below rounding")
+        z = z1
+        if np.min(G @ z, initial=np.inf) < MERGE_TOL:
+            # a pair of switches meets or one reaches 0 or tf: the equality-constrained
+            # Newton step cannot tell a real coalescence from a path along the ordering
+            # constraint that leaves it again, so SLSQP (which treats it as an
+            # inequality) decides from the same start
+            return StepResult(z, it, nev, "switch ordering reached")
+    return StepResult(z, maxiter, nev, "iteration limit")
+
+
 # -- switch management ----------------------------------------------------------------
 def prune(structure: Structure, z: np.ndarray, tol: float = MERGE_TOL):
     """Remove coalesced switch pairs and switches that left [0, tf].
@@ -392,7 +552,7 @@ def solve_structure(
     """Solve for one initial sign pattern, adding and removing switches as needed."""
     if method not in METHODS:
         raise ValueError(f"method: must be one of {METHODS} (got {method!r})")
-    step = newton_method if method == "newton" else gradient_method
+    step = STEPS[method]
     options = options or {}
     z = np.array(z0, float)
     st = structure
@@ -407,6 +567,8 @@ def solve_structure(
         iters += r.iterations
         nevs += r.evaluations
         z, msg = r.z, r.message
+        if getattr(r, "note", ""):
+            log.append(f"round {rounds}: {r.note}")
         log.append(f"round {rounds}: {st.counts} signs {st.signs0}: {msg}, tf={z[-1]:.6f}")
         st2, z2, changed = prune(st, z)
         if changed or r.coalesced:
@@ -427,7 +589,29 @@ def solve_structure(
         msg = f"{msg}; switch management did not settle in {max_rounds} rounds"
     if msg != "converged" and "optimizer" not in cert.failed:
         cert.failed.append("optimizer")
-    return StructureResult(problem, st, z, ev, cert, hist, iters, nevs, rounds, method, msg, log)
+    res = StructureResult(problem, st, z, ev, cert, hist, iters, nevs, rounds, method, msg, log)
+    so = r.second
+    if so is not None and so.z.shape == z.shape and np.array_equal(so.z, z):
+        res.second = so  # the exact Hessian at the solution, reused by the SSC check
+    return res
+
+
+def newton_with_fallback(
+    problem: Problem, structure: Structure, z0: np.ndarray, n_grid: int, **options
+) -> StepResult:
+    """:func:`newton_kkt_method`; where it does not converge, SLSQP
+    (:func:`newton_method`) from the same start, so it fails only where SLSQP fails."""
+    r = newton_kkt_method(problem, structure, z0, n_grid, **options)
+    if r.message == "converged":
+        return r
+    r2 = newton_method(problem, structure, z0, n_grid)
+    r2.iterations += r.iterations
+    r2.evaluations += r.evaluations
+    r2.note = f"Newton-KKT: {r.message}; SLSQP fallback"
+    return r2
+
+
+STEPS = {"newton": newton_with_fallback, "slsqp": newton_method, "gradient": gradient_method}
 
 
 def sign_patterns(m: int):
