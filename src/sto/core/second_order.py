@@ -377,9 +377,11 @@ class SSC:
 
     @property
     def holds(self) -> bool:
+        """True when the second-order sufficient conditions hold."""
         return self.verdict == "holds"
 
     def to_dict(self) -> dict:
+        """The verdict and its numbers as a JSON-ready dict."""
         return asdict(self)
 
 
