@@ -18,8 +18,9 @@ import statistics
 import time
 
 import sto
-from sto.arm.search import global_search, seed_starts, template_starts
+from sto.arm.search import seed_start
 from sto.arm.seed import seed
+from sto.core.search import global_search
 
 DISTANCES = (0.5, 1.4, 2.6, 3.9)
 TF_ACCURACY = 1e-3
@@ -52,10 +53,8 @@ def main() -> None:
         p = sto.GivenDistance(arm, D)
         global_search(p)  # warm-up (numba caches)
         t_search, sol = median_time(lambda p=p: global_search(p), a.repeat)
-        t_seed, starts = median_time(lambda p=p: seed_starts(p), a.repeat)
-        t_sto, _ = median_time(
-            lambda p=p, s=starts: global_search(p, starts=s + template_starts(p)), a.repeat
-        )
+        t_seed, starts = median_time(lambda p=p: seed_start(p), a.repeat)
+        t_sto, _ = median_time(lambda p=p, s=starts: global_search(p, starts=s), a.repeat)
         guess = seed(p).guess()
         t_from_seed, warm = median_time(lambda p=p, g=guess: sto.solve(p, g), a.repeat)
         N, t_alone = 100, None

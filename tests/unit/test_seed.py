@@ -246,11 +246,13 @@ def test_default_start():
     assert sd.default_tf0(STO_ANSWERS["D=1.4"][0]) < 2.1589  # an under-estimate on purpose
 
 
-def test_symmetric_start_finds_the_winding_maneuver_at_2_7():
+def test_lowfreq_start_finds_the_winding_maneuver_at_2_7():
     """Fig. 8: the shortest symmetric trajectory, D = 2.7, tf = 3.09 (the default start
-    ends in the slower local minimum with a singular-like shoulder arc, tf = 3.150)."""
+    ends in the slower local minimum with a singular-like shoulder arc, tf = 3.150). The
+    generic first cosine mode (u_s from -1, u_e from +1) at 1.5 tf0 reaches it."""
     problem = sto.GivenDistance(ARM, 2.7)
-    res = seed(problem, u0=sd.symmetric_u0(100) * ARM.bounds, tf0=3.0)
+    u0 = sd.lowfreq_u0(100, (1, 1), (-1, 1)) * ARM.bounds
+    res = seed(problem, u0=u0, tf0=1.5 * sd.default_tf0(problem))
     assert [len(c) for c in res.zero_crossings()] == [3, 1]
     assert res.x[-1, 2] - res.x[0, 2] == pytest.approx(2 * math.pi, abs=1.0)  # elbow winds
     sol = sto.solve(problem, res.guess())

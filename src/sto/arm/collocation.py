@@ -76,6 +76,9 @@ __all__ = [
     "solve_fixed_endpoints",
     "mesh_error_estimate",
     "default_starts",
+    "broad_starts",
+    "broad_multistart",
+    "switching_structure",
     "rhs",
     "distance",
 ]
@@ -325,6 +328,11 @@ def _simulate(x0: np.ndarray, U: np.ndarray, tf: float, mu: float, substeps: int
     return np.array(X).T
 
 
+def _tf_scale(travel: float) -> float:
+    """Rest-to-rest time of a unit double integrator over ``travel``: 2 sqrt(travel)."""
+    return 2.0 * math.sqrt(max(travel, 1e-3))
+
+
 def default_starts(
     kind: str,
     D: float | None = None,
@@ -347,92 +355,132 @@ def default_starts(
 
     Notes
     -----
-    Given distance (five starts): two short-move profiles, one switch per control
-    (shoulder +1 -> -1 at tf/2, elbow -1 -> +1 at tf/3, the paper's D <= 1.4 shape) with
-    theta_e0 = +0.2 and -0.2 (both elbow windings relative to the shoulder) and
-    tf0 = 2 sqrt(D / 1.2) (a double integrator fitted to D = 1.4); and three symmetric
-    long-move profiles (shoulder -1 with three switches symmetric about tf/2, elbow +1
-    with one switch at tf/2, theta_e0 = -0.2, tf0 = 2.9) whose outer shoulder switches
-    are spread (0.18 and 0.82 tf, as at D = 2.7), midway (0.28, 0.72) or close (0.39,
-    0.61, as at D = 3.9): the symmetric minima are narrow (as the paper notes) and one
-    width alone misses some of them. The problem is symmetric under
-    (theta, u) -> (-theta, -u), so mirrored starts would only reproduce mirrored results.
-
-    Fixed end points (three starts): one switch per control at tf/2, and the symmetric
-    3-shoulder/1-elbow profile with the elbow sign either way; the initial signs follow
-    the direction of the shoulder and the outer-link travel and tf0 = 2 sqrt(travel / 1.2)
-    with the largest joint travel.
-
-    The caller stretches all times by sqrt((4/3 + mu) / (7/3) / max(us_max, ue_max)).
+    Generic structures only, none taken from a solution: the switch counts (1, 1),
+    (2, 1), (3, 1) and (1, 3) (shoulder, elbow), switches evenly spread over tf0, the
+    elbow starting with either sign (and, for a given distance, theta_e0 = +-0.2);
+    tf0 = 2 sqrt(travel) (a unit double integrator; the travel is D, or the largest joint
+    travel for fixed end points). The problem is symmetric under (theta, u) -> (-theta,
+    -u), so a given distance starts with u_s = -1 only; fixed end points start the
+    shoulder in the sense of its travel. The caller stretches all times by
+    sqrt((4/3 + mu) / (7/3) / max(us_max, ue_max)).
     """
+    counts = ((1, 1), (2, 1), (3, 1), (1, 3))
     if kind == "distance":
         if D is None:
             raise ValueError("D is required for kind='distance'")
-        tfs = min(max(2.0 * math.sqrt(max(D, 1e-3) / 1.2), 0.5), 3.0)
-        tfl = 2.9
-        starts = []
-        for the0 in (0.2, -0.2):
-            starts.append(
-                {
-                    "name": f"short(the0={the0:+.1f})",
-                    "tf": tfs,
-                    "theta_e0": the0,
-                    "ts": [tfs / 2],
-                    "te": [tfs / 3],
-                    "us0": 1.0,
-                    "ue0": -1.0,
-                }
-            )
-        for name, a in (("spread", 0.18), ("mid", 0.28), ("close", 0.39)):
-            starts.append(
-                {
-                    "name": f"long({name})",
-                    "tf": tfl,
-                    "theta_e0": -0.2,
-                    "ts": [a * tfl, 0.5 * tfl, (1.0 - a) * tfl],
-                    "te": [0.5 * tfl],
-                    "us0": -1.0,
-                    "ue0": 1.0,
-                }
-            )
-        return starts
-    if kind == "endpoints":
+        tf0 = _tf_scale(D)
+        variants = [(-1.0, ue0, the0) for ue0 in (1.0, -1.0) for the0 in (0.2, -0.2)]
+    elif kind == "endpoints":
         if theta0 is None or thetaf is None:
             raise ValueError("theta0 and thetaf are required for kind='endpoints'")
         dths = float(thetaf[0]) - float(theta0[0])
         dthe = float(thetaf[1]) - float(theta0[1])
+        tf0 = _tf_scale(max(abs(dths), abs(dths + dthe), abs(dthe)))
         ss = 1.0 if dths >= 0 else -1.0
-        # the elbow torque drives the outer link: absolute travel dths + dthe
-        se = 1.0 if dths + dthe >= 0 else -1.0
-        travel = max(abs(dths), abs(dths + dthe), abs(dthe), 1e-3)
-        tf0 = min(max(2.0 * math.sqrt(travel / 1.2), 0.5), 10.0)
-        return [
+        variants = [(ss, ue0, 0.0) for ue0 in (1.0, -1.0)]
+    else:
+        raise ValueError(f"unknown kind {kind!r}")
+    starts = []
+    for cs, ce in counts:
+        for us0, ue0, the0 in variants:
+            starts.append(
+                {
+                    "name": f"({cs},{ce}) us0={us0:+.0f} ue0={ue0:+.0f} the0={the0:+.1f}",
+                    "tf": tf0,
+                    "theta_e0": the0,
+                    "ts": [tf0 * (k + 1) / (cs + 1) for k in range(cs)],
+                    "te": [tf0 * (k + 1) / (ce + 1) for k in range(ce)],
+                    "us0": us0,
+                    "ue0": ue0,
+                }
+            )
+    return starts
+
+
+BROAD_STARTS = 16  # broad_multistart: random starts
+BROAD_SEED = 20261215  # ... from this fixed seed
+
+
+def broad_starts(
+    kind: str,
+    D: float | None = None,
+    theta0: Sequence[float] | None = None,
+    thetaf: Sequence[float] | None = None,
+    n: int = BROAD_STARTS,
+    seed: int = BROAD_SEED,
+) -> list[dict[str, Any]]:
+    """A broad random multistart (fixed seed): the :func:`default_starts` plus ``n``
+    random bang-bang starts, 1-4 switches per control at uniform random times, random
+    initial signs, tf0 = 2 sqrt(travel) x U(0.8, 2.0), theta_e0 ~ U(-pi, pi). Times for
+    mu = 1 and unit bounds (the caller stretches them)."""
+    base = default_starts(kind, D=D, theta0=theta0, thetaf=thetaf)
+    rng = np.random.default_rng(seed)
+    tf_ref = base[0]["tf"]
+    out = list(base)
+    for i in range(n):
+        tf0 = tf_ref * rng.uniform(0.8, 2.0)
+        cs, ce = rng.integers(1, 5, size=2)
+        out.append(
             {
-                "name": "one-switch",
+                "name": f"random {i}",
                 "tf": tf0,
-                "ts": [tf0 / 2],
-                "te": [tf0 / 2],
-                "us0": ss,
-                "ue0": se,
-            },
-            {
-                "name": "symmetric-3/1",
-                "tf": tf0,
-                "ts": [0.39 * tf0, 0.5 * tf0, 0.61 * tf0],
-                "te": [0.5 * tf0],
-                "us0": ss,
-                "ue0": se,
-            },
-            {
-                "name": "symmetric-3/1(ue-)",
-                "tf": tf0,
-                "ts": [0.39 * tf0, 0.5 * tf0, 0.61 * tf0],
-                "te": [0.5 * tf0],
-                "us0": ss,
-                "ue0": -se,
-            },
-        ]
-    raise ValueError(f"unknown kind {kind!r}")
+                "theta_e0": float(rng.uniform(-math.pi, math.pi)) if kind == "distance" else 0.0,
+                "ts": sorted(rng.uniform(0.0, tf0, size=cs).tolist()),
+                "te": sorted(rng.uniform(0.0, tf0, size=ce).tolist()),
+                "us0": float(rng.choice((-1.0, 1.0))),
+                "ue0": float(rng.choice((-1.0, 1.0))),
+            }
+        )
+    return out
+
+
+def _problem_args(problem) -> tuple[str, dict[str, Any]]:
+    """(kind, arguments) of a :class:`sto.GivenDistance` or :class:`sto.FixedEndpoints`
+    (duck-typed: this module imports nothing from the STO side)."""
+    arm = problem.system
+    common = {"mu": arm.mu, "us_max": arm.us_max, "ue_max": arm.ue_max}
+    if problem.k1:
+        return "distance", {"D": float(problem.D), **common}
+    return "endpoints", {"theta0": problem.theta0, "thetaf": problem.thetaf, **common}
+
+
+def broad_multistart(problem, N: int = DEFAULT_N, n: int = BROAD_STARTS) -> list:
+    """The best result of a broad collocation multistart (:func:`broad_starts`, coarse
+    then refined on ``N`` intervals) for an STO problem object; ``[]`` if none succeeded.
+    The same :func:`solve_given_distance` / :func:`solve_fixed_endpoints` as the
+    cross-check, only with more and random starts."""
+    kind, args = _problem_args(problem)
+    factor = math.sqrt((4.0 / 3.0 + args["mu"]) / (7.0 / 3.0) / max(args["us_max"], args["ue_max"]))
+    if kind == "distance":
+        if args["D"] >= 4.0:
+            return []
+        starts = [_scaled(s, factor) for s in broad_starts(kind, D=args["D"], n=n)]
+        r = solve_given_distance(N=N, starts=starts, **args)
+    else:
+        kw = {"theta0": args["theta0"], "thetaf": args["thetaf"]}
+        starts = [_scaled(s, factor) for s in broad_starts(kind, n=n, **kw)]
+        r = solve_fixed_endpoints(N=N, starts=starts, **args)
+    return [r] if r.success else []
+
+
+def switching_structure(result) -> tuple[tuple[tuple[float, ...], ...], tuple[int, int]]:
+    """Switch times and initial signs of a collocation solution: the sign changes of each
+    control between interval midpoints (linear interpolation; intervals with a control
+    below 1e-6 of its bound are skipped). Returns ((ts, te), (us0, ue0))."""
+    mid = 0.5 * (result.t[1:] + result.t[:-1])
+    prob = result.problem
+    bounds = (prob.get("us_max", 1.0), prob.get("ue_max", 1.0))
+    sw, signs = [], []
+    for i in range(NU):
+        v = result.u[:, i] / bounds[i]
+        idx = np.flatnonzero(np.abs(v) > 1e-6)
+        signs.append(int(np.sign(v[idx[0]])) if len(idx) else 1)
+        cross = []
+        for a, b in zip(idx[:-1], idx[1:], strict=True):
+            if np.sign(v[a]) != np.sign(v[b]):
+                cross.append(float(mid[a] + v[a] / (v[a] - v[b]) * (mid[b] - mid[a])))
+        sw.append(tuple(cross))
+    return (sw[0], sw[1]), (signs[0], signs[1])
 
 
 def _initial_point(

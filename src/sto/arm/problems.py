@@ -100,9 +100,11 @@ class GivenDistance(Problem):
     def rough_tf(self):
         return rough_tf(self)
 
-    def search_starts(self, progress=None, seed=True, templates=True):
-        """The arm's starts (:func:`sto.arm.search.arm_starts`): Seed, templates."""
-        return arm_starts(self, seed=seed, templates=templates, progress=progress)
+    def search_starts(self, progress=None, seed=True, collocation=False):
+        """The arm's starts (:func:`sto.arm.search.arm_starts`): Seed from zero, then the
+        kinematic branches, the structure enumeration and (``collocation``) the
+        collocation multistart."""
+        return arm_starts(self, seed=seed, collocation=collocation, progress=progress)
 
 
 class FixedEndpoints(Problem):
@@ -166,9 +168,11 @@ class FixedEndpoints(Problem):
     def rough_tf(self):
         return rough_tf(self)
 
-    def search_starts(self, progress=None, seed=True, templates=True):
-        """The arm's starts (:func:`sto.arm.search.arm_starts`): Seed, templates."""
-        return arm_starts(self, seed=seed, templates=templates, progress=progress)
+    def search_starts(self, progress=None, seed=True, collocation=False):
+        """The arm's starts (:func:`sto.arm.search.arm_starts`): Seed from zero, then the
+        kinematic branches, the structure enumeration and (``collocation``) the
+        collocation multistart."""
+        return arm_starts(self, seed=seed, collocation=collocation, progress=progress)
 
 
 def stretched_equivalents(problem: GivenDistance) -> list[FixedEndpoints]:

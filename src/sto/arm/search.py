@@ -1,115 +1,178 @@
 """The two-link arm's starts for the no-guess search of :mod:`sto.core.search`.
 
-The paper gets its first guesses from the Seed program (Eqs 31-32) and notes that "many
-local minima are possible" (the narrow symmetric minima are "not easy to find because
-broader local minima exist in which each control has one switch"). The arm's problems
-(:mod:`sto.arm.problems`) therefore hand the core two deterministic families of starts:
+Nothing here is taken from a printed solution: every start comes from a generator that
+knows only the problem (its bounds, mu, D or end points). The generators, cheap first
+(the core runs the later tiers only while its stopping rule,
+:func:`sto.core.search.saturated`, says that more minima may exist):
 
-1. **Seed starts** (:mod:`sto.arm.seed`): the penalised continuous problem solved from
-   zero controls and from a symmetric pattern; the zero crossings of its controls are the
-   switch-time guesses (the paper's procedure). Used when ``seed=True``.
-2. **Structure templates**: the control shapes of Fig. 4 scaled to a rough tf.
+1. **Seed from zero** (Eqs 31-32, the paper's procedure): the penalised continuous
+   problem solved from (nearly) zero controls at tf0 = :func:`sto.arm.seed.default_tf0`;
+   its control zero crossings are the switch-time guess. Covers the broad minima
+   (one switch per control at short D) that the descent from rest falls into.
+2. **Kinematic branches** (:func:`branch_starts`): the Seed from the low-frequency
+   controls of :func:`sto.arm.seed.lowfreq_u0` (first and second cosine modes), the
+   elbow torque in both senses relative to the shoulder, at tf0 and 1.5 tf0. The sense
+   of the elbow decides whether the elbow's net rotation ends near 0 or winds towards
+   +-360 deg; the longer horizon lets the shoulder turn further (past 180 deg at long D).
+   For fixed end points the shoulder takes both senses too (no mirror symmetry).
+3. **Structure enumeration** (:func:`enumeration_starts`): every initial sign pattern x
+   every switch count 1..3 per control (a rest-to-rest maneuver needs at least one
+   switch of each control: the zero-switch structures were never certified and cost
+   seconds each), switches evenly spread over the best tf found so far, theta_e0 =
+   +-0.3 rad.
+4. **Collocation** (:func:`collocation_starts`, only with ``collocation=True``): a broad
+   direct-collocation multistart (:mod:`sto.arm.collocation`, controls not assumed
+   bang-bang); the sign changes of its controls are the structure, STO polishes it and
+   keeps it if it certifies. The most expensive generator (seconds), used by the sweep
+   audit.
 
-The search itself (phases, merging of minima up to the symmetries of
-:mod:`sto.arm.symmetry`) is the generic one of :mod:`sto.core.search`.
+The mirror image of a given-distance start (all signs and theta_e0 negated) is the same
+minimum, so there u_s(0) = -1 only. The search (phases, merging of minima up to the
+symmetries of :mod:`sto.arm.symmetry`) is the generic one of :mod:`sto.core.search`.
 """
 
 from __future__ import annotations
 
 import math
+from collections.abc import Iterator
 
 import numpy as np
 
+from sto.arm.seed import default_tf0, lowfreq_u0
 from sto.arm.seed import seed as run_seed
-from sto.arm.seed import symmetric_u0
 from sto.core.problem import Problem
-from sto.core.search import Start
+from sto.core.search import Start, structure_starts
 
-__all__ = ["arm_starts", "template_starts", "seed_starts", "rough_tf"]
+__all__ = [
+    "arm_starts",
+    "seed_start",
+    "branch_starts",
+    "enumeration_starts",
+    "collocation_starts",
+    "rough_tf",
+]
+
+BRANCH_WAVES = ((1, 1), (2, 1))  # lowfreq_u0 modes (shoulder, elbow) of the branch starts
+BRANCH_TF_SCALES = (1.0, 1.5)  # ... at these multiples of default_tf0
+ENUM_MAX_SWITCHES = 3  # enumeration: 1..3 switches per control
+SEED_ERRORS = (np.linalg.LinAlgError, ValueError, FloatingPointError)
 
 
 def rough_tf(problem: Problem) -> float:
-    """A starting value for tf, fitted by eye to Fig. 4 (mu = 1: tf ~ 1.2 + 0.7 D up to
-    ~3.1) and scaled with the stretched-arm inertia (mu) and the larger torque bound."""
-    arm = problem.system
-    D = max(problem.D, 0.05)
-    inertia = (4.0 / 3.0 + arm.mu) + (1.0 / 3.0 + arm.mu)  # stretched arm, both links
-    scale = math.sqrt(inertia / (5.0 / 3.0 + 2.0) / max(arm.us_max, arm.ue_max))
-    return min(1.2 + 0.7 * D, 3.1) * scale
+    """Time scale of the starts (time units): :func:`sto.arm.seed.default_tf0` (a
+    double-integrator estimate from D and the bounds) stretched by the square root of
+    the shoulder inertia 4/3 + mu relative to mu = 1 (Eqs 1-2: time scales as
+    sqrt(inertia / torque))."""
+    return default_tf0(problem) * math.sqrt((4.0 / 3.0 + problem.system.mu) / (7.0 / 3.0))
 
 
-# name: (shoulder switches, elbow switches) as fractions of tf, and the theta_e0 start
-SHAPES = {
-    "one-switch": ((0.5,), (0.26,), 0.15),
-    "two-shoulder": ((0.21, 0.71), (0.3,), 0.08),
-    "symmetric-spread": ((0.18, 0.5, 0.82), (0.5,), -0.25),
-    "symmetric-mid": ((0.3, 0.5, 0.7), (0.5,), -0.25),
-    "symmetric-bunched": ((0.43, 0.5, 0.57), (0.5,), -0.25),
-    "weak-shoulder": ((0.5,), (0.42, 0.5, 0.58), 0.03),
-    "two-switch-each": ((0.45, 0.95), (0.16, 0.68), 0.1),
-}
-# The mirror image of a start (signs and theta_e0 negated) is redundant, so only
-# u_s(0) = -1 is tried; u_e(0) takes both signs.
-TEMPLATE_SIGNS = ((-1, 1), (-1, -1))
+def _mirror_signs(problem: Problem, signs):
+    """Given distance: u_s(0) = -1 only (the mirror image is the same minimum)."""
+    if problem.k1:
+        return tuple(s for s in signs if s[0] == -1)
+    return tuple(signs)
 
 
-def template_starts(problem: Problem) -> list[Start]:
-    """The structure templates of Fig. 4 scaled to :func:`rough_tf`."""
-    tf0 = rough_tf(problem)
+def _from_seed(problem: Problem, name: str, u0=None, tf0=None, progress=None) -> Start | None:
+    try:
+        r = run_seed(problem, u0=u0, tf0=tf0)
+    except SEED_ERRORS:
+        return None
+    g = r.guess()
+    sw = (tuple(g.ts), tuple(g.te)) if g.switches is None else tuple(map(tuple, g.switches))
+    if not any(sw):
+        return None
+    free = (g.theta_e0,) if problem.k1 and g.theta_e0 is not None else ()
+    signs = ((g.us0, g.ue0),) if g.us0 is not None else None
+    net_e = math.degrees(r.x[-1, 2] - r.x[0, 2])
+    net_s = math.degrees(r.x[-1, 3] - r.x[0, 3])
+    label = f"{name} (shoulder {net_s:+.0f} deg, elbow {net_e:+.0f} deg)"
+    if progress:
+        progress(f"Seed {label}: tf = {r.tf:.4f}, crossings {[len(c) for c in sw]}")
+    return Start(f"seed {label}", sw, float(g.tf), free, signs)
+
+
+def seed_start(problem: Problem, progress=None) -> list[Start]:
+    """Generator 1: the Seed program (Eqs 31-32) from zero controls, the paper's start."""
+    s = _from_seed(problem, "from zero", progress=progress)
+    return [s] if s else []
+
+
+def branch_starts(problem: Problem, progress=None) -> Iterator[Start]:
+    """Generator 2: the Seed from the low-frequency controls of
+    :func:`sto.arm.seed.lowfreq_u0` (modes ``BRANCH_WAVES``), every sign pattern up to
+    the mirror, at ``BRANCH_TF_SCALES`` times :func:`sto.arm.seed.default_tf0`: the
+    kinematic branches (elbow net rotation near 0 or winding, shoulder either way and
+    far). Fixed end points: the first mode only (all four sign patterns). A generator:
+    each Seed runs only when the search draws its start."""
+    N = 100
+    tf0 = default_tf0(problem)
+    bounds = np.asarray(problem.system.bounds, float)
+    signs = _mirror_signs(problem, ((-1, 1), (-1, -1), (1, 1), (1, -1)))
+    waves = BRANCH_WAVES if problem.k1 else BRANCH_WAVES[:1]
+    for scale in BRANCH_TF_SCALES:
+        for w in waves:
+            for sg in signs:
+                u0 = lowfreq_u0(N, w, sg) * bounds
+                name = f"modes {w} signs {sg} tf0 x{scale:g}"
+                s = _from_seed(problem, name, u0, scale * tf0, progress=progress)
+                if s:
+                    yield s
+
+
+ENUM_THETA_E0 = (0.3, -0.3)  # enumeration: theta_e0 starts (rad), off the stretched arm
+
+
+def enumeration_starts(problem: Problem, found) -> list[Start]:
+    """Generator 3: :func:`sto.core.search.structure_starts` with 1..3 switches per
+    control and every sign pattern up to the mirror, spread over the best certified tf
+    of ``found`` (else :func:`rough_tf`), at theta_e0 = +0.3 then -0.3 rad (given
+    distance): off the stretched arm theta_e0 = 0, from which the SQP stalls at long D
+    (mu = 2, D = 3.8: no certified result from theta_e0 = 0)."""
+    tfs = [r.tf for r in found]
+    tf = min(tfs) if tfs else rough_tf(problem)
+    signs = _mirror_signs(problem, ((-1, 1), (-1, -1), (1, 1), (1, -1)))
     out = []
-    for name, (fs, fe, th) in SHAPES.items():
-        sw = (tuple(f * tf0 for f in fs), tuple(f * tf0 for f in fe))
-        free = (th,) if problem.k1 else ()
-        out.append(Start(name, sw, tf0, free, TEMPLATE_SIGNS if problem.k1 else None))
-    if problem.k1 == 0:  # fixed end points: a slower time scale as well
-        out += [
-            Start(
-                f"{s.name} slow",
-                tuple(tuple(1.3 * t for t in v) for v in s.switches),
-                1.3 * tf0,
-                s.free0,
-                None,
-            )
-            for s in out
-        ]
+    for th in ENUM_THETA_E0 if problem.k1 else (None,):
+        free0 = (th,) if th is not None else None
+        out += structure_starts(
+            problem,
+            max_switches=ENUM_MAX_SWITCHES,
+            min_switches=1,
+            tf=tf,
+            free0=free0,
+            signs=signs,
+        )
     return out
 
 
-SEED_STARTS = ("zero", "symmetric")  # Seed from zero controls (the paper) and from the
-# symmetric long-maneuver pattern (sto.arm.seed.symmetric_u0), which the zero start misses
-# at D = 2.7 and 3.0
+def collocation_starts(problem: Problem, N: int = 60, progress=None) -> list[Start]:
+    """Generator 4: the structures of a broad collocation multistart
+    (:func:`sto.arm.collocation.broad_multistart`): the sign changes of each control
+    (interval midpoints) with its tf and theta_e0, one start per distinct local minimum."""
+    from sto.arm.collocation import broad_multistart, switching_structure
 
-
-def seed_starts(problem: Problem, progress=None) -> list[Start]:
-    """Starts from the Seed program (Eqs 31-32): its control zero crossings."""
     out = []
-    for kind in SEED_STARTS:
-        u0 = None
-        if kind == "symmetric":
-            if problem.system.m != 2:
-                continue
-            u0 = symmetric_u0(100) * problem.system.bounds
-        try:
-            r = run_seed(problem, u0=u0, tf0=rough_tf(problem) if u0 is not None else None)
-        except (np.linalg.LinAlgError, ValueError, FloatingPointError):
+    for r in broad_multistart(problem, N=N):
+        sw, signs = switching_structure(r)
+        if not all(sw):
             continue
-        g = r.guess()
-        sw = (tuple(g.ts), tuple(g.te)) if g.switches is None else tuple(map(tuple, g.switches))
-        if not any(sw):
-            continue
-        free = (g.theta_e0,) if problem.k1 and g.theta_e0 is not None else ()
-        signs = ((g.us0, g.ue0),) if g.us0 is not None else None
-        out.append(Start(f"seed-{kind}", sw, float(g.tf), free, signs))
+        free = (r.theta_e0,) if problem.k1 else ()
+        out.append(Start(f"collocation {r.start} tf {r.tf:.5f}", sw, r.tf, free, (signs,)))
         if progress:
-            progress(f"Seed ({kind} start): tf = {r.tf:.4f}, crossings {r.zero_crossings()}")
+            progress(f"collocation {r.start}: tf = {r.tf:.5f}, {[len(v) for v in sw]}")
     return out
 
 
-def arm_starts(problem: Problem, seed: bool = True, templates: bool = True, progress=None):
-    """The arm's starts: Seed starts (``seed``) and structure templates (``templates``)."""
-    out: list[Start] = []
+def arm_starts(problem: Problem, seed: bool = True, collocation: bool = False, progress=None):
+    """The arm's starts for :func:`sto.core.search.global_search`: the Seed from zero
+    (``seed``), then the tiers of the module docstring (kinematic branches,
+    enumeration, and with ``collocation`` the collocation multistart)."""
+    out: list = []
     if seed:
-        out += seed_starts(problem, progress=progress)
-    if templates:
-        out += template_starts(problem)
+        out += seed_start(problem, progress=progress)
+        out.append(lambda found: branch_starts(problem, progress=progress))
+    out.append(lambda found: enumeration_starts(problem, found))
+    if collocation:
+        out.append(lambda found: collocation_starts(problem, progress=progress))
     return out

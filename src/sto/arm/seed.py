@@ -38,7 +38,9 @@ and the zero crossings from the default start (zero controls, theta_e0 = 0, tf0 
 D = 3.9 (the symmetric maneuver, the elbow turning about 380 deg) and for the fixed end
 points (0, 0) -> (135 deg, -360 deg). The Seed is a local method: other starts can end
 in other local minima (at D = 1.4, theta_e0 = -0.5 gives the two-shoulder-switch one,
-tf = 2.180); at D = 2.7-3.0 the winding maneuver needs :func:`symmetric_u0`.
+tf = 2.180); at D = 2.7 the winding maneuver is reached from the low-frequency starts
+of :func:`lowfreq_u0` at a longer tf0 (the no-guess search runs a small family of them,
+:mod:`sto.arm.search`).
 """
 
 from __future__ import annotations
@@ -55,7 +57,7 @@ from sto.core.problem import Problem
 from sto.core.solution import Guess
 from sto.errors import InputError, check_number
 
-__all__ = ["SeedResult", "seed", "METHODS", "default_tf0", "default_u0", "symmetric_u0"]
+__all__ = ["SeedResult", "seed", "METHODS", "default_tf0", "default_u0", "lowfreq_u0"]
 
 METHODS = ("fcnopt", "fast")
 DV_MAX = 0.1  # trust region: largest change of a normalised control per step
@@ -754,20 +756,25 @@ def default_u0(N: int, m: int) -> np.ndarray:
     return EPS_U0 * np.outer(1.0 - 2.0 * tau, signs)
 
 
-def symmetric_u0(N: int, sign: int = 1) -> np.ndarray:
-    """Start for the long symmetric maneuvers of the arm (Figs 8-9, D >= 2.7), (N, 2).
+def lowfreq_u0(N: int, waves, signs) -> np.ndarray:
+    """Low-frequency starting controls, (N, m), in units of the bounds.
 
-    Bang-bang in the pattern of the D = 3.9 optimum, as fractions of tf: u_s = -1, +1,
-    -1, +1 with switches at 0.39, 0.5, 0.61 and u_e = +1, -1 with its switch at 0.5; the
-    elbow turns about 360 deg. ``sign = -1`` gives the mirror image. In units of the
-    bounds (multiply by ``system.bounds`` for ``u0``). From the default start the Seed
-    finds the winding maneuver at D = 3.5 and 3.9 but not at D = 2.7 or 3.0, where
-    this start does (STO tf = 3.089 and 3.027 instead of 3.150 and 3.260).
+    ``v_i(tau) = signs[i] cos(waves[i] pi tau)`` for tau = t / tf at the interval
+    midpoints: ``waves[i] = 1`` accelerates then brakes (one zero crossing at tf / 2),
+    ``waves[i] = 2`` brakes in the middle (crossings at tf / 4 and 3 tf / 4), and so on.
+    A generic family (the first cosine modes, both signs), not fitted to any solution;
+    multiply by ``system.bounds`` for the ``u0`` of :func:`seed`.
+
+    Parameters
+    ----------
+    N : number of control intervals.
+    waves : (m,) positive integers, the half-waves of each control over [0, tf].
+    signs : (m,) +1 or -1, the sign of each control at t = 0.
     """
     tau = (np.arange(N) + 0.5) / N
-    us = np.where(tau < 0.39, -1.0, np.where(tau < 0.5, 1.0, np.where(tau < 0.61, -1.0, 1.0)))
-    ue = np.where(tau < 0.5, 1.0, -1.0)
-    return float(sign) * np.column_stack([us, ue])
+    return np.column_stack(
+        [float(s) * np.cos(int(k) * math.pi * tau) for k, s in zip(waves, signs, strict=True)]
+    )
 
 
 def seed(

@@ -2,8 +2,8 @@
 
 The paper "made runs ... for the full range of distances in steps of D/L = 0.1". Here:
 
-1. **Anchors**: the global search of :mod:`sto.core.search` (Seed + templates) at every
-   ``anchor_step`` in D (default 0.5) and at both ends of the grid; each returns every
+1. **Anchors**: the no-guess search of :mod:`sto.core.search` (starts of :mod:`sto.arm.search`)
+   at every ``anchor_step`` in D (default 0.5) and at both ends of the grid; each returns every
    distinct certified local minimum it met.
 2. **Continuation**: every anchor minimum is followed along the grid in both
    directions, each point warm-started from its neighbour (a few ms a point). A branch
@@ -145,7 +145,7 @@ def sweep(
 
     polish()
     # Bumps: a point whose tf lies above the mean of its neighbours by more than BUMP tf
-    # gets a global search of its own (Seed + templates), then the polish runs again.
+    # gets a no-guess search of its own, then the polish runs again.
     bumps = []
     for k in range(1, len(Ds) - 1):
         b0, b1, b2 = best(Ds[k - 1]), best(Ds[k]), best(Ds[k + 1])

@@ -130,8 +130,9 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument(
         "--start",
         default="zero",
-        choices=("zero", "symmetric"),
-        help="initial controls: zero (the paper) or the symmetric long-maneuver pattern",
+        choices=("zero", "lowfreq"),
+        help="initial controls: zero (the paper) or the first cosine mode of each control "
+        "(u_s from -bound, u_e from +bound; sto.arm.seed.lowfreq_u0)",
     )
     s.add_argument("--out", metavar="FILE", help="write the JSON record to FILE")
     s.add_argument("--quiet", "-q", action="store_true", help="no progress on stderr")
@@ -308,12 +309,12 @@ def write_json(path: str, obj) -> None:
 def cmd_seed(a) -> int:
     import numpy as np
 
-    from sto.arm.seed import seed, symmetric_u0
+    from sto.arm.seed import lowfreq_u0, seed
 
     problem = _problem(a)
     B = check_number("B", a.B, lo=0.0)
     N = int(check_number("N", a.N, lo=10, hi=2000))
-    u0 = symmetric_u0(N) * problem.system.bounds if a.start == "symmetric" else None
+    u0 = lowfreq_u0(N, (1, 1), (-1, 1)) * problem.system.bounds if a.start == "lowfreq" else None
     if not a.quiet:
         print(
             f"[sto seed] {problem!r}: B = {B:g}, N = {N}, {a.method}, start {a.start}",

@@ -2,19 +2,30 @@
 
 The generic part of the no-guess search, for any bang-bang system:
 
-1. **Starts** come from ``problem.search_starts()`` (a hook: the two-link arm adds the
-   Seed program of Eqs 31-32 and its own structures; the default is
-   :func:`structure_starts`, an enumeration of switch counts with evenly spread switches).
+1. **Starts** come from ``problem.search_starts()`` (a hook; the default is
+   :func:`structure_starts`, an enumeration of initial sign patterns x switch counts per
+   control with evenly spread switches). The hook returns a list whose items are
+   :class:`Start` objects (the cheap first tier, all run) and *tiers*: callables
+   ``tier(found) -> iterable of Start`` (``found``: the certified results so far), run in
+   order, each only while :func:`saturated` says more minima may exist.
 2. **Phase 1**: STO on every start and initial sign pattern, no switch insertion.
 3. **Phase 2**: the fastest results that fail only Eq. (21) get switch pairs inserted
    where H_ui has the wrong sign (how singular arcs are approximated).
 4. **Phase 3**: where the best minimum has a singular-arc candidate, a switch pair inside
    it may still lower tf.
 
+Stopping rule. After n local searches (phase-1 solves that certified) have found w
+distinct minima, the Bayesian estimate of the number of minima of Boender & Rinnooy Kan
+(Math. Programming 37, 1987) is w (n - 1) / (n - w - 2); the expensive tiers stop when it
+is below w + 0.5, i.e. when further starts are unlikely to find a new minimum. The
+estimate assumes that starts fall into basins at random; a narrow basin that no start
+reaches is not found (the paper: narrow minima are "not easy to find").
+
 Certified results equal up to the problem's symmetries (compared in its canonical form,
 ``problem.canonical``) are merged, and the fastest is returned with the list of distinct
 local minima. This is a local method run from many starts: its result is a certified
-local minimum, global only as far as the starts reach.
+local minimum (it passes the necessary conditions of Eqs 10-21), global only as far as
+the starts reach.
 """
 
 from __future__ import annotations
@@ -38,7 +49,14 @@ from sto.core.problem import Problem
 from sto.core.simulate import H_MAX, Structure, evaluate, grid_count
 from sto.core.solution import Solution
 
-__all__ = ["global_search", "structure_starts", "Start", "best_result", "to_solution"]
+__all__ = [
+    "global_search",
+    "structure_starts",
+    "saturated",
+    "Start",
+    "best_result",
+    "to_solution",
+]
 
 SAME_TF = 1e-6  # two minima with tf this close (relative) and as many switches are one
 SAME_SINGULAR_TF = 1e-3
@@ -59,27 +77,64 @@ class Start:
     signs: tuple[tuple[int, ...], ...] | None = None  # None: every sign pattern
 
 
-MAX_ENUM_SWITCHES = 2  # structure_starts: switches per control, at most
-ENUM_TF_SCALES = (1.0, 3.0)  # ... tried at these multiples of problem.rough_tf()
+MAX_ENUM_SWITCHES = 3  # structure_starts: switches per control, at most
+ENUM_TF_SCALES = (1.0,)  # ... tried at these multiples of the time scale
+PHASE1_MAXITER = 80  # SLSQP iterations of a phase-1 solve: the certified solves of the
+# enumeration take 15-60 from evenly spread switches, the ones that run to 150 fail
 
 
 def structure_starts(
-    problem: Problem, max_switches: int = MAX_ENUM_SWITCHES, tf_scales=ENUM_TF_SCALES
+    problem: Problem,
+    max_switches: int = MAX_ENUM_SWITCHES,
+    tf_scales=ENUM_TF_SCALES,
+    min_switches: int = 0,
+    tf: float | None = None,
+    free0=None,
+    signs=None,
 ) -> list[Start]:
-    """Every switch count per control from 0 to ``max_switches`` (not all zero), the
-    switches spread evenly over [0, tf], at a few multiples of ``problem.rough_tf()``;
-    every initial sign pattern. Nothing here depends on a known solution."""
+    """Systematic enumeration of bang-bang structures.
+
+    Every switch count per control from ``min_switches`` to ``max_switches`` (not all
+    zero), fewest switches first; the switches of a control with c switches at
+    tf (k + 1) / (c + 1), k = 0..c-1 (evenly spread, no fractions taken from any
+    solution); at ``tf_scales`` times the time scale ``tf`` (default
+    ``problem.rough_tf()``).
+
+    Parameters
+    ----------
+    problem : the problem (its ``system.m`` controls).
+    max_switches, min_switches : bounds of the switch count per control.
+    tf_scales : multiples of ``tf`` tried.
+    tf : time scale, time units (default ``problem.rough_tf()``).
+    free0 : (k1,) free initial states of every start (default ``problem.default_free()``).
+    signs : initial sign patterns (tuples of +-1 per control), default every pattern.
+
+    Returns
+    -------
+    list of :class:`Start`
+    """
     m = problem.system.m
+    tf = problem.rough_tf() if tf is None else float(tf)
+    free = tuple(problem.default_free() if free0 is None else free0)
+    counts_all = [
+        c for c in itertools.product(range(min_switches, max_switches + 1), repeat=m) if any(c)
+    ]
+    counts_all.sort(key=lambda c: (sum(c), c))
     out = []
     for scale in tf_scales:
-        tf = scale * problem.rough_tf()
-        for counts in itertools.product(range(max_switches + 1), repeat=m):
-            if not any(counts):
-                continue
-            sw = tuple(tuple(tf * (k + 1) / (c + 1) for k in range(c)) for c in counts)
-            name = f"structure {counts} at tf {tf:.3g}"
-            out.append(Start(name, sw, tf, tuple(problem.default_free())))
+        t = scale * tf
+        for counts in counts_all:
+            sw = tuple(tuple(t * (k + 1) / (c + 1) for k in range(c)) for c in counts)
+            name = f"structure {counts} at tf {t:.3g}"
+            out.append(Start(name, sw, t, free, tuple(signs) if signs else None))
     return out
+
+
+def saturated(n: int, w: int) -> bool:
+    """The stopping rule of the search (module docstring): True when w distinct minima
+    from n successful local searches leave less than half a minimum unfound by the
+    Boender-Rinnooy Kan estimate w (n - 1) / (n - w - 2)."""
+    return w >= 1 and n > w + 2 and w * (n - 1) / (n - w - 2) < w + 0.5
 
 
 def best_result(results: list[StructureResult]) -> StructureResult:
@@ -197,15 +252,19 @@ def global_search(
         return best
 
     if starts is None:
-        all_starts = problem.search_starts(progress=say if progress else None, **start_options)
-        if all_starts is None:
-            all_starts = structure_starts(problem)
+        items = problem.search_starts(progress=say if progress else None, **start_options)
+        if items is None:
+            items = structure_starts(problem)
     else:
-        all_starts = list(starts)
-    say(f"{problem!r}: {len(all_starts)} starts")
+        items = list(starts)
+    first = [s for s in items if isinstance(s, Start)]
+    tiers = [s for s in items if not isinstance(s, Start)]
+    say(f"{problem!r}: {len(first)} starts and {len(tiers)} tiers")
     minima: list[tuple] = []  # (key, result, start name)
     tried = []
     candidates = []  # bang-bang optimal but for Eq. (21): switch pairs may be missing
+    n_ok = [0]  # phase-1 solves that certified (the n of the stopping rule)
+    all_starts: list[Start] = []
 
     def record(r: StructureResult, name: str) -> None:
         tried.append(r)
@@ -216,20 +275,44 @@ def global_search(
             minima.append((k, r, name))
             say(f"{name}: new minimum tf = {r.tf:.5f} {r.structure.counts}")
 
-    # Phase 1: every start and sign pattern, no switch insertion (fast).
-    for s in all_starts:
+    options = {"maxiter": PHASE1_MAXITER} if method == "newton" else None
+
+    def phase1(s: Start) -> None:
+        all_starts.append(s)
         for sg in s.signs or sign_patterns(problem.system.m):
             st = Structure(sg, tuple(len(v) for v in s.switches), problem.k1)
             z0 = Structure.pack(s.switches, s.free0 or problem.default_free(), s.tf)
             try:
                 r = solve_structure(
-                    problem, st, z0, method=method, tol=tol, h_max=h_max, insert=False
+                    problem,
+                    st,
+                    z0,
+                    method=method,
+                    tol=tol,
+                    h_max=h_max,
+                    insert=False,
+                    options=options,
                 )
             except (np.linalg.LinAlgError, ValueError, FloatingPointError):
                 continue
             record(r, s.name)
+            n_ok[0] += r.certificate.passed
             if r.certificate.failed == ["switching"]:
                 candidates.append((r, s.name))
+
+    # Phase 1: the cheap starts, then the tiers while more minima may exist.
+    for s in first:
+        phase1(s)
+    for tier in tiers:
+        if saturated(n_ok[0], len(minima)):
+            break
+        it = iter(tier([m[1] for m in minima]))  # lazy: a start costs only when drawn
+        while not saturated(n_ok[0], len(minima)):
+            s = next(it, None)
+            if s is None:
+                break
+            phase1(s)
+    say(f"phase 1: {len(all_starts)} starts, {n_ok[0]} certified, {len(minima)} minima")
     # Phase 2: the fastest candidates get switch pairs inserted where H_ui has the wrong
     # sign (this is how the singular arcs of Fig. 7 are approximated).
     best_tf = min((m[1].tf for m in minima), default=np.inf)

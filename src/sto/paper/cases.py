@@ -1,13 +1,19 @@
 """The printed cases of the paper, solved by the chain Seed -> STO (``sto case``).
 
-Each case is solved by the global search of :mod:`sto.core.search` with the Seed guess (the
-output of ``sto seed``) as one more start. The record is the global optimum, except for
-Fig. 11, which the paper presents as a *suboptimal* local minimum beside Fig. 12: there
-the record is the local minimum nearest the printed tf with a structure other than the
-optimum's. Fig. 15's case is not stated in the paper; :mod:`sto.paper.fig15` identifies it
-(both of its trajectories are the certified optima of their end points; the printed
-"conventional" one lacks a short shoulder pulse before tf that certification adds, tf
-3.4513 against the printed 3.45).
+Each case is solved by the global search of :mod:`sto.core.search` from the problem's own
+starts (:mod:`sto.arm.search`), plus two explicitly labelled extra starts: the Seed guess
+(the output of ``sto seed``) and the paper's printed switch times and tf as a *warm start*
+(the paper's own "initial guess" path; its name in ``local_minima`` says "printed"). The
+printed values enter nowhere else in the search: ``sto solve`` without a guess and
+``sto sweep`` never see them, and the record's ``found_without_printed`` says whether
+the search without the printed warm start reaches the same tf.
+
+The record is the best certified minimum, except for Fig. 11, which the paper presents as
+a *suboptimal* local minimum beside Fig. 12: there the record is the fastest certified
+minimum more than 1e-3 slower than the best (another structure). Fig. 15's case is not
+stated in the paper; :mod:`sto.paper.fig15` identifies it (both of its trajectories are
+the certified optima of their end points; the printed "conventional" one lacks a short
+shoulder pulse before tf that certification adds, tf 3.4513 against the printed 3.45).
 """
 
 from __future__ import annotations
@@ -17,7 +23,6 @@ import math
 import sys
 
 from sto.api import solve
-from sto.arm.search import template_starts
 from sto.core.search import Start, global_search
 from sto.core.solution import Guess
 from sto.paper.published import published_case
@@ -42,6 +47,31 @@ def _seed_start(seed_json: str | None) -> list[Start]:
     ]
 
 
+PRINTED_WARM_START = "printed guess (warm start)"
+FOUND_TOL = 1e-6  # relative: the search without printed values found the record's tf
+
+
+def _printed_start(case, problem) -> list[Start]:
+    """The paper's printed switch times and tf, labelled, as the warm start of ``sto
+    case`` (none where the paper prints no switch times, Fig. 3)."""
+    if not (case.ts and case.te) or problem is None:
+        return []
+    free = (case.the0_rad,) if problem.k1 and case.the0_rad is not None else ()
+    if problem.k1 and not free:
+        free = (0.0,)
+    signs = ((-1, 1),) if problem.k1 else None  # the canonical signs the printed values fit
+    return [Start(PRINTED_WARM_START, (case.ts, case.te), case.tf, free, signs)]
+
+
+def _found(own, tf: float) -> bool:
+    """Whether the search without the printed values has a certified minimum at ``tf``
+    (or a faster one)."""
+    tfs = [m["tf"] for m in own.local_minima] + ([own.tf] if own.converged else [])
+    return any(abs(t - tf) <= FOUND_TOL * tf for t in tfs) or (
+        own.converged and own.tf <= tf * (1.0 + FOUND_TOL)
+    )
+
+
 def solve_case(figure: str, seed_json: str | None = None, progress: bool = False) -> dict:
     """Solve printed case ``figure``; the JSON record (``Solution.to_dict`` + extras)."""
     case = published_case(figure)
@@ -54,13 +84,34 @@ def solve_case(figure: str, seed_json: str | None = None, progress: bool = False
         problem = opt if figure == "15opt" else conv
     else:
         problem = case.build_problem()
-    starts = _seed_start(seed_json) + template_starts(problem)
-    sol = global_search(problem, seed=False, starts=starts, progress=progress)
+    # the search without the printed values (Seed json start: the Seed program's output)
+    own = global_search(
+        problem, starts=_seed_start(seed_json) + problem.search_starts(), progress=progress
+    )
+    sol = own
+    printed = _printed_start(case, problem)
+    if printed:  # the labelled warm start, solved on its own and merged
+        warm = global_search(problem, starts=printed)
+        if warm.converged and (not own.converged or warm.tf < own.tf - FOUND_TOL * own.tf):
+            warm.local_minima = sorted(own.local_minima + warm.local_minima, key=lambda m: m["tf"])
+            sol = warm
+        else:
+            sol.local_minima = sorted(
+                own.local_minima
+                + [
+                    m
+                    for m in warm.local_minima
+                    if all(abs(m["tf"] - o["tf"]) > FOUND_TOL * o["tf"] for o in own.local_minima)
+                ],
+                key=lambda m: m["tf"],
+            )
+    tf_no_guess = own.tf if own.converged else None
     chosen = "global optimum"
     if "suboptimal" in case.note and sol.local_minima:
+        # the printed suboptimal minimum: the fastest one with another structure
         others = [m for m in sol.local_minima if m["tf"] > sol.tf + 1e-3]
         if others:
-            m = min(others, key=lambda m: abs(m["tf"] - case.tf))
+            m = min(others, key=lambda m: m["tf"])
             local = solve(problem, Guess.from_record(m))
             local.local_minima = sol.local_minima
             sol, chosen = local, "local minimum nearest the printed tf (printed: suboptimal)"
@@ -71,6 +122,8 @@ def solve_case(figure: str, seed_json: str | None = None, progress: bool = False
             "local_minima": sol.local_minima,
             "chosen": chosen,
             "seed_start": bool(seed_json),
+            "tf_no_guess": tf_no_guess,
+            "found_without_printed": _found(own, sol.tf),
         }
     )
     if progress:
