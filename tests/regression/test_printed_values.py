@@ -70,3 +70,15 @@ def test_printed_row(cases, row):
         for j, (a, b) in enumerate(zip(ours, printed, strict=True)):
             tol = SWITCH_DEVIATIONS.get((fig, control, j), PRINTED_TOL)
             assert a == pytest.approx(b, abs=tol), (control, j)
+
+
+@pytest.mark.parametrize("row", ROWS, ids=[r["figure"] for r in ROWS])
+def test_printed_row_found_without_the_papers_guesses(cases, row):
+    """Issue 9, the second column: the search without the printed values (``sto case``
+    solves it separately from the labelled printed warm start) reaches the record's tf,
+    and so the printed tf."""
+    rec = cases.loc[row["figure"]]
+    assert bool(rec["found_without_printed"]), (rec["tf_no_guess"], rec["tf"])
+    assert rec["tf_no_guess"] <= rec["tf"] * (1 + 1e-6)
+    if "suboptimal" not in row["note"]:
+        assert rec["tf_no_guess"] == pytest.approx(float(row["tf"]), abs=PRINTED_TOL)

@@ -7,9 +7,18 @@ import math
 import pytest
 
 import sto
-from sto.paper.published import published_case
+from sto.paper.published import published_case, published_cases
 
 PRINTED_TOL = 0.01
+
+
+def _problem(figure):
+    if published_case(figure).problem == "unstated":  # Fig. 15: sto.paper.fig15's case
+        from sto.paper.fig15 import fig15_problems
+
+        opt, conv = fig15_problems()
+        return opt if figure == "15opt" else conv
+    return published_case(figure).build_problem()
 
 
 @pytest.fixture(scope="module")
@@ -17,9 +26,11 @@ def searched():
     cache = {}
 
     def get(figure):
-        if figure not in cache:
-            cache[figure] = sto.solve(published_case(figure).build_problem())
-        return cache[figure]
+        p = _problem(figure)
+        key = repr(p)
+        if key not in cache:
+            cache[key] = sto.solve(p)  # no guess: nothing printed reaches the search
+        return cache[key]
 
     return get
 
@@ -56,6 +67,28 @@ def test_no_guess_finds_the_printed_optimum(searched, figure, regime):
     if figure == "14":  # weak shoulder: one shoulder switch, an extra elbow pair
         assert (len(sol.ts), len(sol.te)) == (1, 3)
     assert sol.local_minima and sol.local_minima[0]["tf"] == pytest.approx(sol.tf)
+
+
+@pytest.mark.parametrize("figure", [c.figure for c in published_cases()])
+def test_every_printed_case_found_without_the_papers_guesses(searched, figure):
+    """Every row of published_values.csv, solved with no guess, reaches its printed tf
+    (Fig. 11, the printed suboptimal minimum, among the distinct minima)."""
+    case = published_case(figure)
+    sol = searched(figure)
+    assert sol.converged, sol.status
+    tfs = [m["tf"] for m in sol.local_minima]
+    if "suboptimal" in case.note:
+        assert any(abs(t - case.tf) <= PRINTED_TOL for t in tfs[1:]), tfs
+    else:
+        assert sol.tf == pytest.approx(case.tf, abs=PRINTED_TOL)
+
+
+def test_fig12_five_switch_minimum_without_a_guess(searched):
+    """mu = 2, D = 3.8: the best minimum is the five-switch one collocation also finds
+    (3.567549), not the three-switch 3.567775."""
+    sol = searched("12")
+    assert sol.tf == pytest.approx(3.567549, abs=2e-6)
+    assert (len(sol.ts), len(sol.te)) == (5, 1)
 
 
 def test_fig11_found_beside_fig12(searched):

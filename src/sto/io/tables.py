@@ -125,8 +125,19 @@ _PRINTED_FIELDS = [
     pa.field("printed_note", pa.string()),
 ]
 
+#: `sto case`: the search without the printed values (issue 9); null in older records
+_NO_GUESS_FIELDS = [
+    pa.field("tf_no_guess", pa.float64()),  # best certified tf without the printed start
+    pa.field("found_without_printed", pa.bool_()),  # ... reaches the record's tf
+]
+
 CASES_SCHEMA = pa.schema(
-    [pa.field("figure", pa.string(), nullable=False), *_SOLUTION_FIELDS, *_PRINTED_FIELDS]
+    [
+        pa.field("figure", pa.string(), nullable=False),
+        *_SOLUTION_FIELDS,
+        *_PRINTED_FIELDS,
+        *_NO_GUESS_FIELDS,
+    ]
 )
 SWEEPS_SCHEMA = pa.schema(_SOLUTION_FIELDS)
 HISTORY_SCHEMA = pa.schema(
@@ -364,7 +375,10 @@ def case_rows(records: Iterable[Mapping], published: Mapping | None = None) -> l
         if fig in seen:
             raise InputError(f"{where}: figure", f"duplicates the case of {seen[fig]}", fig)
         seen[fig] = where
-        rows.append({"figure": fig, **validate_record(rec), **_printed_columns(fig, published)})
+        no_guess = {f.name: rec.get(f.name) for f in _NO_GUESS_FIELDS}
+        rows.append(
+            {"figure": fig, **validate_record(rec), **_printed_columns(fig, published), **no_guess}
+        )
     return rows
 
 

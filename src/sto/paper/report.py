@@ -22,6 +22,7 @@ __all__ = [
     "compare_case",
     "check_claims",
     "crosscheck_section",
+    "no_guess_section",
     "explain_crosscheck",
     "ERRATA",
     "CLAIMED_REGIMES",
@@ -650,6 +651,42 @@ def _not_reproduced(cases: pd.DataFrame, tolerance: float) -> list[list[str]]:
     return rows
 
 
+def no_guess_section(cases: pd.DataFrame, tolerance: float) -> list[str]:
+    """Issue 9: every printed case, "found without the paper's guesses": the best tf of
+    the search from the problem's own starts (``tf_no_guess``) against the printed tf.
+    Empty where the cases table predates these columns."""
+    if "tf_no_guess" not in cases or cases["tf_no_guess"].isna().all():
+        return []
+    rows, n_ok = [], 0
+    for _, r in cases.iterrows():
+        found = bool(r.get("found_without_printed"))
+        printed = r.get("tf_printed")
+        ok = found and _present(printed) and abs(float(r["tf"]) - float(printed)) <= tolerance
+        n_ok += ok
+        rows.append(
+            [
+                r["figure"],
+                _num(printed, ".2f"),
+                _num(r["tf_no_guess"], ".6f"),
+                _num(r["tf"], ".6f"),
+                "yes" if found else "**no**",
+            ]
+        )
+    return [
+        "## Found without the paper's guesses",
+        "",
+        "Each case solved again by the no-guess search alone (the problem's own starts: "
+        "Seed, kinematic branches, structure enumeration; `sto.arm.search`), without the "
+        f"printed switch times. {n_ok} of {len(rows)} records are reached within "
+        f"{tolerance:g} of the printed tf this way (Fig. 11: the printed suboptimal minimum, "
+        "among the search's distinct minima). These are certified local minima (the "
+        "necessary conditions of Eqs 10-21 pass); global only as far as the starts reach.",
+        "",
+        _table(["Fig.", "printed tf", "tf no guess (best)", "tf record", "found?"], rows),
+        "",
+    ]
+
+
 def report_markdown(
     cases: pd.DataFrame,
     sweeps: pd.DataFrame,
@@ -738,6 +775,7 @@ def report_markdown(
         _table(["Fig.", "quantity", "printed", "reproduced", "difference", "reproduced?"], rows),
         "",
     ]
+    lines += no_guess_section(cases, tolerance)
     rows = [
         [
             r["figure"],
