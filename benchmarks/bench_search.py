@@ -8,6 +8,12 @@ the same tf accuracy, refining its grid (N = 100, 200, 400, ...) until its tf is
 TF_ACCURACY of the STO optimum (the penalised problem never reaches STO's 1e-8).
 
     python benchmarks/bench_search.py [--repeat 3]
+    python benchmarks/bench_search.py --sweep-points [--every 1]
+
+``--sweep-points``: the no-guess ``sto.solve`` (in process, after a warm-up) at every
+``--every``-th of the 120 points of the three sweeps of config/config.yaml (mu = 1 and 2
+with unit bounds, mu = 1 with us_max = 0.5; D = 0.1 ... 4.0): median and max wall time
+(targets 1 s and 5 s).
 """
 
 from __future__ import annotations
@@ -35,10 +41,43 @@ def median_time(fn, repeat):
     return statistics.median(times), out
 
 
+SWEEP_SETS = ((1.0, 1.0, 1.0), (2.0, 1.0, 1.0), (1.0, 0.5, 1.0))
+
+
+def sweep_points(every: int) -> None:
+    """Median and max of the no-guess solve over the sweep points."""
+    sto.solve(sto.GivenDistance(sto.TwoLinkArm(), 1.0))  # warm-up (numba caches)
+    times, worst = [], (0.0, None)
+    print("| mu | us_max | D | tf | certified | s |")
+    print("|---|---|---|---|---|---|")
+    k = 0
+    for mu, us, ue in SWEEP_SETS:
+        for i in range(1, 41):
+            k += 1
+            if (k - 1) % every:
+                continue
+            D = round(0.1 * i, 9)
+            t0 = time.perf_counter()
+            sol = sto.solve(sto.GivenDistance(sto.TwoLinkArm(mu, us, ue), D))
+            dt = time.perf_counter() - t0
+            times.append(dt)
+            worst = max(worst, (dt, (mu, us, D)))
+            print(f"| {mu:g} | {us:g} | {D:g} | {sol.tf:.6f} | {sol.converged} | {dt:.2f} |")
+    print(
+        f"\n{len(times)} points: median {statistics.median(times):.2f} s, "
+        f"max {worst[0]:.2f} s at (mu, us_max, D) = {worst[1]}"
+    )
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--repeat", type=int, default=3)
+    ap.add_argument("--sweep-points", action="store_true")
+    ap.add_argument("--every", type=int, default=1)
     a = ap.parse_args()
+    if a.sweep_points:
+        sweep_points(a.every)
+        return
     arm = sto.TwoLinkArm()
     print(
         f"# {platform.node()} {platform.machine()}, python {platform.python_version()}, "
