@@ -17,3 +17,6 @@ figures:
 crosscheck:
   N: 100
   sweep_every: 5
+
+sweep_link:  # the every-point collocation audit only in the full run (config/config.yaml)
+  audit_N: 0

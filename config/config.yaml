@@ -47,6 +47,9 @@ sweeps:
 figures:
   dpi: 200
 
+sweep_link:  # continuation across the sweep sets and the cases; collocation audit of every point
+  audit_N: 50
+
 crosscheck:  # every case and every 5th sweep point by direct collocation (sto crosscheck)
   N: 200
   sweep_every: 5

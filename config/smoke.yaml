@@ -17,3 +17,6 @@ figures:
 crosscheck:  # coarse mesh; the first distance of each sweep set
   N: 40
   sweep_every: 3
+
+sweep_link:  # the every-point collocation audit only in the full run (config/config.yaml)
+  audit_N: 0

@@ -1,9 +1,10 @@
-# Minimum tf against the given distance D (Figs 4, 10, 13), one job per sweep set.
+# Minimum tf against the given distance D (Figs 4, 10, 13): one job per sweep set, then
+# one job linking the sets (continuation across parameters, cases, collocation audit).
 
 
 rule sweep:
     output:
-        "results/sweeps/{sweep}.json",
+        "results/sweeps_own/{sweep}.json",
     log:
         "logs/sweep/{sweep}.log",
     params:
@@ -16,3 +17,23 @@ rule sweep:
         "sto sweep --mu {params.s[mu]} --us-max {params.s[us_max]} --ue-max {params.s[ue_max]}"
         " --d-start {params.s[d_start]} --d-stop {params.s[d_stop]} --d-step {params.s[d_step]}"
         " --out {output} 2> {log}"
+
+
+rule sweep_link:
+    input:
+        sweeps=expand("results/sweeps_own/{sweep}.json", sweep=SWEEPS),
+        cases=expand("results/cases/{case}.json", case=CASES),
+    output:
+        sweeps=expand("results/sweeps/{sweep}.json", sweep=SWEEPS),
+        summary="results/sweep_link.json",
+    log:
+        "logs/sweep_link.log",
+    params:
+        audit_N=config["sweep_link"]["audit_N"],
+    threads: 1
+    resources:
+        mem_mb=2000,
+        runtime=60,
+    shell:
+        "sto sweep-link --in {input.sweeps} --cases {input.cases} --out {output.sweeps}"
+        " --audit-N {params.audit_N} --summary {output.summary} 2> {log}"

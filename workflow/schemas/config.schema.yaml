@@ -144,6 +144,25 @@ properties:
         maximum: 2000
         default: 200
         description: Resolution of the PNG figures, dots per inch (the PDF is vector).
+  sweep_link:
+    type: object
+    additionalProperties: false
+    default: {}
+    description: >
+      Options of the sweep_link rule (sto sweep-link, sto.arm.sweep.link): every sweep point
+      becomes the best of its own sweep, the continuation from the other sets at the same D
+      (a homotopy in mu, us_max, ue_max), the cases at its parameters and polish passes
+      along D; optionally audited by a collocation multistart at every point.
+    properties:
+      audit_N:
+        type: integer
+        minimum: 0
+        maximum: 2000
+        default: 0
+        description: >
+          Mesh intervals of the every-point collocation audit (sto.arm.collocation,
+          broad_multistart); 0 skips the audit. Where collocation is lower than the point by
+          more than its mesh error |tf_N - tf_N/2| + 1e-3, STO restarts from its structure.
   crosscheck:
     type: object
     additionalProperties: false

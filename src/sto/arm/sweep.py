@@ -198,3 +198,177 @@ def stderr_progress(prefix: str = "[sto sweep]") -> Callable[[str], None]:
         print(f"{prefix} {msg}", file=sys.stderr, flush=True)
 
     return say
+
+
+# -- linking the sweep sets: continuation across parameters, cases, audit ------------------
+HOMOTOPY_STEPS = 4  # parameter steps of a continuation from one sweep set to another
+LINK_PASSES = 3  # polish passes along D after the linking
+AUDIT_SLACK = 1e-3  # collocation lower by more than its mesh error + this: flagged
+
+
+def certified(rec: dict) -> bool:
+    """Whether a JSON record passed its certificate (``certificate.passed``; records
+    without one: ``converged``)."""
+    cert = rec.get("certificate") or {}
+    return bool(cert.get("passed", rec.get("converged", False)))
+
+
+def _params(rec: dict) -> tuple[float, float, float]:
+    return (float(rec["mu"]), float(rec["us_max"]), float(rec["ue_max"]))
+
+
+def _solve_rec(params, D: float, guess: Guess, method: str = "newton") -> Solution | None:
+    try:
+        sol = solve(GivenDistance(TwoLinkArm(*params), D), guess, method=method)
+    except (np.linalg.LinAlgError, ValueError, FloatingPointError):
+        return None
+    return sol if sol.converged else None
+
+
+def homotopy(src: dict, params, steps: int = HOMOTOPY_STEPS) -> Solution | None:
+    """Continuation of the sweep record ``src`` in the parameters (mu, us_max, ue_max) to
+    ``params`` at the same D: ``steps`` equal steps, each warm-started from the last;
+    None where a step does not certify."""
+    p0 = np.array(_params(src))
+    p1 = np.array(params, float)
+    g = Guess.from_record(src)
+    sol = None
+    for k in range(1, steps + 1):
+        p = tuple(float(v) for v in p0 + (p1 - p0) * k / steps)
+        sol = _solve_rec(p, float(src["D"]), g)
+        if sol is None:
+            return None
+        g = _guess(sol)
+    return sol
+
+
+def _better(new: Solution | None, old: dict) -> bool:
+    if new is None:
+        return False
+    return not certified(old) or new.tf < float(old["tf"]) * (1.0 - SAME_TF)
+
+
+def _polish_set(recs: list[dict], say) -> int:
+    """Passes up and down the D grid of one set, each point warm-started from its
+    neighbour; records replaced in place. Returns the number of improved points."""
+    params = _params(recs[0])
+    total = 0
+    for _ in range(LINK_PASSES):
+        improved = 0
+        for order in (range(1, len(recs)), range(len(recs) - 2, -1, -1)):
+            for k in order:
+                nb = recs[k - 1] if order.step > 0 else recs[k + 1]
+                if not certified(nb) or recs[k]["D"] >= 4.0 or nb["D"] >= 4.0:
+                    continue
+                sol = _solve_rec(params, float(recs[k]["D"]), Guess.from_record(nb))
+                if _better(sol, recs[k]):
+                    recs[k] = _replace(recs[k], sol, f"{nb.get('branch', '')} (link polish)")
+                    improved += 1
+        total += improved
+        if not improved:
+            break
+    say(f"set {params}: link polish improved {total} points")
+    return total
+
+
+def _replace(old: dict, sol: Solution, branch: str) -> dict:
+    rec = record(sol, float(old["D"]), branch)
+    rec["n_candidates"] = int(old.get("n_candidates", 1)) + 1
+    return rec
+
+
+def link(
+    sets: dict[str, list[dict]],
+    cases: list[dict] = (),
+    audit: bool = False,
+    audit_N: int = 50,
+    progress: Callable[[str], None] | None = None,
+) -> tuple[dict[str, list[dict]], dict]:
+    """Sweeps that cannot lose a branch: every point of every set becomes the best of
+
+    - its own sweep (search + continuation from both neighbours, :func:`sweep`);
+    - the continuation (:func:`homotopy`) from every other set's point at the same D
+      (mu = 1 <-> 2, us_max = 1 <-> 0.5: a homotopy in the parameters);
+    - the case records (``sto case``) at the same parameters and D;
+    - then polish passes along D (each point from both neighbours) until none improves;
+    - with ``audit``: a broad collocation multistart at every point
+      (:func:`sto.arm.collocation.broad_multistart`, ``audit_N`` intervals); where it is
+      lower than the point by more than its mesh error (|tf_N - tf_N/2|) + 1e-3, STO is
+      restarted from its switching structure and the better certified result kept.
+
+    Returns the new sets (same order of points) and a summary (counts of points
+    improved by each step; the audit's flagged, improved and unexplained points).
+    """
+    say = progress or (lambda msg: None)
+    out = {name: [dict(r) for r in recs] for name, recs in sets.items()}
+    summary = {"homotopy_improved": 0, "case_improved": 0, "polish_improved": 0}
+    for name, recs in out.items():
+        params = _params(recs[0])
+        for k, rec in enumerate(recs):
+            D = float(rec["D"])
+            if D >= 4.0:
+                continue
+            for other, orecs in sets.items():
+                if other == name:
+                    continue
+                src = next((r for r in orecs if abs(float(r["D"]) - D) < 1e-9), None)
+                if src is None or not certified(src):
+                    continue
+                sol = homotopy(src, params)
+                if _better(sol, recs[k]):
+                    say(f"{name} D = {D:g}: {recs[k]['tf']:.6f} -> {sol.tf:.6f} from {other}")
+                    recs[k] = _replace(recs[k], sol, f"continuation from {other}")
+                    summary["homotopy_improved"] += 1
+            for case in cases:
+                if case.get("problem") != "given_distance" or case.get("D") is None:
+                    continue
+                if _params(case) != params or abs(float(case["D"]) - D) > 1e-9:
+                    continue
+                for m in [case, *(case.get("local_minima") or [])]:
+                    sol = _solve_rec(params, D, Guess.from_record(m))
+                    if _better(sol, recs[k]):
+                        say(f"{name} D = {D:g}: {recs[k]['tf']:.6f} -> {sol.tf:.6f} from case")
+                        recs[k] = _replace(recs[k], sol, f"case {case.get('figure')}")
+                        summary["case_improved"] += 1
+        summary["polish_improved"] += _polish_set(recs, say)
+    if audit:
+        summary["audit"] = _audit(out, audit_N, say)
+    return out, summary
+
+
+def _audit(sets: dict[str, list[dict]], N: int, say) -> dict:
+    """The every-point collocation audit of :func:`link` (records replaced in place)."""
+    from sto.arm.collocation import broad_multistart, mesh_error_estimate, switching_structure
+    from sto.core.search import Start
+
+    flagged, improved, unexplained, n = [], [], [], 0
+    for name, recs in sets.items():
+        params = _params(recs[0])
+        for k, rec in enumerate(recs):
+            D = float(rec["D"])
+            if D >= 4.0:
+                continue
+            n += 1
+            problem = GivenDistance(TwoLinkArm(*params), D)
+            col = broad_multistart(problem, N=N, n=0)
+            if not col:
+                continue
+            err = mesh_error_estimate(col[0], "halving")
+            err = 0.0 if not np.isfinite(err) else float(err)
+            if col[0].tf >= float(rec["tf"]) - err - AUDIT_SLACK:
+                continue
+            point = {"set": name, "D": D, "tf": float(rec["tf"]), "tf_colloc": col[0].tf}
+            flagged.append(point)
+            sw, signs = switching_structure(col[0])
+            start = Start("collocation audit", sw, col[0].tf, (col[0].theta_e0,), (signs,))
+            sol = global_search(problem, starts=[start])
+            if _better(sol if sol.converged else None, rec):
+                recs[k] = _replace(rec, sol, "collocation audit")
+                improved.append({**point, "tf_new": sol.tf})
+                say(f"audit {name} D = {D:g}: {rec['tf']:.6f} -> {sol.tf:.6f}")
+            else:
+                unexplained.append(point)
+                say(f"audit {name} D = {D:g}: collocation {col[0].tf:.6f} < {rec['tf']:.6f}")
+        if improved:
+            _polish_set(recs, say)
+    return {"points": n, "flagged": flagged, "improved": improved, "unexplained": unexplained}

@@ -164,6 +164,21 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--anchor-step", default="0.5", help="global searches every this in D")
     s.add_argument("--out", metavar="FILE", required=True, help="JSON list of records")
     s.add_argument("--quiet", "-q", action="store_true", help="no progress on stderr")
+
+    s = sub.add_parser(
+        "sweep-link",
+        help="link sweep sets: continuation across parameters, cases, collocation audit",
+        description="Each point becomes the best of its own sweep, the continuation from "
+        "every other set at the same D (a homotopy in mu, us_max, ue_max), the case records "
+        "at its parameters, polish passes along D, and (--audit-N > 0) a collocation "
+        "multistart at every point (sto.arm.sweep.link).",
+    )
+    s.add_argument("--in", dest="inputs", nargs="+", required=True, help="sweep JSONs")
+    s.add_argument("--cases", nargs="*", default=[], help="case JSONs (sto case)")
+    s.add_argument("--out", nargs="+", required=True, help="linked JSONs, one per --in")
+    s.add_argument("--audit-N", default="0", help="collocation intervals of the audit, 0: none")
+    s.add_argument("--summary", metavar="FILE", help="JSON summary of the linking and audit")
+    s.add_argument("--quiet", "-q", action="store_true", help="no progress on stderr")
     add_pipeline_parsers(sub)
     return p
 
@@ -401,6 +416,30 @@ def cmd_sweep(a) -> int:
     return 0
 
 
+def cmd_sweep_link(a) -> int:
+    from sto.arm.sweep import link, stderr_progress
+
+    if len(a.inputs) != len(a.out):
+        raise InputError("out", f"needs one file per --in ({len(a.inputs)})", len(a.out))
+    N = int(check_number("audit_N", a.audit_N, lo=0, hi=2000))
+    sets = {}
+    for path in a.inputs:
+        with open(path) as fh:
+            sets[path] = json.load(fh)
+    cases = []
+    for path in a.cases:
+        with open(path) as fh:
+            cases.append(json.load(fh))
+    linked, summary = link(
+        sets, cases, audit=N > 0, audit_N=max(N, 2), progress=None if a.quiet else stderr_progress()
+    )
+    for path, out in zip(a.inputs, a.out, strict=True):
+        write_json(out, linked[path])
+    if a.summary:
+        write_json(a.summary, summary)
+    return 0
+
+
 def main(argv=None) -> int:
     parser = build_parser()
     a = parser.parse_args(argv)
@@ -408,7 +447,13 @@ def main(argv=None) -> int:
         parser.print_help()
         return EXIT_INPUT
     try:
-        handlers = {"solve": cmd_solve, "seed": cmd_seed, "case": cmd_case, "sweep": cmd_sweep}
+        handlers = {
+            "solve": cmd_solve,
+            "seed": cmd_seed,
+            "case": cmd_case,
+            "sweep": cmd_sweep,
+            "sweep-link": cmd_sweep_link,
+        }
         return {**handlers, **PIPELINE_HANDLERS}[a.command](a)
     except InputError as err:
         print(f"sto: error: {err}", file=sys.stderr)
