@@ -2,8 +2,8 @@
 
 Nothing here is taken from a printed solution: every start comes from a generator that
 knows only the problem (its bounds, mu, D or end points). The generators, cheap first
-(the core runs the later tiers only while its stopping rule,
-:func:`sto.core.search.saturated`, says that more minima may exist):
+(order: 1, 3 at theta_e0 = +0.3 in full, then 2, 3 at -0.3 and 4 only while the core's
+stopping rule, :func:`sto.core.search.saturated`, says that more minima may exist):
 
 1. **Seed from zero** (Eqs 31-32, the paper's procedure): the penalised continuous
    problem solved from (nearly) zero controls at tf0 = :func:`sto.arm.seed.default_tf0`;
@@ -123,27 +123,24 @@ def branch_starts(problem: Problem, progress=None) -> Iterator[Start]:
 ENUM_THETA_E0 = (0.3, -0.3)  # enumeration: theta_e0 starts (rad), off the stretched arm
 
 
-def enumeration_starts(problem: Problem, found) -> list[Start]:
+def enumeration_starts(problem: Problem, found, theta_e0: float | None = None) -> list[Start]:
     """Generator 3: :func:`sto.core.search.structure_starts` with 1..3 switches per
     control and every sign pattern up to the mirror, spread over the best certified tf
-    of ``found`` (else :func:`rough_tf`), at theta_e0 = +0.3 then -0.3 rad (given
-    distance): off the stretched arm theta_e0 = 0, from which the SQP stalls at long D
-    (mu = 2, D = 3.8: no certified result from theta_e0 = 0)."""
+    of ``found`` (else :func:`rough_tf`), at ``theta_e0`` (given distance; rad): off the
+    stretched arm theta_e0 = 0, from which the SQP stalls at long D (mu = 2, D = 3.8: no
+    certified result from theta_e0 = 0)."""
     tfs = [r.tf for r in found]
     tf = min(tfs) if tfs else rough_tf(problem)
     signs = _mirror_signs(problem, ((-1, 1), (-1, -1), (1, 1), (1, -1)))
-    out = []
-    for th in ENUM_THETA_E0 if problem.k1 else (None,):
-        free0 = (th,) if th is not None else None
-        out += structure_starts(
-            problem,
-            max_switches=ENUM_MAX_SWITCHES,
-            min_switches=1,
-            tf=tf,
-            free0=free0,
-            signs=signs,
-        )
-    return out
+    free0 = (theta_e0,) if problem.k1 and theta_e0 is not None else None
+    return structure_starts(
+        problem, max_switches=ENUM_MAX_SWITCHES, min_switches=1, tf=tf, free0=free0, signs=signs
+    )
+
+
+def _tier(fn, required: bool = False):
+    fn.required = required
+    return fn
 
 
 def collocation_starts(problem: Problem, N: int = 60, progress=None) -> list[Start]:
@@ -165,14 +162,21 @@ def collocation_starts(problem: Problem, N: int = 60, progress=None) -> list[Sta
 
 
 def arm_starts(problem: Problem, seed: bool = True, collocation: bool = False, progress=None):
-    """The arm's starts for :func:`sto.core.search.global_search`: the Seed from zero
-    (``seed``), then the tiers of the module docstring (kinematic branches,
-    enumeration, and with ``collocation`` the collocation multistart)."""
+    """The arm's starts for :func:`sto.core.search.global_search`, in this order: the
+    Seed from zero (``seed``); the enumeration at theta_e0 = +0.3 (run in full: the Seed
+    starts are correlated, all may fall into one basin, so the stopping rule does not
+    judge them alone); then, while the stopping rule allows, the kinematic branches
+    (``seed``), the enumeration at theta_e0 = -0.3 and (``collocation``) the
+    collocation multistart."""
     out: list = []
+    th = ENUM_THETA_E0
     if seed:
         out += seed_start(problem, progress=progress)
-        out.append(lambda found: branch_starts(problem, progress=progress))
-    out.append(lambda found: enumeration_starts(problem, found))
+    out.append(_tier(lambda found: enumeration_starts(problem, found, th[0]), required=True))
+    if seed:
+        out.append(_tier(lambda found: branch_starts(problem, progress=progress)))
+    if problem.k1:
+        out.append(_tier(lambda found: enumeration_starts(problem, found, th[1])))
     if collocation:
-        out.append(lambda found: collocation_starts(problem, progress=progress))
+        out.append(_tier(lambda found: collocation_starts(problem, progress=progress)))
     return out

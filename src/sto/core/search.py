@@ -304,10 +304,11 @@ def global_search(
     for s in first:
         phase1(s)
     for tier in tiers:
-        if saturated(n_ok[0], len(minima)):
-            break
+        required = getattr(tier, "required", False)
+        if not required and saturated(n_ok[0], len(minima)):
+            continue
         it = iter(tier([m[1] for m in minima]))  # lazy: a start costs only when drawn
-        while not saturated(n_ok[0], len(minima)):
+        while required or not saturated(n_ok[0], len(minima)):
             s = next(it, None)
             if s is None:
                 break
