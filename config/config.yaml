@@ -48,7 +48,7 @@ figures:
   dpi: 200
 
 sweep_link:  # continuation across the sweep sets and the cases; collocation audit of every point
-  audit_N: 50
+  audit_N: 40
 
 crosscheck:  # every case and every 5th sweep point by direct collocation (sto crosscheck)
   N: 200

@@ -201,7 +201,7 @@ def stderr_progress(prefix: str = "[sto sweep]") -> Callable[[str], None]:
 
 
 # -- linking the sweep sets: continuation across parameters, cases, audit ------------------
-HOMOTOPY_STEPS = 4  # parameter steps of a continuation from one sweep set to another
+HOMOTOPY_STEPS = 2  # parameter steps of a continuation from one sweep set to another
 LINK_PASSES = 3  # polish passes along D after the linking
 AUDIT_SLACK = 1e-3  # collocation lower by more than its mesh error + this: flagged
 
