@@ -271,9 +271,15 @@ def global_search(
         if not r.certificate.passed:
             return
         k = _key(r)
-        if not any(_same(k, m[0]) for m in minima):
-            minima.append((k, r, name))
-            say(f"{name}: new minimum tf = {r.tf:.5f} {r.structure.counts}")
+        for i, m in enumerate(minima):
+            if _same(k, m[0]):
+                if r.tf < m[1].tf - SAME_TF * m[1].tf:
+                    # one minimum (e.g. two approximations of a singular arc): keep the faster
+                    minima[i] = (k, r, name)
+                    say(f"{name}: minimum improved to tf = {r.tf:.6f} {r.structure.counts}")
+                return
+        minima.append((k, r, name))
+        say(f"{name}: new minimum tf = {r.tf:.5f} {r.structure.counts}")
 
     options = {"maxiter": PHASE1_MAXITER} if method == "newton" else None
 
