@@ -41,9 +41,11 @@ class _ArmProblem(Problem):
         """A time scale for the search's starts (:func:`sto.arm.search.rough_tf`)."""
         return rough_tf(self)
 
-    def search_starts(self, progress=None, seed=True, templates=True):
-        """The arm's starts (:func:`sto.arm.search.arm_starts`): Seed, templates."""
-        return arm_starts(self, seed=seed, templates=templates, progress=progress)
+    def search_starts(self, progress=None, seed=True, collocation=False):
+        """The arm's starts (:func:`sto.arm.search.arm_starts`): Seed from zero, then the
+        kinematic branches, the structure enumeration and (``collocation``) the
+        collocation multistart."""
+        return arm_starts(self, seed=seed, collocation=collocation, progress=progress)
 
 
 class GivenDistance(_ArmProblem):
