@@ -235,7 +235,7 @@ def cmd_figure(a) -> int:
         fig = plots.TRAJECTORY_FIGURES[a.name](cases, _Histories(a.histories_dir))
     out.parent.mkdir(parents=True, exist_ok=True)
     for path in (out.with_suffix(".png"), out.with_suffix(".pdf")):
-        fig.savefig(path, dpi=dpi)
+        plots.save_figure(fig, path, dpi)
     if not a.quiet:
         print(f"sto figure: {a.name} -> {out.with_suffix('.png')} (+ .pdf)", file=sys.stderr)
     return 0

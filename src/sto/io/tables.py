@@ -18,6 +18,10 @@ The input records are the JSON objects of :meth:`sto.Solution.to_dict` plus ``fi
 ``regime`` and ``local_minima`` where present. Every table carries the package version and
 the config hash in its parquet file metadata (:data:`META_VERSION`, :data:`META_CONFIG`).
 This module and the command line are the only places that read or write files.
+
+No table holds a wall-clock time, and :func:`write_table` fixes every parquet writer option,
+so two runs on the same inputs and library versions give byte-identical files (timings go
+to the job logs and to ``benchmarks/``).
 """
 
 from __future__ import annotations
@@ -109,7 +113,6 @@ _SOLUTION_FIELDS = [
     pa.field("singular_arcs", pa.list_(_SINGULAR_ARC)),
     pa.field("failed", pa.list_(pa.string())),
     pa.field("iterations", pa.int32(), nullable=False),
-    pa.field("seconds", pa.float64(), nullable=False),
     pa.field("method", pa.string()),
     pa.field("message", pa.string()),
     pa.field("canonical_transform", pa.string()),
@@ -172,9 +175,6 @@ CROSSCHECK_SCHEMA = pa.schema(
         pa.field("theta_e0_colloc", pa.float64()),  # rad
         pa.field("N", pa.int32(), nullable=False),
         pa.field("mesh_error", pa.float64()),  # |tf_N - tf_2N|, NaN if the 2N solve failed
-        pa.field("colloc_seconds", pa.float64(), nullable=False),  # both starts
-        pa.field("colloc_seconds_warm", pa.float64(), nullable=False),
-        pa.field("colloc_seconds_multistart", pa.float64(), nullable=False),
         pa.field("colloc_success", pa.bool_(), nullable=False),
         pa.field("colloc_status", pa.string(), nullable=False),
         pa.field("u_s_colloc", pa.list_(pa.float64()), nullable=False),  # N interval values
@@ -301,7 +301,6 @@ def validate_record(record: Mapping) -> dict:
     row["iterations"] = int(
         check_number(f"{where}: iterations", record.get("iterations", 0), lo=0.0)
     )
-    row["seconds"] = check_number(f"{where}: seconds", record.get("seconds", 0.0), lo=0.0)
     for key in ("method", "message", "canonical_transform"):
         row[key] = None if record.get(key) is None else str(record[key])
     minima = []
@@ -488,11 +487,32 @@ def crosscheck_table(rows: list[dict], config: str = "", extra: Mapping | None =
 
 
 # -- I/O ---------------------------------------------------------------------------------------
+#: parquet writer options, fixed so that the bytes depend on the table only
+PARQUET_OPTIONS = {
+    "version": "2.6",
+    "compression": "zstd",
+    "compression_level": 9,
+    "use_dictionary": True,
+    "write_statistics": True,
+    "data_page_version": "1.0",
+}
+
+
 def write_table(table: pa.Table, path: str | Path) -> None:
-    """Write a table as parquet, creating the parent directory."""
+    """Write ``table`` as parquet to ``path``, creating the parent directory.
+
+    Parameters
+    ----------
+    table : pyarrow.Table
+        A table of this module (schema and file metadata included).
+    path : str or pathlib.Path
+        Output file.
+
+    The writer options are :data:`PARQUET_OPTIONS`; the same table gives the same bytes.
+    """
     p = Path(path)
     p.parent.mkdir(parents=True, exist_ok=True)
-    pq.write_table(table, p)
+    pq.write_table(table, p, **PARQUET_OPTIONS)
 
 
 def read_table(path: str | Path, schema: pa.Schema | None = None):

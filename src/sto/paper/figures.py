@@ -44,7 +44,40 @@ __all__ = [
     "fig14",
     "fig15",
     "crosscheck_figure",
+    "save_figure",
+    "SAVE_METADATA",
 ]
+
+#: File metadata that makes a saved figure's bytes a function of its content only: no
+#: creation date in the PDF (matplotlib writes the wall clock otherwise), the same
+#: "Software" entry in every PNG. The PDF's /CreationDate would change on every run.
+SAVE_METADATA = {
+    ".pdf": {"CreationDate": None, "ModDate": None, "Producer": "sto (matplotlib pdf backend)"},
+    ".png": {"Software": "sto (matplotlib agg backend)"},
+}
+
+
+def save_figure(fig, path, dpi: float) -> None:
+    """Save ``fig`` to ``path`` (.png or .pdf) with deterministic bytes.
+
+    Parameters
+    ----------
+    fig : matplotlib.figure.Figure
+        The figure to write.
+    path : str or pathlib.Path
+        Output file; its suffix picks the format and the metadata of :data:`SAVE_METADATA`.
+    dpi : float
+        Resolution of raster output, dots per inch.
+
+    Two runs on the same inputs and library versions give byte-identical files.
+    """
+    from pathlib import Path
+
+    suffix = Path(path).suffix.lower()
+    if suffix not in SAVE_METADATA:
+        raise InputError("--out", "must end in .png or .pdf", str(path))
+    fig.savefig(path, dpi=dpi, metadata=SAVE_METADATA[suffix])
+
 
 # -- the paper's figures, drawn from the pipeline's tables ----------------------------------
 TIME_UNIT = r"$1/\sqrt{T_{max}/mL^2}$"
@@ -734,16 +767,3 @@ TRAJECTORY_FIGURES: dict[str, TrajectoryFigure] = {
 SWEEP_FIGURES: dict[str, SweepFigure] = {"fig04": fig04, "fig10": fig10, "fig13": fig13}
 #: every figure of the paper reproduced, by output name
 PAPER_FIGURES: dict[str, Callable] = dict(sorted({**TRAJECTORY_FIGURES, **SWEEP_FIGURES}.items()))
-#: the cases whose time histories each trajectory figure draws
-FIGURE_CASES: dict[str, tuple[str, ...]] = {
-    "fig03": ("3a", "3b"),
-    "fig05": ("5",),
-    "fig06": ("6",),
-    "fig07": ("7",),
-    "fig08": ("8",),
-    "fig09": ("9",),
-    "fig11": ("11",),
-    "fig12": ("12",),
-    "fig14": ("14",),
-    "fig15": ("15opt", "15conv"),
-}

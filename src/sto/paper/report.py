@@ -746,7 +746,6 @@ def report_markdown(
             r["status"],
             *(_sci(r.get(c)) for c in _CERT_COLUMNS),
             int(r["iterations"]),
-            f"{float(r['seconds']):.2f}",
         ]
         for _, r in cases.iterrows()
     ]
@@ -764,7 +763,6 @@ def report_markdown(
                 "H spread",
                 "max |H|",
                 "iterations",
-                "seconds",
             ],
             rows,
         ),
