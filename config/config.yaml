@@ -1,6 +1,8 @@
 # The paper's full run: every printed trajectory and the three sweeps of Figs 4, 10, 13
 # (D/L = 0.1 to 4.0 in steps of 0.1). Keys: config/README.md; schema:
-# workflow/schemas/config.schema.yaml.
+# workflow/schemas/config.schema.yaml. A case's parameters must be those of the problem
+# `sto case` solves (the packaged printed table; sto.paper.cases.case_problem): a mismatch
+# stops the run before any job, naming the key.
 
 cases:
   fig03a:  # Eq. (35); erratum 3: posed by joint angles, not by the end points of Eq. (33)
@@ -25,7 +27,7 @@ cases:
   fig14: {figure: "14", distance: 3.8, mu: 1, us_max: 0.5, ue_max: 1}
   # Fig. 15: the paper does not state the case; sto.paper.fig15 identifies it (module docstring):
   # mu = 1, bounds 1, stretched start, shoulder to 45 deg; the optimum winds the elbow by
-  # -360 deg, the "conventional" trajectory does not. Keep in step with sto.paper.fig15.CASE.
+  # -360 deg, the "conventional" trajectory does not.
   fig15opt:
     figure: "15opt"
     fixed_endpoints: {theta_s0_deg: 0, theta_e0_deg: 0, theta_s_f_deg: 45, theta_e_f_deg: -360}
@@ -51,5 +53,3 @@ crosscheck:  # every case and every 5th sweep point by direct collocation (sto c
   N: 200
   sweep_every: 5
 
-report:
-  tolerance: 0.01

@@ -125,6 +125,9 @@ def test_report_lists_every_printed_case(smoke):
         ("crosscheck: {sweep_every: 0}\n", "sweep_every"),
         ("crosscheck: {N: 2.5}\n", "N"),
         ("sweeps:\n  mu1_us1: {d_start: 3.0, d_stop: 2.0}\n", "d_stop"),
+        # the config's case must be the problem `sto case` solves (issue 12)
+        ("cases:\n  fig05: {figure: '5', distance: 1.5}\n", "cases.fig05.distance"),
+        ("report: {tolerance: 0.01}\n", "report"),
     ],
 )
 def test_bad_config_stops_before_any_job(tmp_path, yaml, key, snakemake, copy_workflow):

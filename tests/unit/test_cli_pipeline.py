@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import argparse
 import json
+from pathlib import Path
 
 import matplotlib.pyplot as plt
 import pytest
@@ -17,6 +18,8 @@ from sto.paper import figures as plots
 from sto.paper.catalog import FIGURE_NAMES, case_id
 from sto.paper.published import published_cases
 from sto.paper.report import check_claims, compare_case, report_markdown
+
+REPO = Path(__file__).resolve().parents[2]
 
 
 def parse(argv: list[str]) -> argparse.Namespace:
@@ -243,37 +246,51 @@ def test_report_has_every_printed_number(pipeline_tables, tmp_path):
         assert heading in text
     assert "shared/paper/README.md" in text
     assert "`h1`" in text
-    with pytest.raises(InputError, match="--tolerance"):
-        run(
-            [
-                "report",
-                "--cases",
-                str(pipeline_tables / "cases.parquet"),
-                "--sweeps",
-                str(pipeline_tables / "sweeps.parquet"),
-                "--out",
-                str(out),
-                "--tolerance",
-                "0",
-            ]
-        )
 
 
-def test_compare_case_counts_and_differences():
+def test_compare_case_two_precisions_and_fixed_inputs():
     row = {
+        "problem": "given_distance",
         "tf": 3.101,
         "tf_printed": 3.10,
-        "theta_e0": 0.03,
+        "theta_e0": 0.0375,
         "the0_printed": 0.03,
         "ts": [1.1, 2.0, 2.2, 2.4, 2.6, 2.8, 2.9],
         "ts_printed": [1.13, 2.12, 2.32, 2.6, 2.81],
         "te": [0.806],
         "te_printed": [0.81],
     }
-    comp = {c["quantity"]: c for c in compare_case(row, 0.01)}
-    assert comp["tf"]["ok"] and comp["tf"]["difference"] == pytest.approx(0.001)
-    assert comp["n_ts"]["ok"] is False and comp["n_ts"]["difference"] == 2
-    assert comp["te[1]"]["ok"]
+    comp = {c["quantity"]: c for c in compare_case(row)}
+    assert comp["tf"]["rounds"] and comp["tf"]["last_digit"] and comp["tf"]["counted"]
+    assert comp["tf"]["difference"] == pytest.approx(0.001)
+    # 0.0075 off: within one unit of the last printed digit, but it does not round to it
+    the0 = comp["theta_e0 (rad)"]
+    assert the0["last_digit"] and not the0["rounds"] and the0["counted"]
+    assert comp["n_ts"]["rounds"] is False and comp["n_ts"]["difference"] == 2
+    assert comp["te[1]"]["rounds"]
+    # a fixed end point: theta_e0 is an input, shown and not counted
+    fixed = {**row, "problem": "fixed_endpoints", "the0_deg": 0.0, "the0_printed": 0.0}
+    the0 = {c["quantity"]: c for c in compare_case(fixed)}["theta_e0 (rad)"]
+    assert not the0["counted"] and the0["rounds"] is None and the0["note"] == "fixed input"
+
+
+def test_report_counts_neither_fixed_inputs_nor_fig15(pipeline_tables):
+    cases = tables.read_table(pipeline_tables / "cases.parquet")
+    sweeps = tables.read_table(pipeline_tables / "sweeps.parquet")
+    text = report_markdown(cases, sweeps)
+    counted = 0
+    for _, r in cases.iterrows():
+        if r["figure"] in ("15opt", "15conv"):
+            continue
+        counted += sum(c["counted"] for c in compare_case(r))
+    assert f"printed numbers compared (Figs 3a, 3b, 5, 6, 7, 8, 9, 11, 12, 14): {counted};" in text
+    assert "## Fig. 15: an identified case" in text
+    assert "Case identified by fitting these printed values" in text
+    fig15 = text.split("## Fig. 15: an identified case")[1].split("## ")[0]
+    assert "| 15opt | tf |" in fig15 and "| 15conv | tf |" in fig15
+    printed = text.split("## Printed against reproduced values")[1].split("Certificates")[0]
+    assert "| 15opt |" not in printed
+    assert "| 3a | theta_e0 (rad) | 0.0000 | 0.0000 | - | - | - | fixed input |" in printed
 
 
 def test_claims_on_synthetic_sweeps(pipeline_tables):
@@ -282,8 +299,22 @@ def test_claims_on_synthetic_sweeps(pipeline_tables):
     claims = {c["claim"]: c for c in check_claims(sweeps, cases)}
     assert claims["Fig. 10: tf(mu = 2) / tf(mu = 1)"]["verdict"] == "consistent"
     assert claims["Fig. 4: tf decreases along the symmetric regime"]["verdict"] == "consistent"
+    # recomputed by solving both bound pairs from the records' switch times, not written
+    sqrt2 = claims["Halving both bounds raises tf by sqrt(2)"]
+    assert sqrt2["verdict"] == "consistent", sqrt2
+    assert "max |ratio - sqrt(2)|" in sqrt2["reproduced"]
     text = report_markdown(cases, sweeps)
-    assert "| 5 | tf | 2.1600 | 2.1600 | +0.0000 | yes |" in text
+    assert "| 5 | tf | 2.1600 | 2.1600 | +0.0000 | yes | yes |  |" in text
+
+
+def test_sqrt2_claim_fails_when_the_identity_fails(pipeline_tables, monkeypatch):
+    from sto.paper import report
+
+    cases = tables.read_table(pipeline_tables / "cases.parquet")
+    sweeps = tables.read_table(pipeline_tables / "sweeps.parquet")
+    monkeypatch.setattr(report, "sqrt2_ratios", lambda c: [("5", 1.5), ("9", 2.0**0.5)])
+    claims = {c["claim"]: c for c in report.check_claims(sweeps, cases)}
+    assert claims["Halving both bounds raises tf by sqrt(2)"]["verdict"] == "**inconsistent**"
 
 
 def test_seed_flags():
@@ -298,7 +329,8 @@ def test_seed_flags():
 
 
 def test_check_config_names_the_key():
-    ok = {"sweeps": {"a": {"d_start": 0.1, "d_stop": 4.0}}, "cases": {"fig05": {"figure": "5"}}}
+    fig05 = {"figure": "5", "distance": 1.4, "mu": 1, "us_max": 1, "ue_max": 1}
+    ok = {"sweeps": {"a": {"d_start": 0.1, "d_stop": 4.0}}, "cases": {"fig05": fig05}}
     cli_pipeline.check_config(ok)
     with pytest.raises(InputError, match=r"sweeps\.a\.d_stop"):
         cli_pipeline.check_config({"sweeps": {"a": {"d_start": 3.0, "d_stop": 2.0}}})
@@ -306,12 +338,47 @@ def test_check_config_names_the_key():
         cli_pipeline.check_config({"cases": {"fig5": {"figure": "5"}}})
 
 
+@pytest.mark.parametrize(
+    ("case", "field"),
+    [
+        ({"figure": "5", "distance": 1.5}, "cases.fig05.distance"),
+        ({"figure": "5", "distance": 1.4, "mu": 2}, "cases.fig05.mu"),
+        ({"figure": "5", "distance": 1.4, "us_max": 0.5}, "cases.fig05.us_max"),
+        (
+            {"figure": "5", "fixed_endpoints": {"theta_s_f_deg": 135, "theta_e_f_deg": 0}},
+            "cases.fig05.fixed_endpoints",
+        ),
+        (
+            {"figure": "3b", "fixed_endpoints": {"theta_s_f_deg": 135, "theta_e_f_deg": 0}},
+            "cases.fig03b.fixed_endpoints.theta_e_f_deg",
+        ),
+        (
+            {"figure": "15opt", "fixed_endpoints": {"theta_s_f_deg": 50, "theta_e_f_deg": -360}},
+            "cases.fig15opt.fixed_endpoints.theta_s_f_deg",
+        ),
+    ],
+)
+def test_config_case_must_be_the_problem_sto_case_solves(case, field):
+    """The config's case parameters feed only the Seed; `sto case` solves the packaged
+    case, so a config that differs is refused, naming the key (issue 12)."""
+    with pytest.raises(InputError) as err:
+        cli_pipeline.check_config({"cases": {case_id(case["figure"]): case}})
+    assert str(err.value).startswith(f"{field}:")
+
+
+def test_the_shipped_configs_pose_the_packaged_cases():
+    import yaml
+
+    for name in ("config.yaml",):
+        config = yaml.safe_load((REPO / "config" / name).read_text())
+        cli_pipeline.check_config(config)
+
+
 def test_wired_into_sto_main(capsys):
     from sto.cli import app as cli
 
     sub = next(a for a in cli.build_parser()._actions if isinstance(a, argparse._SubParsersAction))
-    if "table" not in sub.choices:
-        pytest.skip("sto.cli does not wire sto.cli.pipeline in yet")
+    assert set(cli_pipeline.HANDLERS) <= set(sub.choices)
     assert cli.main(["table", "cases", "--in", "/nonexistent.json", "--out", "x.parquet"]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "/nonexistent.json" in err[0]

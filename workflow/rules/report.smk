@@ -13,12 +13,10 @@ rule report:
         "paper_figures/REPORT.md",
     log:
         "logs/report.log",
-    params:
-        tolerance=config["report"]["tolerance"],
     threads: 1
     resources:
         mem_mb=1000,
         runtime=5,
     shell:
         "sto report --cases {input.cases} --sweeps {input.sweeps}"
-        " --crosscheck {input.crosscheck} --tolerance {params.tolerance} --out {output} 2> {log}"
+        " --crosscheck {input.crosscheck} --out {output} 2> {log}"

@@ -168,16 +168,3 @@ properties:
         description: >
           Cross-check every K-th point of each sweep set (the 1st, (K+1)-th, ...); 1 checks
           every point.
-  report:
-    type: object
-    additionalProperties: false
-    default: {}
-    description: Options of the report rule.
-    properties:
-      tolerance:
-        type: number
-        exclusiveMinimum: 0
-        default: 0.01
-        description: >
-          Largest |reproduced - printed| (time units, rad) counted as reproduced; the paper
-          prints two decimals.

@@ -40,13 +40,13 @@ __all__ = [
     "HANDLERS",
     "seed_flags",
     "check_config",
+    "check_case_config",
     "FIGURE_NAMES",
     "CROSSCHECK_FIGURE",
 ]
 
 HISTORY_TF_TOL = 1e-6  # re-solved tf must equal the recorded tf within this
 DEFAULT_DPI = 200
-DEFAULT_TOLERANCE = 0.01  # printed values have two decimals
 DEFAULT_COLLOC_N = 200
 DEFAULT_SWEEP_EVERY = 5
 _SEED_FLAGS = (("mu", "--mu"), ("us_max", "--us-max"), ("ue_max", "--ue-max"))
@@ -80,8 +80,9 @@ def check_config(config: Mapping) -> None:
     """Checks of a schema-validated workflow config that JSON-Schema cannot express.
 
     Raises :class:`InputError` naming the key: a sweep's ``d_stop`` below its ``d_start``,
-    a case key that is not the file stem of its figure (:func:`sto.io.tables.case_id`), or two
-    cases of one figure.
+    a case key that is not the file stem of its figure (:func:`sto.io.tables.case_id`), two
+    cases of one figure, or a case whose parameters differ from the problem ``sto case``
+    solves (:func:`check_case_config`).
     """
 
     for name, s in config.get("sweeps", {}).items():
@@ -95,6 +96,68 @@ def check_config(config: Mapping) -> None:
         if fig in seen:
             raise InputError(f"cases.{key}.figure", f"duplicates cases.{seen[fig]}", fig)
         seen[fig] = key
+        check_case_config(key, case)
+
+
+#: config key of a case -> key of ``Problem.describe()``; a fixed end point's keys are nested
+_ARM_KEYS = ("mu", "us_max", "ue_max")
+_FIXED_KEYS = (
+    ("theta_s0_deg", "ths0_deg"),
+    ("theta_e0_deg", "the0_deg"),
+    ("theta_s_f_deg", "ths_f_deg"),
+    ("theta_e_f_deg", "the_f_deg"),
+)
+CONFIG_MATCH_TOL = 1e-9  # config numbers against the packaged case (exact decimals)
+
+
+def check_case_config(key: str, case: Mapping) -> None:
+    """The config's case must pose the problem ``sto case`` solves.
+
+    ``sto case FIGURE`` solves the packaged printed case (:func:`sto.paper.cases.case_problem`);
+    the config's parameters feed the Seed guess. A config that differs would silently
+    change nothing but the guess, so it stops the run before any job.
+
+    Parameters
+    ----------
+    key : str
+        The case's key in the config (``fig05``).
+    case : mapping
+        Its entry: ``figure``, ``distance`` or ``fixed_endpoints``, ``mu``, ``us_max``,
+        ``ue_max`` (the schema's defaults filled in).
+
+    Raises
+    ------
+    InputError
+        Naming ``cases.<key>.<field>`` and the packaged value.
+    """
+    from sto.paper.cases import case_problem
+
+    want = case_problem(str(case["figure"])).describe()
+    kind = "fixed_endpoints" if "fixed_endpoints" in case else "given_distance"
+    if kind != want["problem"]:
+        field = "fixed_endpoints" if kind == "fixed_endpoints" else "distance"
+        raise InputError(
+            f"cases.{key}.{field}",
+            f"figure {case['figure']} is a {want['problem']} problem in the packaged table",
+        )
+    pairs = [(f"cases.{key}.{c}", case.get(c, 1.0), want[c]) for c in _ARM_KEYS]
+    if kind == "given_distance":
+        if "distance" not in case:
+            raise InputError(f"cases.{key}", "needs distance or fixed_endpoints")
+        pairs.append((f"cases.{key}.distance", case["distance"], want["D"]))
+    else:
+        fe = case["fixed_endpoints"]
+        pairs += [
+            (f"cases.{key}.fixed_endpoints.{c}", fe.get(c, 0.0), want[d]) for c, d in _FIXED_KEYS
+        ]
+    for field, got, expected in pairs:
+        if abs(float(got) - float(expected)) > CONFIG_MATCH_TOL:
+            raise InputError(
+                field,
+                f"must be {expected:g}, the packaged case that `sto case` solves "
+                f"(figure {case['figure']})",
+                got,
+            )
 
 
 # -- handlers --------------------------------------------------------------------------------
@@ -246,7 +309,6 @@ def cmd_report(a) -> int:
     from sto.io import tables
     from sto.paper.report import report_markdown
 
-    tol = check_number("--tolerance", a.tolerance, lo=0.0, lo_open=True)
     cases = tables.read_table(a.cases, tables.CASES_SCHEMA)
     sweeps = tables.read_table(a.sweeps, tables.SWEEPS_SCHEMA)
     crosscheck = crosscheck_meta = None
@@ -257,7 +319,6 @@ def cmd_report(a) -> int:
         cases,
         sweeps,
         tables.table_metadata(a.cases),
-        tolerance=tol,
         crosscheck=crosscheck,
         crosscheck_meta=crosscheck_meta,
     )
@@ -379,9 +440,4 @@ def add_parsers(sub) -> None:
         "--crosscheck", metavar="PARQUET", help="`sto crosscheck` table: adds its section"
     )
     p.add_argument("--out", required=True, metavar="MD")
-    p.add_argument(
-        "--tolerance",
-        default=str(DEFAULT_TOLERANCE),
-        help=f"largest |reproduced - printed| counted as reproduced ({DEFAULT_TOLERANCE})",
-    )
     p.add_argument("--quiet", "-q", action="store_true", help="no summary on stderr")

@@ -129,7 +129,12 @@ _PRINTED_FIELDS = [
 ]
 
 CASES_SCHEMA = pa.schema(
-    [pa.field("figure", pa.string(), nullable=False), *_SOLUTION_FIELDS, *_PRINTED_FIELDS]
+    [
+        pa.field("figure", pa.string(), nullable=False),
+        *_SOLUTION_FIELDS,
+        pa.field("chosen", pa.string()),  # `sto case`: which minimum the record is, and why
+        *_PRINTED_FIELDS,
+    ]
 )
 SWEEPS_SCHEMA = pa.schema(_SOLUTION_FIELDS)
 HISTORY_SCHEMA = pa.schema(
@@ -363,7 +368,11 @@ def case_rows(records: Iterable[Mapping], published: Mapping | None = None) -> l
         if fig in seen:
             raise InputError(f"{where}: figure", f"duplicates the case of {seen[fig]}", fig)
         seen[fig] = where
-        rows.append({"figure": fig, **validate_record(rec), **_printed_columns(fig, published)})
+        chosen = rec.get("chosen")
+        if chosen is not None and not isinstance(chosen, str):
+            raise InputError(f"{where}: chosen", "must be a string", chosen)
+        row = {"figure": fig, **validate_record(rec), "chosen": chosen}
+        rows.append({**row, **_printed_columns(fig, published)})
     return rows
 
 

@@ -3,11 +3,12 @@
 Each case is solved by the global search of :mod:`sto.core.search` with the Seed guess (the
 output of ``sto seed``) as one more start. The record is the global optimum, except for
 Fig. 11, which the paper presents as a *suboptimal* local minimum beside Fig. 12: there
-the record is the local minimum nearest the printed tf with a structure other than the
-optimum's. Fig. 15's case is not stated in the paper; :mod:`sto.paper.fig15` identifies it
-(both of its trajectories are the certified optima of their end points; the printed
-"conventional" one lacks a short shoulder pulse before tf that certification adds, tf
-3.4513 against the printed 3.45).
+the record is the next-best minimum found, the lowest tf more than :data:`DISTINCT_TF`
+above the optimum (:data:`SUBOPTIMAL_RULE`; the printed tf is not used to choose).
+Fig. 15's case is not stated in the paper; :mod:`sto.paper.fig15` identifies it (both
+its trajectories are the certified optima of their end points; the printed "conventional"
+one lacks a short shoulder pulse before tf that certification adds, tf 3.4513 against the
+printed 3.45). :func:`case_problem` is the problem of each figure.
 """
 
 from __future__ import annotations
@@ -22,7 +23,16 @@ from sto.core.search import Start, global_search
 from sto.core.solution import Guess
 from sto.paper.published import published_case
 
-__all__ = ["solve_case"]
+__all__ = ["solve_case", "case_problem", "SUBOPTIMAL_RULE", "DISTINCT_TF"]
+
+#: minima closer than this in tf are one minimum (a switch pair more or less on a
+#: near-singular arc moves tf by ~1e-4)
+DISTINCT_TF = 1e-3
+#: the rule that picks the record of a case the paper prints as a suboptimal local minimum
+SUBOPTIMAL_RULE = (
+    "next-best local minimum: the lowest tf more than 1e-3 above the optimum found "
+    "(the paper prints this case as a suboptimal local minimum)"
+)
 
 
 def _seed_start(seed_json: str | None) -> list[Start]:
@@ -42,28 +52,44 @@ def _seed_start(seed_json: str | None) -> list[Start]:
     ]
 
 
-def solve_case(figure: str, seed_json: str | None = None, progress: bool = False) -> dict:
-    """Solve printed case ``figure``; the JSON record (``Solution.to_dict`` + extras)."""
+def case_problem(figure: str):
+    """The problem ``sto case FIGURE`` solves.
+
+    Parameters
+    ----------
+    figure : str
+        A figure label of the packaged printed table ("3a", "5", ..., "15opt").
+
+    Returns
+    -------
+    sto.arm.problems.GivenDistance or sto.arm.problems.FixedEndpoints
+        The printed case's problem; for Fig. 15, whose case the paper does not state, the
+        case identified by :mod:`sto.paper.fig15` (stretched start, shoulder to 45 deg, the
+        elbow to -360 deg for the optimum, to 0 deg for the "conventional" trajectory).
+    """
     case = published_case(figure)
     if case.problem == "unstated":
-        # Fig. 15: the case identified by sto.paper.fig15 (stretched start, shoulder to 45 deg,
-        # elbow -360 deg for the optimum, 0 deg for the "conventional" trajectory)
         from sto.paper.fig15 import fig15_problems
 
         opt, conv = fig15_problems()
-        problem = opt if figure == "15opt" else conv
-    else:
-        problem = case.build_problem()
+        return opt if figure == "15opt" else conv
+    return case.build_problem()
+
+
+def solve_case(figure: str, seed_json: str | None = None, progress: bool = False) -> dict:
+    """Solve printed case ``figure``; the JSON record (``Solution.to_dict`` + extras)."""
+    case = published_case(figure)
+    problem = case_problem(figure)
     starts = _seed_start(seed_json) + template_starts(problem)
     sol = global_search(problem, seed=False, starts=starts, progress=progress)
     chosen = "global optimum"
     if "suboptimal" in case.note and sol.local_minima:
-        others = [m for m in sol.local_minima if m["tf"] > sol.tf + 1e-3]
-        if others:
-            m = min(others, key=lambda m: abs(m["tf"] - case.tf))
+        others = [m for m in sol.local_minima if m["tf"] > sol.tf + DISTINCT_TF]
+        if others:  # the printed tf plays no part in the choice
+            m = min(others, key=lambda m: m["tf"])
             local = solve(problem, Guess.from_record(m))
             local.local_minima = sol.local_minima
-            sol, chosen = local, "local minimum nearest the printed tf (printed: suboptimal)"
+            sol, chosen = local, SUBOPTIMAL_RULE
     rec = sol.to_dict()
     rec.update(
         {

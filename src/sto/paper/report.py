@@ -5,8 +5,13 @@ Markdown report: the printed values of every figure against the reproduced ones 
 differences, the qualitative claims of Figs 4, 10 and 13 checked on the sweeps, the errata
 of the printed text, and what is not reproduced and why, with the certificate values; with
 the cross-check table (:mod:`sto.paper.crosscheck`) also every case against direct collocation,
-each discrepancy explained from the data or said to be unexplained. Pure: DataFrames in,
-text out.
+each discrepancy explained from the data or said to be unexplained. DataFrames in, text
+out; the one computation is the sqrt(2) identity of time scaling (:func:`sqrt2_ratios`,
+two warm solves per case), so that no verdict is written by hand.
+
+Printed numbers are judged at two precisions (:data:`ROUNDS_TOL`, :data:`LAST_DIGIT_TOL`);
+fixed inputs are not counted, and Fig. 15, whose case was identified by fitting its printed
+values (:func:`identified_figures`), has its own section outside the reproduced total.
 """
 
 from __future__ import annotations
@@ -23,6 +28,10 @@ __all__ = [
     "check_claims",
     "crosscheck_section",
     "explain_crosscheck",
+    "sqrt2_ratios",
+    "identified_figures",
+    "ROUNDS_TOL",
+    "LAST_DIGIT_TOL",
     "ERRATA",
     "CLAIMED_REGIMES",
 ]
@@ -63,6 +72,12 @@ CLAIMED_REGIMES = (
 MU2_RATIO = 1.20  # "about 20% higher" (Fig. 10)
 US05_RATIO = 1.05  # "only about 5% higher ... up to D = 3.8" (Fig. 13)
 RATIO_SLACK = 0.05  # a ratio within this of the text's counts as consistent
+FIG3_SAVING = 0.26  # "26%": 1 - 2.95 / 3.99 (Fig. 3)
+FIG3_SAVING_SLACK = 0.02
+SQRT2_TOL = 1e-6  # tf is exact to ~1e-9 (RK4 grid); the identity is exact
+ROUNDS_TOL = 0.005  # half a unit of the second printed decimal: rounds to the printed value
+LAST_DIGIT_TOL = 0.01  # one unit of the second printed decimal
+_EPS = 1e-12  # printed decimals are not exact binary numbers
 D_KEY_DECIMALS = 6
 
 SATURATED = 1.0 - 1e-3  # |u| / bound above this: a bang-bang interval of the collocation
@@ -111,67 +126,93 @@ def _table(header: Sequence[str], rows: Sequence[Sequence]) -> str:
 
 
 # -- printed values ----------------------------------------------------------------------------
-def compare_case(row: Mapping, tolerance: float) -> list[dict]:
+def compare_case(row: Mapping, tolerance: float | None = None) -> list[dict]:
     """Printed against reproduced values of one case row.
 
-    One dict per quantity (``tf``, ``theta_e0``, ``ts[j]``, ``te[j]``) with ``printed``,
-    ``reproduced``, ``difference`` (reproduced - printed) and ``ok`` (|difference| <=
-    ``tolerance``; None where nothing is printed). Where the printed and reproduced switch
-    counts differ there is one ``n_ts`` / ``n_te`` row instead of per-switch rows.
-    """
-    out = []
+    Parameters
+    ----------
+    row : mapping
+        One row of the cases table (:data:`sto.io.tables.CASES_SCHEMA`).
+    tolerance : float, optional
+        Ignored; kept for callers of the old single-column form. The two precision
+        columns are fixed by the printed digits (:data:`ROUNDS_TOL`, :data:`LAST_DIGIT_TOL`).
 
-    def add(q, printed, reproduced):
-        diff = None
-        ok = None
-        if _present(printed) and _present(reproduced):
+    Returns
+    -------
+    list of dict
+        One dict per quantity (``tf``, ``theta_e0``, ``ts[j]``, ``te[j]``) with ``printed``,
+        ``reproduced``, ``difference`` (reproduced - printed), ``rounds`` (|difference| <=
+        0.005: the reproduced value rounds to the printed one), ``last_digit`` (|difference|
+        <= 0.01: within one unit of the last printed digit; both None where nothing is
+        compared), ``counted`` (False for fixed inputs and values not printed) and ``note``.
+        Where the printed and reproduced switch counts differ there is one ``n_ts`` /
+        ``n_te`` row (counted, never reproduced) instead of per-switch rows. Fixed end
+        points (Figs 3a, 3b) make theta_e0 an input of the problem, not a result: its row is
+        shown and not counted.
+    """
+    out: list[dict] = []
+
+    def add(q, printed, reproduced, counted=True, note=""):
+        diff = rounds = last = None
+        if counted and _present(printed) and _present(reproduced):
             diff = float(reproduced) - float(printed)
-            ok = abs(diff) <= tolerance
+            rounds = abs(diff) <= ROUNDS_TOL + _EPS
+            last = abs(diff) <= LAST_DIGIT_TOL + _EPS
         out.append(
             {
                 "quantity": q,
                 "printed": printed,
                 "reproduced": reproduced,
                 "difference": diff,
-                "ok": ok,
+                "rounds": rounds,
+                "last_digit": last,
+                "counted": bool(counted and diff is not None),
+                "note": note,
             }
         )
 
-    add("tf", row.get("tf_printed"), row.get("tf"))
+    add("tf", row.get("tf_printed"), row.get("tf"), note=_selection_note(row))
     if _present(row.get("the0_printed")):
-        the0 = row.get("theta_e0")
-        if not _present(the0) and _present(row.get("the0_deg")):  # fixed end points: given
-            the0 = math.radians(float(row["the0_deg"]))
-        add("theta_e0 (rad)", row.get("the0_printed"), the0)
+        if row.get("problem") == "fixed_endpoints":  # Eqs (35)-(36): given, not solved for
+            the0 = math.radians(float(row["the0_deg"])) if _present(row.get("the0_deg")) else None
+            add("theta_e0 (rad)", row.get("the0_printed"), the0, False, "fixed input")
+        else:
+            add("theta_e0 (rad)", row.get("the0_printed"), row.get("theta_e0"))
     for key in ("ts", "te"):
-        printed = row.get(f"{key}_printed")
-        repro = [float(v) for v in row.get(key)]
-        if not _present(printed):
-            out.append(
-                {
-                    "quantity": key,
-                    "printed": None,
-                    "reproduced": repro,
-                    "difference": None,
-                    "ok": None,
-                }
-            )
-            continue
-        printed = [float(v) for v in printed]
-        if len(printed) != len(repro):
-            out.append(
-                {
-                    "quantity": f"n_{key}",
-                    "printed": len(printed),
-                    "reproduced": len(repro),
-                    "difference": len(repro) - len(printed),
-                    "ok": False,
-                }
-            )
-            continue
-        for j, (p, r) in enumerate(zip(printed, repro, strict=True)):
-            add(f"{key}[{j + 1}]", p, r)
+        _compare_switches(add, out, key, row.get(f"{key}_printed"), row.get(key))
     return out
+
+
+def _compare_switches(add, out: list, key: str, printed, reproduced) -> None:
+    repro = [float(v) for v in reproduced]
+    if not _present(printed):
+        add(key, None, repro, False, "not printed")
+        return
+    printed = [float(v) for v in printed]
+    if len(printed) != len(repro):
+        out.append(
+            {
+                "quantity": f"n_{key}",
+                "printed": len(printed),
+                "reproduced": len(repro),
+                "difference": len(repro) - len(printed),
+                "rounds": False,
+                "last_digit": False,
+                "counted": True,
+                "note": "switch counts differ",
+            }
+        )
+        return
+    for j, (p, r) in enumerate(zip(printed, repro, strict=True)):
+        add(f"{key}[{j + 1}]", p, r)
+
+
+def _selection_note(row: Mapping) -> str:
+    """How the record was chosen among the minima found, where it is not the best one."""
+    chosen = row.get("chosen")
+    if _present(chosen) and str(chosen) != "global optimum":
+        return f"selection: {chosen}"
+    return ""
 
 
 def _fmt_value(v) -> str:
@@ -184,6 +225,20 @@ def _fmt_value(v) -> str:
 
 def _verdict(ok) -> str:
     return "-" if ok is None else ("yes" if ok else "**no**")
+
+
+def identified_figures() -> frozenset[str]:
+    """Figures whose case the paper does not state (Fig. 15): identified by fitting their
+    printed values (:mod:`sto.paper.fig15`), so those values cannot count as reproduced.
+
+    Returns
+    -------
+    frozenset of str
+        Figure labels of the packaged printed table with problem ``unstated``.
+    """
+    from sto.paper.published import published_cases
+
+    return frozenset(c.figure for c in published_cases() if c.problem == "unstated")
 
 
 # -- claims on the sweeps ----------------------------------------------------------------------
@@ -225,150 +280,207 @@ def _tf_at(s: pd.DataFrame, D: float):
     return float(sel["tf"].iloc[0]) if len(sel) else None
 
 
-def check_claims(sweeps: pd.DataFrame, cases: pd.DataFrame) -> list[dict]:
-    """The qualitative claims of the text checked on the certified sweep points and cases.
+def _claim(claim: str, text: str, reproduced: str, verdict) -> dict:
+    """One claim; ``verdict`` True/False -> consistent/inconsistent, a str is kept."""
+    if isinstance(verdict, bool | np.bool_):
+        verdict = "consistent" if verdict else "**inconsistent**"
+    return {"claim": claim, "text": text, "reproduced": reproduced, "verdict": verdict}
 
-    One dict per claim: ``claim``, ``text`` (what the paper says), ``reproduced`` and
-    ``verdict`` ("consistent", "**inconsistent**" or "not computed (...)").
-    """
-    out = []
-    certified = sweeps[sweeps["converged"].astype(bool)] if len(sweeps) else sweeps
-    s1 = _set(certified, 1.0, 1.0)
-    s2 = _set(certified, 2.0, 1.0)
-    s3 = _set(certified, 1.0, 0.5)
+
+def _regime_claims(s1: pd.DataFrame) -> list[dict]:
     step = float(np.min(np.diff(s1["D"]))) if len(s1) > 1 else 0.1
-
+    out = []
     for reg, lo, hi, text in CLAIMED_REGIMES:
         inside = s1[(s1["D"] >= lo - 1e-9) & (s1["D"] <= hi + 1e-9)]
         found = s1[s1["regime"] == reg]["D"]
+        claim = f"Fig. 4 regime '{reg}' for D/L {lo:.1f}-{hi:.1f}"
         if inside.empty:
-            verdict = "not computed (no sweep point in this range)"
-            agree = "-"
-        else:
-            k = int((inside["regime"] == reg).sum())
-            agree = f"{k} of {len(inside)} points in range"
-            verdict = "consistent" if k == len(inside) else "**inconsistent**"
+            out.append(
+                _claim(
+                    claim,
+                    text,
+                    f"found at D/L {_ranges(found, step)}; -",
+                    "not computed (no sweep point in this range)",
+                )
+            )
+            continue
+        k = int((inside["regime"] == reg).sum())
+        agree = f"{k} of {len(inside)} points in range"
         out.append(
-            {
-                "claim": f"Fig. 4 regime '{reg}' for D/L {lo:.1f}-{hi:.1f}",
-                "text": text,
-                "reproduced": f"found at D/L {_ranges(found, step)}; {agree}",
-                "verdict": verdict,
-            }
+            _claim(claim, text, f"found at D/L {_ranges(found, step)}; {agree}", k == len(inside))
         )
+    return out
 
+
+def _symmetric_decrease_claim(s1: pd.DataFrame) -> dict:
+    claim, text = (
+        "Fig. 4: tf decreases along the symmetric regime",
+        "3.09 at D/L = 2.7 down to 2.91 at 3.9",
+    )
     t27, t39 = _tf_at(s1, 2.7), _tf_at(s1, 3.9)
     if t27 is None or t39 is None:
-        out.append(
-            {
-                "claim": "Fig. 4: tf decreases along the symmetric regime",
-                "text": "3.09 at D/L = 2.7 down to 2.91 at 3.9",
-                "reproduced": "-",
-                "verdict": "not computed (D/L = 2.7 or 3.9 not in the sweep)",
-            }
-        )
-    else:
-        out.append(
-            {
-                "claim": "Fig. 4: tf decreases along the symmetric regime",
-                "text": "3.09 at D/L = 2.7 down to 2.91 at 3.9",
-                "reproduced": f"{t27:.4f} at 2.7, {t39:.4f} at 3.9",
-                "verdict": "consistent" if t39 < t27 else "**inconsistent**",
-            }
-        )
+        return _claim(claim, text, "-", "not computed (D/L = 2.7 or 3.9 not in the sweep)")
+    return _claim(claim, text, f"{t27:.4f} at 2.7, {t39:.4f} at 3.9", t39 < t27)
 
-    for label, sa, sb, target, text, dmax in (
-        ("Fig. 10: tf(mu = 2) / tf(mu = 1)", s1, s2, MU2_RATIO, "about 20% higher", None),
+
+def _ratio_claims(s1: pd.DataFrame, s2: pd.DataFrame, s3: pd.DataFrame) -> list[dict]:
+    out = []
+    for label, sb, target, text, dmax in (
+        ("Fig. 10: tf(mu = 2) / tf(mu = 1)", s2, MU2_RATIO, "about 20% higher", None),
         (
             "Fig. 13: tf(us = 0.5) / tf(us = 1), D/L <= 3.8",
-            s1,
             s3,
             US05_RATIO,
             "only about 5% higher up to D/L = 3.8",
             3.8,
         ),
     ):
-        r = _ratio(sa, sb) if len(sa) and len(sb) else pd.DataFrame()
+        r = _ratio(s1, sb) if len(s1) and len(sb) else pd.DataFrame()
         if dmax is not None and len(r):
             r = r[r["D"] <= dmax + 1e-9]
         if r.empty:
-            out.append(
-                {
-                    "claim": label,
-                    "text": text,
-                    "reproduced": "-",
-                    "verdict": "not computed (no common D/L)",
-                }
-            )
+            out.append(_claim(label, text, "-", "not computed (no common D/L)"))
             continue
         mean = float(r["ratio"].mean())
-        out.append(
-            {
-                "claim": label,
-                "text": text,
-                "reproduced": f"mean {mean:.3f} (min {r['ratio'].min():.3f}, max "
-                f"{r['ratio'].max():.3f}) over {len(r)} D/L values",
-                "verdict": "consistent"
-                if abs(mean - target) <= RATIO_SLACK
-                else "**inconsistent**",
-            }
+        rep = (
+            f"mean {mean:.3f} (min {r['ratio'].min():.3f}, max {r['ratio'].max():.3f}) "
+            f"over {len(r)} D/L values"
         )
-
+        out.append(_claim(label, text, rep, abs(mean - target) <= RATIO_SLACK))
     r = _ratio(s1, s3) if len(s1) and len(s3) else pd.DataFrame()
     above = r[r["D"] > 3.8 + 1e-9] if len(r) else r
     below = r[r["D"] <= 3.8 + 1e-9] if len(r) else r
+    claim = "Fig. 13: us = 0.5 considerably slower above D/L = 3.8"
+    text = "final times increase considerably above 3.8"
     if above.empty or below.empty:
-        out.append(
-            {
-                "claim": "Fig. 13: us = 0.5 considerably slower above D/L = 3.8",
-                "text": "final times increase considerably above 3.8",
-                "reproduced": "-",
-                "verdict": "not computed (no D/L on both sides of 3.8)",
-            }
-        )
+        out.append(_claim(claim, text, "-", "not computed (no D/L on both sides of 3.8)"))
     else:
-        out.append(
-            {
-                "claim": "Fig. 13: us = 0.5 considerably slower above D/L = 3.8",
-                "text": "final times increase considerably above 3.8",
-                "reproduced": f"ratio {above['ratio'].max():.3f} above 3.8 against mean "
-                f"{below['ratio'].mean():.3f} below",
-                "verdict": "consistent"
-                if above["ratio"].max() > below["ratio"].mean() + RATIO_SLACK
-                else "**inconsistent**",
-            }
+        rep = (
+            f"ratio {above['ratio'].max():.3f} above 3.8 against mean "
+            f"{below['ratio'].mean():.3f} below"
         )
+        out.append(
+            _claim(claim, text, rep, above["ratio"].max() > below["ratio"].mean() + RATIO_SLACK)
+        )
+    return out
 
+
+def _case_claims(cases: pd.DataFrame) -> list[dict]:
+    out = []
     by = {r["figure"]: r for _, r in cases.iterrows()}
     if "3a" in by and "3b" in by:
-        save = 1.0 - by["3b"]["tf"] / by["3a"]["tf"]
+        t3a, t3b = float(by["3a"]["tf"]), float(by["3b"]["tf"])
+        save = 1.0 - t3b / t3a
         out.append(
-            {
-                "claim": "Fig. 3: saving of 3b over 3a",
-                "text": "26% (3.99 against 2.95); about 30% in the summary",
-                "reproduced": f"{100 * save:.1f}% ({by['3a']['tf']:.4f} against "
-                f"{by['3b']['tf']:.4f})",
-                "verdict": "consistent" if abs(save - 0.26) <= 0.02 else "**inconsistent**",
-            }
+            _claim(
+                "Fig. 3: saving of 3b over 3a",
+                "26% (3.99 against 2.95); about 30% in the summary",
+                f"{100 * save:.1f}% ({t3a:.4f} against {t3b:.4f})",
+                abs(save - FIG3_SAVING) <= FIG3_SAVING_SLACK,
+            )
         )
     if "11" in by and "12" in by:
         t11, t12 = float(by["11"]["tf"]), float(by["12"]["tf"])
         out.append(
-            {
-                "claim": "Figs 11-12: two local minima at mu = 2, D/L = 3.8",
-                "text": "Fig. 12 (3.57) slightly faster than Fig. 11 (3.58)",
-                "reproduced": f"Fig. 12 {t12:.4f}, Fig. 11 {t11:.4f}",
-                "verdict": "consistent" if t12 < t11 else "**inconsistent**",
-            }
+            _claim(
+                "Figs 11-12: two local minima at mu = 2, D/L = 3.8",
+                "Fig. 12 (3.57) slightly faster than Fig. 11 (3.58)",
+                f"Fig. 12 {t12:.4f}, Fig. 11 {t11:.4f}",
+                t12 < t11,
+            )
         )
-    out.append(
-        {
-            "claim": "Halving both bounds raises tf by sqrt(2)",
-            "text": "a factor of sqrt(2) (41%)",
-            "reproduced": "exact identity of time scaling (t -> sqrt(2) t); not recomputed",
-            "verdict": "consistent",
-        }
+    return out
+
+
+def sqrt2_ratios(cases: pd.DataFrame) -> list[tuple[str, float | None]]:
+    """tf with both torque bounds halved over tf with the full bounds, solved here.
+
+    Parameters
+    ----------
+    cases : pandas.DataFrame
+        The cases table; its converged given-distance rows outside the singular regime
+        (whose tf depends on the number of switches) are used.
+
+    Returns
+    -------
+    list of (figure, ratio)
+        For each such case: both problems (bounds (us_max, ue_max) and half of them) solved
+        by STO, the first from the record's switch times, the second from them stretched by
+        sqrt(2) (the time scaling applied to the guess; the solver finds both minima), and
+        tf_half / tf_full; None where either solve is not certified.
+    """
+    from sto.api import solve
+    from sto.arm.model import TwoLinkArm
+    from sto.arm.problems import GivenDistance
+    from sto.core.solution import Guess
+
+    out = []
+    for _, r in cases.iterrows():
+        if r["problem"] != "given_distance" or r["regime"] == "singular":
+            continue
+        if not bool(r["converged"]) or not _present(r.get("D")):
+            continue
+        g = Guess.from_record(r)
+        tf = []
+        for scale in (1.0, 0.5):
+            k = 1.0 / math.sqrt(scale)  # t -> t / sqrt(scale) maps the guess, not the answer
+            guess = Guess(
+                ts=[k * t for t in g.ts],
+                te=[k * t for t in g.te],
+                tf=k * g.tf,
+                theta_e0=g.theta_e0,
+                us0=g.us0,
+                ue0=g.ue0,
+            )
+            arm = TwoLinkArm(float(r["mu"]), scale * float(r["us_max"]), scale * float(r["ue_max"]))
+            sol = solve(GivenDistance(arm, float(r["D"])), guess)
+            tf.append(sol.tf if sol.converged else None)
+        ratio = tf[1] / tf[0] if None not in tf else None
+        out.append((str(r["figure"]), ratio))
+    return out
+
+
+def _sqrt2_claim(cases: pd.DataFrame) -> dict:
+    claim, text = "Halving both bounds raises tf by sqrt(2)", "a factor of sqrt(2) (41%)"
+    ratios = sqrt2_ratios(cases)
+    done = [(f, q) for f, q in ratios if q is not None]
+    if not done:
+        return _claim(claim, text, "-", "not computed (no pair of certified solves)")
+    dev = max(abs(q - math.sqrt(2.0)) for _, q in done)
+    rep = (
+        f"tf(bounds / 2) / tf(bounds), both solved here, for Figs "
+        f"{', '.join(f for f, _ in done)}: max |ratio - sqrt(2)| = {dev:.1e}"
     )
+    failed = [f for f, q in ratios if q is None]
+    if failed:
+        rep += f" (Figs {', '.join(failed)}: a solve not certified, left out)"
+    return _claim(claim, text, rep, dev <= SQRT2_TOL)
+
+
+def check_claims(sweeps: pd.DataFrame, cases: pd.DataFrame) -> list[dict]:
+    """The qualitative claims of the text checked on the certified sweep points and cases.
+
+    Parameters
+    ----------
+    sweeps, cases : pandas.DataFrame
+        The sweeps and cases tables (:mod:`sto.io.tables`).
+
+    Returns
+    -------
+    list of dict
+        One dict per claim: ``claim``, ``text`` (what the paper says), ``reproduced`` and
+        ``verdict`` ("consistent", "**inconsistent**" or "not computed (...)"); every
+        verdict is computed, the sqrt(2) identity by solving (:func:`sqrt2_ratios`).
+    """
+    certified = sweeps[sweeps["converged"].astype(bool)] if len(sweeps) else sweeps
+    s1 = _set(certified, 1.0, 1.0)
+    s2 = _set(certified, 2.0, 1.0)
+    s3 = _set(certified, 1.0, 0.5)
+    out = _regime_claims(s1)
+    out.append(_symmetric_decrease_claim(s1))
+    out += _ratio_claims(s1, s2, s3)
+    out += _case_claims(cases)
+    out.append(_sqrt2_claim(cases))
     return out
 
 
@@ -408,7 +520,7 @@ def explain_crosscheck(row: Mapping, others: pd.DataFrame | None = None) -> str:
     diff = float(row["diff"])
     warm = float(row["tf_colloc_warm"]) if _present(row.get("tf_colloc_warm")) else math.nan
     chosen = str(row.get("sto_chosen") or "")
-    if diff > 0 and chosen.startswith("local minimum") and abs(row["tf_sto"] - warm) <= AGREE_TOL:
+    if diff > 0 and "local minimum" in chosen and abs(row["tf_sto"] - warm) <= AGREE_TOL:
         txt = (
             f"by design, the record is the {chosen}; collocation started from it stays in it"
             f" (tf = {warm:.5f}, tf_sto - tf_colloc_warm = "
@@ -492,14 +604,18 @@ _CC_HEADER = [
 ]
 
 
-def crosscheck_section(crosscheck: pd.DataFrame, meta: Mapping[str, str] | None = None) -> list:
-    """Lines of the report's "Cross-check by direct collocation" section."""
-    from sto.paper.crosscheck import AGREE_TOL, FLAG_TOL
+def _bad_rows(df: pd.DataFrame, agree_tol: float) -> pd.DataFrame:
+    return df[
+        ~df["colloc_success"].astype(bool)
+        | df["flag_lower"].astype(bool)
+        | (df["diff"].abs() > agree_tol)
+    ]
 
-    meta = dict(meta or {})
-    Ns = sorted({int(n) for n in crosscheck["N"]}) if len(crosscheck) else []
-    N_txt = ", ".join(map(str, Ns)) or meta.get("N", "?")
-    lines = [
+
+def _crosscheck_intro(N_txt: str, meta: Mapping[str, str]) -> list[str]:
+    from sto.paper.crosscheck import FLAG_TOL
+
+    return [
         "## Cross-check by direct collocation",
         "",
         f"Every case and {_every(meta.get('sweep_every'))} sweep point solved again by direct "
@@ -514,122 +630,294 @@ def crosscheck_section(crosscheck: pd.DataFrame, meta: Mapping[str, str] | None 
         "Figure: [crosscheck.png](crosscheck.png) ([PDF](crosscheck.pdf)).",
         "",
     ]
-    cases = crosscheck[crosscheck["figure"].notna()].copy()
-    cases = cases.iloc[
-        sorted(range(len(cases)), key=lambda i: _figure_key(cases["figure"].iloc[i]))
+
+
+def _crosscheck_cases(cases: pd.DataFrame, crosscheck: pd.DataFrame, N_txt: str) -> list[str]:
+    from sto.paper.crosscheck import AGREE_TOL, FLAG_TOL
+
+    rows = [
+        [r["figure"], _num(r["D"], ".4g"), r["regime"], *_cc_row(r)] for _, r in cases.iterrows()
     ]
+    lines = [_table(["Fig.", "D/L", "regime", *_CC_HEADER], rows), ""]
+    ok = cases[cases["colloc_success"].astype(bool)]
+    bad = _bad_rows(cases, AGREE_TOL)
+    worst_txt = ""
+    if len(ok):
+        worst = ok.loc[ok["diff"].abs().idxmax()]
+        worst_txt = (
+            f" The largest |tf_sto - tf_colloc| is {abs(float(worst['diff'])):.1e} "
+            f"(Fig. {worst['figure']})."
+        )
+    if bad.empty:
+        return lines + [
+            f"**Agreement.** Every printed case agrees: |tf_sto - tf_colloc| <= {AGREE_TOL:g} "
+            f"at N = {N_txt}, and collocation is never lower than STO by more than "
+            f"{FLAG_TOL:g}.{worst_txt}",
+            "",
+        ]
+    lines += [
+        f"**Agreement.** {len(cases) - len(bad)} of {len(cases)} printed cases agree "
+        f"(|tf_sto - tf_colloc| <= {AGREE_TOL:g} at N = {N_txt}, collocation never "
+        f"lower by more than its mesh error + {FLAG_TOL:g}).{worst_txt} The others:",
+        "",
+    ]
+    lines += [
+        f"- Fig. {r['figure']} (tf_sto - tf_colloc = {float(r['diff']):+.1e}"
+        f"{', flagged' if bool(r['flag_lower']) else ''}): "
+        f"{explain_crosscheck(r, crosscheck)}."
+        for _, r in bad.iterrows()
+    ]
+    return lines + [""]
+
+
+def _crosscheck_sweeps(sweeps: pd.DataFrame) -> list[str]:
+    from sto.paper.crosscheck import AGREE_TOL
+
+    ok = sweeps[sweeps["colloc_success"].astype(bool)]
+    n_agree = int((ok["diff"].abs() <= AGREE_TOL).sum())
+    n_flag = int(sweeps["flag_lower"].astype(bool).sum())
+    largest = f"; largest |tf_sto - tf_colloc| = {ok['diff'].abs().max():.1e}" if len(ok) else ""
+    rows = [
+        [
+            f"{r['mu']:g}",
+            f"{r['us_max']:g}",
+            f"{r['ue_max']:g}",
+            _num(r["D"], ".2f"),
+            r["regime"],
+            *_cc_row(r),
+        ]
+        for _, r in sweeps.iterrows()
+    ]
+    lines = [
+        f"Sweep points: {len(sweeps)} checked; {n_agree} agree within {AGREE_TOL:g}, "
+        f"{n_flag} flagged, {len(sweeps) - len(ok)} without a converged collocation{largest}.",
+        "",
+        _table(["mu", "us_max", "ue_max", "D/L", "regime", *_CC_HEADER], rows),
+        "",
+    ]
+    bad = _bad_rows(sweeps, AGREE_TOL)
+    lines += [
+        f"- D/L = {float(r['D']):.2f}, mu = {r['mu']:g}, us_max = {r['us_max']:g} "
+        f"(tf_sto - tf_colloc = {float(r['diff']):+.1e}): {explain_crosscheck(r)}."
+        for _, r in bad.iterrows()
+    ]
+    return lines + ([""] if len(bad) else [])
+
+
+def crosscheck_section(crosscheck: pd.DataFrame, meta: Mapping[str, str] | None = None) -> list:
+    """Lines of the report's "Cross-check by direct collocation" section.
+
+    Parameters
+    ----------
+    crosscheck : pandas.DataFrame
+        The table of ``sto crosscheck`` (:data:`sto.io.tables.CROSSCHECK_SCHEMA`).
+    meta : mapping, optional
+        Its file metadata (``N``, ``sweep_every``, ``mesh_error_method``, ``skipped``).
+
+    Returns
+    -------
+    list of str
+        Markdown lines: the method, the cases' table with every disagreement explained
+        (:func:`explain_crosscheck`), the sweep points' table, the records skipped.
+    """
+    meta = dict(meta or {})
+    Ns = sorted({int(n) for n in crosscheck["N"]}) if len(crosscheck) else []
+    N_txt = ", ".join(map(str, Ns)) or meta.get("N", "?")
+    lines = _crosscheck_intro(N_txt, meta)
+    cases = _by_figure(crosscheck[crosscheck["figure"].notna()])
     sweeps = crosscheck[crosscheck["figure"].isna()].sort_values(["mu", "us_max", "ue_max", "D"])
     if len(cases):
-        lines += [
-            _table(
-                ["Fig.", "D/L", "regime", *_CC_HEADER],
-                [
-                    [r["figure"], _num(r["D"], ".4g"), r["regime"], *_cc_row(r)]
-                    for _, r in cases.iterrows()
-                ],
-            ),
-            "",
-        ]
-        ok = cases[cases["colloc_success"].astype(bool)]
-        bad = cases[
-            ~cases["colloc_success"].astype(bool)
-            | cases["flag_lower"].astype(bool)
-            | (cases["diff"].abs() > AGREE_TOL)
-        ]
-        worst = ok.loc[ok["diff"].abs().idxmax()] if len(ok) else None
-        worst_txt = (
-            f" The largest |tf_sto - tf_colloc| is {abs(float(worst['diff'])):.1e} (Fig. "
-            f"{worst['figure']})."
-            if worst is not None
-            else ""
-        )
-        if bad.empty:
-            lines += [
-                f"**Agreement.** Every printed case agrees: |tf_sto - tf_colloc| <= "
-                f"{AGREE_TOL:g} at N = {N_txt}, and collocation is never lower than STO by "
-                f"more than {FLAG_TOL:g}.{worst_txt}",
-                "",
-            ]
-        else:
-            lines += [
-                f"**Agreement.** {len(cases) - len(bad)} of {len(cases)} printed cases agree "
-                f"(|tf_sto - tf_colloc| <= {AGREE_TOL:g} at N = {N_txt}, collocation never "
-                f"lower by more than its mesh error + {FLAG_TOL:g}).{worst_txt} The others:",
-                "",
-            ]
-            lines += [
-                f"- Fig. {r['figure']} (tf_sto - tf_colloc = {float(r['diff']):+.1e}"
-                f"{', flagged' if bool(r['flag_lower']) else ''}): "
-                f"{explain_crosscheck(r, crosscheck)}."
-                for _, r in bad.iterrows()
-            ]
-            lines.append("")
+        lines += _crosscheck_cases(cases, crosscheck, N_txt)
     if len(sweeps):
-        ok = sweeps[sweeps["colloc_success"].astype(bool)]
-        n_agree = int((ok["diff"].abs() <= AGREE_TOL).sum())
-        n_flag = int(sweeps["flag_lower"].astype(bool).sum())
-        n_fail = len(sweeps) - len(ok)
-        lines += [
-            f"Sweep points: {len(sweeps)} checked; {n_agree} agree within {AGREE_TOL:g}, "
-            f"{n_flag} flagged, {n_fail} without a converged collocation"
-            + (f"; largest |tf_sto - tf_colloc| = {ok['diff'].abs().max():.1e}" if len(ok) else "")
-            + ".",
-            "",
-            _table(
-                ["mu", "us_max", "ue_max", "D/L", "regime", *_CC_HEADER],
-                [
-                    [
-                        f"{r['mu']:g}",
-                        f"{r['us_max']:g}",
-                        f"{r['ue_max']:g}",
-                        _num(r["D"], ".2f"),
-                        r["regime"],
-                        *_cc_row(r),
-                    ]
-                    for _, r in sweeps.iterrows()
-                ],
-            ),
-            "",
-        ]
-        bad = sweeps[
-            ~sweeps["colloc_success"].astype(bool)
-            | sweeps["flag_lower"].astype(bool)
-            | (sweeps["diff"].abs() > AGREE_TOL)
-        ]
-        lines += [
-            f"- D/L = {float(r['D']):.2f}, mu = {r['mu']:g}, us_max = {r['us_max']:g} "
-            f"(tf_sto - tf_colloc = {float(r['diff']):+.1e}): {explain_crosscheck(r)}."
-            for _, r in bad.iterrows()
-        ]
-        if len(bad):
-            lines.append("")
+        lines += _crosscheck_sweeps(sweeps)
     if meta.get("skipped"):
         lines += [f"Not cross-checked (no standard problem): {meta['skipped']}.", ""]
     return lines
 
 
-# -- the report --------------------------------------------------------------------------------
-def _not_reproduced(cases: pd.DataFrame, tolerance: float) -> list[list[str]]:
+# -- the report, one function per section --------------------------------------------------
+def _by_figure(df: pd.DataFrame) -> pd.DataFrame:
+    """Rows in the paper's order of figures (3a, 3b, 5, ..., 15opt)."""
+    order = sorted(range(len(df)), key=lambda i: _figure_key(df["figure"].iloc[i]))
+    return df.iloc[order]
+
+
+def _header(meta: Mapping[str, str]) -> list[str]:
+    return [
+        "# Reproduction report: Meier & Bryson (1990)",
+        "",
+        'E.-B. Meier and A. E. Bryson Jr., "Efficient Algorithm for Time-Optimal Control of a '
+        'Two-Link Manipulator", J. Guidance, Control, and Dynamics, 1990.',
+        "",
+        f"Generated by `sto report` (sto {meta.get('sto_version', '?')}, config hash "
+        f"`{meta.get('config_hash', '') or '-'}`); do not edit. Times in "
+        "1/sqrt(Tmax/(m L^2)), D in link lengths, theta_e0 in rad. The paper prints two "
+        "decimals, so every printed number is judged twice: it *rounds to the printed "
+        f"value* when |reproduced - printed| <= {ROUNDS_TOL:g} (half a unit of the last "
+        f"printed digit), and it is *within one unit of the last printed digit* when "
+        f"|reproduced - printed| <= {LAST_DIGIT_TOL:g}. Fixed inputs (theta_e0 = 0 of the "
+        "fixed end points of Figs 3a and 3b) are shown and not counted; Fig. 15 has its own "
+        "section and is not counted either.",
+        "",
+    ]
+
+
+def _count(comparisons: Mapping[str, list[dict]]) -> tuple[int, int, int]:
+    """(compared, rounding, within one unit) over the counted rows."""
+    rows = [c for comp in comparisons.values() for c in comp if c["counted"]]
+    return len(rows), sum(bool(c["rounds"]) for c in rows), sum(bool(c["last_digit"]) for c in rows)
+
+
+def _summary(cases, sweeps, reproduced, identified, crosscheck) -> list[str]:
+    n_cmp, n_round, n_digit = _count(reproduced)
+    f_cmp, f_round, f_digit = _count(identified)
+    n_conv = int(cases["converged"].sum()) if len(cases) else 0
+    s_conv = int(sweeps["converged"].sum()) if len(sweeps) else 0
+    lines = [
+        "## Summary",
+        "",
+        f"- printed trajectories: {len(cases)}; certified optimal (Pontryagin certificate "
+        f"passed): {n_conv}",
+        f"- printed numbers compared (Figs {_fig_list(reproduced)}): {n_cmp}; rounding to the "
+        f"printed value (<= {ROUNDS_TOL:g}): {n_round}; within one unit of the last printed "
+        f"digit (<= {LAST_DIGIT_TOL:g}): {n_digit}",
+    ]
+    if identified:
+        lines.append(
+            f"- Fig. 15 (case identified by fitting its printed values, not counted above): "
+            f"{f_cmp} numbers; rounding: {f_round}; within one unit: {f_digit}"
+        )
+    lines.append(f"- sweep points: {len(sweeps)}; certified: {s_conv}")
+    if crosscheck is not None:
+        n_flag = int(crosscheck["flag_lower"].astype(bool).sum()) if len(crosscheck) else 0
+        n_ok = int(crosscheck["colloc_success"].astype(bool).sum()) if len(crosscheck) else 0
+        lines.append(
+            f"- cross-checked by direct collocation: {len(crosscheck)} records, {n_ok} "
+            f"converged, {n_flag} flagged (collocation lower than STO; see below)"
+        )
+    return lines + [""]
+
+
+def _fig_list(comparisons: Mapping[str, list[dict]]) -> str:
+    return ", ".join(comparisons) or "none"
+
+
+def _comparison_table(comparisons: Mapping[str, list[dict]]) -> str:
+    rows = []
+    for fig, comp in comparisons.items():
+        for c in comp:
+            diff = c["difference"]
+            rows.append(
+                [
+                    fig,
+                    c["quantity"],
+                    _fmt_value(c["printed"]),
+                    _fmt_value(c["reproduced"]),
+                    "-"
+                    if diff is None
+                    else (f"{diff:+d}" if isinstance(diff, int) else f"{diff:+.4f}"),
+                    _verdict(c["rounds"]),
+                    _verdict(c["last_digit"]),
+                    c["note"] or ("" if c["counted"] else "not counted"),
+                ]
+            )
+    header = [
+        "Fig.",
+        "quantity",
+        "printed",
+        "reproduced",
+        "difference",
+        f"rounds to printed (<= {ROUNDS_TOL:g})",
+        f"within one unit (<= {LAST_DIGIT_TOL:g})",
+        "note",
+    ]
+    return _table(header, rows)
+
+
+def _printed_section(reproduced: Mapping[str, list[dict]]) -> list[str]:
+    return ["## Printed against reproduced values", "", _comparison_table(reproduced), ""]
+
+
+def _identified_section(identified: Mapping[str, list[dict]]) -> list[str]:
+    if not identified:
+        return []
+    return [
+        "## Fig. 15: an identified case",
+        "",
+        "The paper does not state Fig. 15's case; `sto.paper.fig15` identified it by fitting "
+        "these printed values. Case identified by fitting these printed values; numbers "
+        "consistent with the identification, not an independent reproduction, so they are "
+        "not counted in the summary's reproduced total.",
+        "",
+        _comparison_table(identified),
+        "",
+    ]
+
+
+def _certificates_section(cases: pd.DataFrame) -> list[str]:
+    rows = [
+        [
+            r["figure"],
+            r["problem"],
+            r["regime"],
+            r["status"],
+            *(_sci(r.get(c)) for c in _CERT_COLUMNS),
+            int(r["iterations"]),
+        ]
+        for _, r in cases.iterrows()
+    ]
+    header = [
+        "Fig.",
+        "problem",
+        "regime",
+        "status",
+        "|Psi|",
+        "Eq. (21) violation",
+        "H spread",
+        "max |H|",
+        "iterations",
+    ]
+    return ["Certificates of the cases (Eqs 15-21):", "", _table(header, rows), ""]
+
+
+def _claims_section(sweeps: pd.DataFrame, cases: pd.DataFrame) -> list[str]:
+    claims = check_claims(sweeps, cases)
+    rows = [[c["claim"], c["text"], c["reproduced"], c["verdict"]] for c in claims]
+    return [
+        "## Qualitative claims (Figs 3, 4, 10-13)",
+        "",
+        _table(["claim", "the paper", "reproduced", "verdict"], rows),
+        "",
+    ]
+
+
+def _errata_section() -> list[str]:
+    lines = [
+        "## Errata of the printed text",
+        "",
+        'From the list in `shared/paper/README.md` ("Known errata of the printed text"); the '
+        "reproduction uses the corrected forms.",
+        "",
+    ]
+    lines += [
+        f"{k}. **{what}.** {text} Where: {where}."
+        for k, (what, text, where) in enumerate(ERRATA, start=1)
+    ]
+    return lines + [""]
+
+
+def _not_reproduced(cases: pd.DataFrame, comparisons: Mapping[str, list[dict]]) -> list[list[str]]:
     rows = []
     for _, r in cases.iterrows():
-        reasons = []
-        if not bool(r["converged"]):
-            reasons.append(f"not certified ({r['status']})")
-        if _present(r.get("tf_printed")) and abs(r["tf"] - r["tf_printed"]) > tolerance:
-            reasons.append(f"tf off by {r['tf'] - r['tf_printed']:+.4f}")
-        for key in ("ts", "te"):
-            p = r.get(f"{key}_printed")
-            if _present(p) and len(p) != len(r[key]):
-                reasons.append(f"{len(r[key])} {key} switches, {len(p)} printed")
-            elif _present(p):
-                off = float(np.max(np.abs(np.asarray(r[key], float) - np.asarray(p, float))))
-                if off > tolerance:
-                    reasons.append(f"{key} off by up to {off:.3f}")
-        if not _present(r.get("tf_printed")) or r["problem"] not in (
-            "given_distance",
-            "fixed_endpoints",
-        ):
-            reasons.append("no printed case to compare")
+        reasons = [] if bool(r["converged"]) else [f"not certified ({r['status']})"]
+        for c in comparisons.get(r["figure"], []):
+            if c["counted"] and not c["last_digit"]:
+                d = c["difference"]
+                reasons.append(
+                    f"{c['quantity']} off by {d:+d}"
+                    if isinstance(d, int)
+                    else f"{c['quantity']} off by {d:+.4f}"
+                )
         if not reasons:
             continue
         arcs = r.get("singular_arcs")
@@ -650,216 +938,115 @@ def _not_reproduced(cases: pd.DataFrame, tolerance: float) -> list[list[str]]:
     return rows
 
 
+def _not_reproduced_section(cases, sweeps, comparisons) -> list[str]:
+    lines = [
+        "## Not reproduced, and why",
+        "",
+        f"Printed numbers more than one unit of the last printed digit ({LAST_DIGIT_TOL:g}) "
+        "away, switch counts that differ, and cases without a passed certificate.",
+        "",
+    ]
+    rows = _not_reproduced(cases, comparisons)
+    if rows:
+        header = [
+            "Fig.",
+            "why",
+            "|Psi|",
+            "Eq. (21) violation",
+            "H spread",
+            "max |H|",
+            "singular-arc candidates",
+            "the paper's note",
+        ]
+        lines += [_table(header, rows), ""]
+    else:
+        lines += ["Every printed case is reproduced and certified.", ""]
+    bad = sweeps[~sweeps["converged"].astype(bool)] if len(sweeps) else sweeps
+    if not len(bad):
+        return lines + ["Every sweep point is certified.", ""]
+    rows = [
+        [
+            f"{r['mu']:g}",
+            f"{r['us_max']:g}",
+            f"{r['ue_max']:g}",
+            f"{r['D']:.2f}",
+            f"{r['tf']:.4f}",
+            r["regime"],
+            r["status"],
+            _sci(r["terminal_residual"]),
+            _sci(r["switching_violation"]),
+            _sci(r.get("hamiltonian_max_abs")),
+        ]
+        for _, r in bad.iterrows()
+    ]
+    header = [
+        "mu",
+        "us_max",
+        "ue_max",
+        "D/L",
+        "tf",
+        "regime",
+        "status",
+        "|Psi|",
+        "Eq. (21) violation",
+        "max |H|",
+    ]
+    return lines + ["Sweep points without a passed certificate:", "", _table(header, rows), ""]
+
+
+def _figures_section() -> list[str]:
+    from sto.paper.catalog import FIGURE_NAMES
+
+    lines = ["## Figures", ""]
+    lines += [f"- [{n}]({n}.png) ([PDF]({n}.pdf))" for n in FIGURE_NAMES]
+    return lines + [""]
+
+
 def report_markdown(
     cases: pd.DataFrame,
     sweeps: pd.DataFrame,
     meta: Mapping[str, str] | None = None,
-    tolerance: float = 0.01,
+    tolerance: float | None = None,
     crosscheck: pd.DataFrame | None = None,
     crosscheck_meta: Mapping[str, str] | None = None,
 ) -> str:
     """The Markdown report of the cases and sweeps tables.
 
-    ``meta`` is the file metadata of the cases table (package version, config hash);
-    ``tolerance`` the largest |reproduced - printed| counted as reproduced (the printed
-    values have two decimals); ``crosscheck`` (optional) the table of ``sto crosscheck``
-    (:data:`sto.io.tables.CROSSCHECK_SCHEMA`) with its file metadata ``crosscheck_meta``: adds
-    the section "Cross-check by direct collocation".
+    Parameters
+    ----------
+    cases, sweeps : pandas.DataFrame
+        The cases and sweeps tables (:mod:`sto.io.tables`).
+    meta : mapping, optional
+        File metadata of the cases table (package version, config hash).
+    tolerance : float, optional
+        Ignored (the two precision columns are fixed by the printed digits); kept so old
+        callers keep working.
+    crosscheck : pandas.DataFrame, optional
+        The table of ``sto crosscheck`` (:data:`sto.io.tables.CROSSCHECK_SCHEMA`): adds the
+        section "Cross-check by direct collocation".
+    crosscheck_meta : mapping, optional
+        Its file metadata.
+
+    Returns
+    -------
+    str
+        The report; one function per section. Solves only for the sqrt(2) claim
+        (:func:`sqrt2_ratios`).
     """
-    meta = dict(meta or {})
-    cases = cases.copy()
-    cases = cases.iloc[
-        sorted(range(len(cases)), key=lambda i: _figure_key(cases["figure"].iloc[i]))
-    ]
-    lines = [
-        "# Reproduction report: Meier & Bryson (1990)",
-        "",
-        'E.-B. Meier and A. E. Bryson Jr., "Efficient Algorithm for Time-Optimal Control of a '
-        'Two-Link Manipulator", J. Guidance, Control, and Dynamics, 1990.',
-        "",
-        f"Generated by `sto report` (sto {meta.get('sto_version', '?')}, config hash "
-        f"`{meta.get('config_hash', '') or '-'}`); do not edit. Times in "
-        "1/sqrt(Tmax/(m L^2)), D in link lengths, theta_e0 in rad. A printed value counts as "
-        f"reproduced when |reproduced - printed| <= {tolerance:g} (the paper prints two "
-        "decimals).",
-        "",
-    ]
-
-    # summary
-    n_ok = n_cmp = 0
-    per_case = {}
-    for _, r in cases.iterrows():
-        comp = compare_case(r, tolerance)
-        per_case[r["figure"]] = comp
-        for c in comp:
-            if c["ok"] is not None:
-                n_cmp += 1
-                n_ok += bool(c["ok"])
-    n_conv = int(cases["converged"].sum()) if len(cases) else 0
-    s_conv = int(sweeps["converged"].sum()) if len(sweeps) else 0
-    lines += [
-        "## Summary",
-        "",
-        f"- printed trajectories: {len(cases)}; certified optimal (Pontryagin certificate "
-        f"passed): {n_conv}",
-        f"- printed numbers compared: {n_cmp}; reproduced within {tolerance:g}: {n_ok}",
-        f"- sweep points: {len(sweeps)}; certified: {s_conv}",
-    ]
-    if crosscheck is not None:
-        n_flag = int(crosscheck["flag_lower"].astype(bool).sum()) if len(crosscheck) else 0
-        n_ok = int(crosscheck["colloc_success"].astype(bool).sum()) if len(crosscheck) else 0
-        lines.append(
-            f"- cross-checked by direct collocation: {len(crosscheck)} records, {n_ok} "
-            f"converged, {n_flag} flagged (collocation lower than STO; see below)"
-        )
-    lines += [
-        "",
-    ]
-
-    # printed values
-    lines += ["## Printed against reproduced values", ""]
-    rows = []
-    for fig, comp in per_case.items():
-        for c in comp:
-            diff = c["difference"]
-            rows.append(
-                [
-                    fig,
-                    c["quantity"],
-                    _fmt_value(c["printed"]),
-                    _fmt_value(c["reproduced"]),
-                    "-"
-                    if diff is None
-                    else (f"{diff:+d}" if isinstance(diff, int) else f"{diff:+.4f}"),
-                    _verdict(c["ok"]),
-                ]
-            )
-    lines += [
-        _table(["Fig.", "quantity", "printed", "reproduced", "difference", "reproduced?"], rows),
-        "",
-    ]
-    rows = [
-        [
-            r["figure"],
-            r["problem"],
-            r["regime"],
-            r["status"],
-            *(_sci(r.get(c)) for c in _CERT_COLUMNS),
-            int(r["iterations"]),
-        ]
-        for _, r in cases.iterrows()
-    ]
-    lines += [
-        "Certificates of the cases (Eqs 15-21):",
-        "",
-        _table(
-            [
-                "Fig.",
-                "problem",
-                "regime",
-                "status",
-                "|Psi|",
-                "Eq. (21) violation",
-                "H spread",
-                "max |H|",
-                "iterations",
-            ],
-            rows,
-        ),
-        "",
-    ]
-
-    # claims
-    lines += ["## Qualitative claims (Figs 3, 4, 10-13)", ""]
-    claims = check_claims(sweeps, cases)
-    lines += [
-        _table(
-            ["claim", "the paper", "reproduced", "verdict"],
-            [[c["claim"], c["text"], c["reproduced"], c["verdict"]] for c in claims],
-        ),
-        "",
-    ]
-
-    # errata
-    lines += [
-        "## Errata of the printed text",
-        "",
-        'From the list in `shared/paper/README.md` ("Known errata of the printed text"); the '
-        "reproduction uses the corrected forms.",
-        "",
-    ]
-    for k, (what, text, where) in enumerate(ERRATA, start=1):
-        lines.append(f"{k}. **{what}.** {text} Where: {where}.")
-    lines.append("")
-
-    # not reproduced
-    lines += ["## Not reproduced, and why", ""]
-    rows = _not_reproduced(cases, tolerance)
-    if rows:
-        lines += [
-            _table(
-                [
-                    "Fig.",
-                    "why",
-                    "|Psi|",
-                    "Eq. (21) violation",
-                    "H spread",
-                    "max |H|",
-                    "singular-arc candidates",
-                    "the paper's note",
-                ],
-                rows,
-            ),
-            "",
-        ]
-    else:
-        lines += ["Every printed case is reproduced and certified.", ""]
-    bad = sweeps[~sweeps["converged"].astype(bool)] if len(sweeps) else sweeps
-    if len(bad):
-        lines += [
-            "Sweep points without a passed certificate:",
-            "",
-            _table(
-                [
-                    "mu",
-                    "us_max",
-                    "ue_max",
-                    "D/L",
-                    "tf",
-                    "regime",
-                    "status",
-                    "|Psi|",
-                    "Eq. (21) violation",
-                    "max |H|",
-                ],
-                [
-                    [
-                        f"{r['mu']:g}",
-                        f"{r['us_max']:g}",
-                        f"{r['ue_max']:g}",
-                        f"{r['D']:.2f}",
-                        f"{r['tf']:.4f}",
-                        r["regime"],
-                        r["status"],
-                        _sci(r["terminal_residual"]),
-                        _sci(r["switching_violation"]),
-                        _sci(r.get("hamiltonian_max_abs")),
-                    ]
-                    for _, r in bad.iterrows()
-                ],
-            ),
-            "",
-        ]
-    else:
-        lines += ["Every sweep point is certified.", ""]
-
+    cases = _by_figure(cases.copy())
+    fitted = identified_figures()
+    comparisons = {r["figure"]: compare_case(r) for _, r in cases.iterrows()}
+    reproduced = {f: c for f, c in comparisons.items() if f not in fitted}
+    identified = {f: c for f, c in comparisons.items() if f in fitted}
+    lines = _header(dict(meta or {}))
+    lines += _summary(cases, sweeps, reproduced, identified, crosscheck)
+    lines += _printed_section(reproduced)
+    lines += _certificates_section(cases)
+    lines += _identified_section(identified)
+    lines += _claims_section(sweeps, cases)
+    lines += _errata_section()
+    lines += _not_reproduced_section(cases[~cases["figure"].isin(fitted)], sweeps, reproduced)
     if crosscheck is not None:
         lines += crosscheck_section(crosscheck, crosscheck_meta)
-
-    # figures
-    lines += ["## Figures", ""]
-    from sto.paper.catalog import FIGURE_NAMES
-
-    lines += [f"- [{n}]({n}.png) ([PDF]({n}.pdf))" for n in FIGURE_NAMES]
-    lines.append("")
+    lines += _figures_section()
     return "\n".join(lines)
