@@ -382,3 +382,42 @@ def test_wired_into_sto_main(capsys):
     assert cli.main(["table", "cases", "--in", "/nonexistent.json", "--out", "x.parquet"]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "/nonexistent.json" in err[0]
+
+
+def test_every_boundary_revalidates_its_input(pipeline_tables, tmp_path):
+    """`sto figure`, `sto report` re-validate the tables they read and `sto crosscheck` its
+    records (issue 12): a tampered row stops the command, naming the field."""
+    import pyarrow.parquet as pq
+
+    table = pq.read_table(pipeline_tables / "cases.parquet")
+    i = table.schema.get_field_index("figure")
+    figs = table.column("figure").to_pylist()
+    bad = tmp_path / "cases.parquet"
+    pq.write_table(table.set_column(i, "figure", pa_array(["99", *figs[1:]])), bad)
+    sweeps = str(pipeline_tables / "sweeps.parquet")
+    for argv in (
+        [
+            "figure",
+            "fig04",
+            "--cases",
+            str(bad),
+            "--sweeps",
+            sweeps,
+            "--out",
+            str(tmp_path / "f.png"),
+        ],
+        ["report", "--cases", str(bad), "--sweeps", sweeps, "--out", str(tmp_path / "R.md")],
+    ):
+        with pytest.raises(InputError, match=r"\[0\] \(figure 99\): figure: must be a printed"):
+            run(argv)
+    rec = tmp_path / "fig05.json"
+    rec.write_text(json.dumps(record(figure="5", ts=[1.5, 1.08])))
+    with pytest.raises(InputError, match=r"fig05.json: ts: switch times must be strictly"):
+        run(["crosscheck", "--cases", str(rec), "--out", str(tmp_path / "cc.parquet"), "--N", "10"])
+    assert not (tmp_path / "cc.parquet").exists()
+
+
+def pa_array(values):
+    import pyarrow as pa
+
+    return pa.array(values, pa.string())

@@ -133,14 +133,19 @@ def test_cli_writes_the_table_with_metadata(tmp_path, records):
     sweep = [{k: v for k, v in rec.items() if k != "figure"}] * 3
     (tmp_path / "set.json").write_text(json.dumps(sweep))
     out = tmp_path / "crosscheck.parquet"
-    argv = ["crosscheck", "--cases", str(tmp_path / "fig05.json"), str(tmp_path / "fig15opt.json")]
+    # records are validated as `sto table` does (issue 12): an unknown problem stops the run
+    bad = ["crosscheck", "--cases", str(tmp_path / "fig15opt.json"), "--out", str(out)]
+    with pytest.raises(InputError, match=r"fig15opt.json: problem: must be one of"):
+        run(bad)
+    assert not out.exists()
+    argv = ["crosscheck", "--cases", str(tmp_path / "fig05.json")]
     argv += ["--sweeps", str(tmp_path / "set.json"), "--sweep-every", "2", "--N", str(N_TEST)]
     assert run([*argv, "--config-hash", "h1", "--out", str(out), "-q"]) == 0
     assert pq.read_schema(out).remove_metadata().equals(tables.CROSSCHECK_SCHEMA)
     meta = tables.table_metadata(out)
     assert meta["table"] == "crosscheck" and meta["config_hash"] == "h1" and meta["sto_version"]
     assert meta["N"] == str(N_TEST) and meta["mesh_error_method"] == "doubling"
-    assert meta["skipped"].startswith("15opt")
+    assert meta["skipped"] == ""
     df = tables.read_table(out, tables.CROSSCHECK_SCHEMA)
     assert list(df["figure"].fillna("-")) == ["5", "-", "-"]
     assert [s[-3:] for s in df["source"][1:]] == ["[0]", "[2]"]  # every 2nd sweep point

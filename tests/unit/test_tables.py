@@ -54,6 +54,12 @@ def record(**kw) -> dict:
     return rec
 
 
+def not_converged(**kw) -> dict:
+    """A synthetic record whose certificate failed the switching check (Eq. 21)."""
+    cert = dict(record()["certificate"], failed=["switching"], passed=False)
+    return record(status="not converged: switching", certificate=cert, **kw)
+
+
 def fixed(**kw) -> dict:
     rec = record(
         problem="fixed_endpoints",
@@ -157,6 +163,7 @@ def test_local_minima_and_singular_arcs_are_nested_columns():
     cert = dict(record()["certificate"], singular_arcs=[["u_s", 1.9, 3.1]])
     rec = record(
         figure="7",
+        tf=3.5,
         certificate=cert,
         local_minima=[{"tf": 3.2, "ts": [1.0], "te": [0.5], "status": "converged"}],
     )
@@ -183,6 +190,25 @@ def test_duplicate_and_missing_figure_are_input_errors():
         ({"us0": 0}, "us0"),
         ({"status": 3}, "status"),
         ({"regime": "chaotic"}, "regime"),
+        # issue 12: sorted switch times inside (0, tf), ranges, the status re-derived
+        ({"ts": [1.5, 1.08]}, "ts"),
+        ({"te": [0.0]}, "te[0]"),
+        ({"ts": [2.16]}, "ts[0]"),
+        ({"D": -1.0}, "D"),
+        ({"D": 4.5}, "D"),
+        ({"mu": 1e300}, "mu"),
+        ({"mu": 0.0}, "mu"),
+        ({"us_max": 1e6}, "us_max"),
+        ({"ue_max": -1.0}, "ue_max"),
+        ({"tf": 1e300}, "tf"),
+        ({"problem": "unstated"}, "problem"),
+        ({"status": "not converged: switching"}, "status"),
+        ({"status": "certified optimal"}, "status"),
+        (
+            {"certificate": dict(record()["certificate"], failed=["terminal"], passed=False)},
+            "status",
+        ),
+        ({"certificate": dict(record()["certificate"], passed=False)}, "certificate.passed"),
         (
             {"certificate": {"switching_violation": 0.0, "hamiltonian_spread": 0.0}},
             "certificate.terminal_residual",
@@ -194,6 +220,61 @@ def test_bad_records_name_the_field(kw, field):
         tables.validate_record(record(**kw))
     assert field in str(err.value)
     assert "\n" not in str(err.value)
+
+
+@pytest.mark.parametrize(
+    "status",
+    [
+        "converged",
+        "strict local minimum",
+        "extremal",
+        "extremal (SSC cannot be decided: a coalescing switch pair)",
+        "extremal, singular arc approximated",
+    ],
+)
+def test_first_order_status_words_of_today_and_of_issue_13(status):
+    assert tables.validate_record(record(status=status))["converged"]
+
+
+def test_status_is_derived_from_the_certificate_not_trusted():
+    row = tables.validate_record(not_converged())
+    assert row["converged"] is False and row["failed"] == ["switching"]
+
+
+def test_unknown_figure_is_refused():
+    with pytest.raises(InputError, match=r"figure: must be a printed figure"):
+        tables.case_rows([record(figure="99")])
+
+
+def test_tables_read_back_are_revalidated(tmp_path):
+    rows = tables.case_rows([record(figure="5")])
+    path = tmp_path / "cases.parquet"
+    tables.write_table(tables.cases_table(rows), path)
+    tables.validate_frame(tables.read_table(path), "cases", str(path))
+    for column, value, field in (
+        ("ts", [[1.5, 1.0]], "ts"),
+        ("D", [-1.0], "D"),
+        ("figure", ["99"], "figure"),
+        ("converged", [False], "converged"),
+        ("status", ["not converged"], "status"),
+    ):
+        table = tables.cases_table(rows)
+        i = table.schema.get_field_index(column)
+        table = table.set_column(
+            i, table.schema.field(column), pa.array(value, table.schema.field(column).type)
+        )
+        bad = tmp_path / f"bad_{column}.parquet"
+        tables.write_table(table, bad)
+        with pytest.raises(InputError) as err:
+            tables.validate_frame(tables.read_table(bad), "cases", str(bad))
+        assert str(err.value).startswith(f"{bad}[0] (figure ") and f": {field}" in str(err.value)
+
+
+def test_same_table_same_bytes(tmp_path):
+    rows = tables.case_rows([record(figure="5"), record(figure="9", D=3.9)])
+    for name in ("a", "b"):
+        tables.write_table(tables.cases_table(rows, "h"), tmp_path / f"{name}.parquet")
+    assert (tmp_path / "a.parquet").read_bytes() == (tmp_path / "b.parquet").read_bytes()
 
 
 def test_missing_key_names_the_field():
@@ -220,7 +301,7 @@ def test_sweeps_table_one_row_per_key_sorted_best_kept():
     recs = [
         record(D=2.0, tf=2.5),
         record(D=1.0, tf=1.8),
-        record(D=2.0, tf=2.4, status="not converged: switching"),
+        not_converged(D=2.0, tf=2.4),
         record(D=2.0, tf=2.45),
         record(mu=2.0, D=1.0, tf=2.2),
     ]

@@ -14,9 +14,12 @@ import sys
 from sto.cli.pipeline import HANDLERS as PIPELINE_HANDLERS
 from sto.cli.pipeline import add_parsers as add_pipeline_parsers
 from sto.errors import InputError, check_number
+from sto.io.limits import ANGLE_MAX_DEG, TF_MAX, check_bound, check_distance, check_mu
 
 EXIT_INPUT = 2
 EXIT_NOT_CONVERGED = 3
+SEED_B_MAX = 1e6  # penalty weight of Eq. (31); the paper: 100
+SWEEP_STEP_MIN = 1e-3  # step in D of a sweep (at most 4000 points)
 
 DESCRIPTION = """\
 Time-optimal rest-to-rest maneuvers of the two-link arm of Meier & Bryson (1990) by
@@ -40,7 +43,7 @@ def _times(field: str, values) -> list[float]:
     out = []
     for v in values or []:
         for part in str(v).replace(",", " ").split():
-            out.append(check_number(field, part, lo=0.0, lo_open=True))
+            out.append(check_number(field, part, lo=0.0, hi=TF_MAX, lo_open=True))
     return out
 
 
@@ -70,9 +73,9 @@ def _add_problem_args(s) -> None:
     g.add_argument("--theta-e0-deg", default="0", metavar="DEG", help="elbow angle at t0")
     g.add_argument("--theta-s-f-deg", metavar="DEG", help="shoulder angle at tf")
     g.add_argument("--theta-e-f-deg", metavar="DEG", help="elbow angle at tf")
-    g.add_argument("--mu", default="1", help="tip mass / link mass, > 0 (default 1)")
-    g.add_argument("--us-max", default="1", help="shoulder torque bound, > 0 (default 1)")
-    g.add_argument("--ue-max", default="1", help="elbow torque bound, > 0 (default 1)")
+    g.add_argument("--mu", default="1", help="tip mass / link mass, 0 < mu <= 100 (default 1)")
+    g.add_argument("--us-max", default="1", help="shoulder torque bound, 0.001 to 100 (default 1)")
+    g.add_argument("--ue-max", default="1", help="elbow torque bound, 0.001 to 100 (default 1)")
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -92,8 +95,10 @@ def build_parser() -> argparse.ArgumentParser:
     g = s.add_argument_group("guess (omit --ts/--te/--tf to run the global search)")
     g.add_argument("--ts", nargs="+", metavar="T", help="shoulder switch times, ascending")
     g.add_argument("--te", nargs="+", metavar="T", help="elbow switch times, ascending")
-    g.add_argument("--tf", metavar="T", help="final time, > 0")
-    g.add_argument("--theta-e0", metavar="RAD", help="initial elbow angle (given distance)")
+    g.add_argument("--tf", metavar="T", help="final time, 0 < tf <= 100")
+    g.add_argument(
+        "--theta-e0", metavar="RAD", help="initial elbow angle (given distance; wrapped)"
+    )
     g.add_argument(
         "--us0", metavar="SIGN", help="initial shoulder sign, +1 or -1 (default: try every pattern)"
     )
@@ -172,9 +177,9 @@ def _problem(a):
     from sto.arm.problems import FixedEndpoints, GivenDistance
 
     arm = TwoLinkArm(
-        mu=check_number("mu", a.mu, lo=0.0, lo_open=True),
-        us_max=check_number("us_max", a.us_max, lo=0.0, lo_open=True),
-        ue_max=check_number("ue_max", a.ue_max, lo=0.0, lo_open=True),
+        mu=check_mu("mu", a.mu),
+        us_max=check_bound("us_max", a.us_max),
+        ue_max=check_bound("ue_max", a.ue_max),
     )
     if a.fixed_endpoints:
         if a.distance is not None:
@@ -185,7 +190,7 @@ def _problem(a):
                 "both final angles are needed with --fixed-endpoints",
             )
         deg = [
-            check_number(f, v, lo=-720.0, hi=720.0)
+            check_number(f, v, lo=-ANGLE_MAX_DEG, hi=ANGLE_MAX_DEG)
             for f, v in (
                 ("theta_s0_deg", a.theta_s0_deg),
                 ("theta_e0_deg", a.theta_e0_deg),
@@ -197,7 +202,7 @@ def _problem(a):
         return FixedEndpoints(arm, (r[0], r[1]), (r[2], r[3]))
     if a.distance is None:
         raise InputError("--distance", "required (0 < D <= 4), or use --fixed-endpoints")
-    return GivenDistance(arm, check_number("D", a.distance, lo=0.0, hi=4.0, lo_open=True))
+    return GivenDistance(arm, check_distance("D", a.distance))
 
 
 def _guess(a, problem):
@@ -207,10 +212,10 @@ def _guess(a, problem):
         return None
     if a.tf is None:
         raise InputError("tf", "a guess needs --tf (> 0) with --ts/--te")
-    tf = check_number("tf", a.tf, lo=0.0, lo_open=True)
+    tf = check_number("tf", a.tf, lo=0.0, hi=TF_MAX, lo_open=True)
     the0 = None
-    if a.theta_e0 is not None:
-        the0 = check_number("theta_e0", a.theta_e0, lo=-2 * math.pi, hi=2 * math.pi)
+    if a.theta_e0 is not None:  # an angle: any finite value, wrapped by Guess.resolve
+        the0 = check_number("theta_e0", a.theta_e0)
     guess = Guess(
         ts=_times("ts", a.ts),
         te=_times("te", a.te),
@@ -344,7 +349,7 @@ def cmd_seed(a) -> int:
     from sto.arm.seed import seed, symmetric_u0
 
     problem = _problem(a)
-    B = check_number("B", a.B, lo=0.0)
+    B = check_number("B", a.B, lo=0.0, hi=SEED_B_MAX)
     N = int(check_number("N", a.N, lo=10, hi=2000))
     u0 = symmetric_u0(N) * problem.system.bounds if a.start == "symmetric" else None
     if not a.quiet:
@@ -415,13 +420,13 @@ def cmd_case(a) -> int:
 def cmd_sweep(a) -> int:
     from sto.arm.sweep import grid, stderr_progress, sweep
 
-    mu = check_number("mu", a.mu, lo=0.0, lo_open=True)
-    us = check_number("us_max", a.us_max, lo=0.0, lo_open=True)
-    ue = check_number("ue_max", a.ue_max, lo=0.0, lo_open=True)
-    d0 = check_number("d_start", a.d_start, lo=0.0, hi=4.0, lo_open=True)
+    mu = check_mu("mu", a.mu)
+    us = check_bound("us_max", a.us_max)
+    ue = check_bound("ue_max", a.ue_max)
+    d0 = check_distance("d_start", a.d_start)
     d1 = check_number("d_stop", a.d_stop, lo=d0, hi=4.0)
-    step = check_number("d_step", a.d_step, lo=0.0, lo_open=True)
-    anchor = check_number("anchor_step", a.anchor_step, lo=0.0, lo_open=True)
+    step = check_number("d_step", a.d_step, lo=SWEEP_STEP_MIN, hi=4.0)
+    anchor = check_number("anchor_step", a.anchor_step, lo=SWEEP_STEP_MIN, hi=4.0)
     recs = sweep(
         mu,
         us,
@@ -446,6 +451,20 @@ def main(argv=None) -> int:
     except InputError as err:
         print(f"sto: error: {err}", file=sys.stderr)
         return EXIT_INPUT
+    except (ArithmeticError, ValueError) as err:
+        if not _arithmetic_failure(err):
+            raise
+        print(f"sto: not converged: the solver's arithmetic failed ({err!r})", file=sys.stderr)
+        return EXIT_NOT_CONVERGED
     except KeyboardInterrupt:
         print("sto: interrupted", file=sys.stderr)
         return 130
+
+
+def _arithmetic_failure(err: Exception) -> bool:
+    """An overflow or a failed factorisation inside a solve (numpy's ``LinAlgError``, a
+    ``ValueError``; ``FloatingPointError``, ``OverflowError``): a solve that found no
+    answer, exit 3. Any other ``ValueError`` is a bug and keeps its traceback."""
+    np = sys.modules.get("numpy")
+    linalg = getattr(getattr(np, "linalg", None), "LinAlgError", ())
+    return isinstance(err, ArithmeticError) or (bool(linalg) and isinstance(err, linalg))

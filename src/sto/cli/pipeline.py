@@ -218,8 +218,12 @@ def cmd_crosscheck(a) -> int:
     if every != int(every):
         raise InputError("--sweep-every", "must be an integer >= 1", a.sweep_every)
     records = tables.read_records(a.cases)
+    tables.case_rows(records)  # validated as `sto table` does: bad input stops here
     for path in a.sweeps or []:
-        records += tables.read_records([path])[:: int(every)]
+        sweep = tables.read_records([path])
+        for rec in sweep:
+            tables.validate_record(rec)
+        records += sweep[:: int(every)]
     say = None
     if not a.quiet:
 
@@ -245,6 +249,17 @@ def cmd_crosscheck(a) -> int:
             file=sys.stderr,
         )
     return 0
+
+
+def _read_checked(path: str, kind: str):
+    """The cases or sweeps table at ``path``, every row re-validated
+    (:func:`sto.io.tables.validate_frame`)."""
+    from sto.io import tables
+
+    schema = tables.CASES_SCHEMA if kind == "cases" else tables.SWEEPS_SCHEMA
+    df = tables.read_table(path, schema)
+    tables.validate_frame(df, kind, str(path))
+    return df
 
 
 class _Histories(Mapping):
@@ -282,7 +297,7 @@ def cmd_figure(a) -> int:
     if out.suffix.lower() not in (".png", ".pdf"):
         raise InputError("--out", "must end in .png or .pdf (both are written)", a.out)
     dpi = check_number("--dpi", a.dpi, lo=10.0, hi=2000.0)
-    cases = tables.read_table(a.cases, tables.CASES_SCHEMA)
+    cases = _read_checked(a.cases, "cases")
     if a.name == CROSSCHECK_FIGURE:
         if a.crosscheck is None:
             raise InputError("--crosscheck", f"is needed for {a.name}")
@@ -292,8 +307,7 @@ def cmd_figure(a) -> int:
     elif a.name in plots.SWEEP_FIGURES:
         if a.sweeps is None:
             raise InputError("--sweeps", f"is needed for {a.name}")
-        sweeps = tables.read_table(a.sweeps, tables.SWEEPS_SCHEMA)
-        fig = plots.SWEEP_FIGURES[a.name](sweeps, cases)
+        fig = plots.SWEEP_FIGURES[a.name](_read_checked(a.sweeps, "sweeps"), cases)
     else:
         fig = plots.TRAJECTORY_FIGURES[a.name](cases, _Histories(a.histories_dir))
     out.parent.mkdir(parents=True, exist_ok=True)
@@ -309,8 +323,8 @@ def cmd_report(a) -> int:
     from sto.io import tables
     from sto.paper.report import report_markdown
 
-    cases = tables.read_table(a.cases, tables.CASES_SCHEMA)
-    sweeps = tables.read_table(a.sweeps, tables.SWEEPS_SCHEMA)
+    cases = _read_checked(a.cases, "cases")
+    sweeps = _read_checked(a.sweeps, "sweeps")
     crosscheck = crosscheck_meta = None
     if a.crosscheck is not None:
         crosscheck = tables.read_table(a.crosscheck, tables.CROSSCHECK_SCHEMA)

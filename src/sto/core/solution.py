@@ -87,7 +87,10 @@ class Guess:
         if self.free0 is not None:
             p0 = [check_number(nm, v) for nm, v in zip(problem.free_names, self.free0, strict=True)]
         elif self.theta_e0 is not None and problem.k1:
-            p0 = [check_number("theta_e0", self.theta_e0, lo=-2 * math.pi, hi=2 * math.pi)]
+            the0 = check_number("theta_e0", self.theta_e0)  # an angle: any finite value
+            if abs(the0) > 2 * math.pi:  # e.g. 2 pi + 1e-9 from a collocation: wrapped
+                the0 = math.remainder(the0, 2 * math.pi)
+            p0 = [the0]
         else:
             p0 = list(problem.default_free())
         return clean, signs, np.array(p0, float), tf

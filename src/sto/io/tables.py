@@ -29,7 +29,7 @@ from __future__ import annotations
 import hashlib
 import json
 import math
-from collections.abc import Iterable, Mapping
+from collections.abc import Iterable, Mapping, Sequence
 from pathlib import Path
 
 import numpy as np
@@ -38,6 +38,7 @@ import pyarrow.parquet as pq
 
 from sto.arm.regimes import REGIMES, regime
 from sto.errors import InputError, check_number
+from sto.io.limits import ANGLE_MAX_DEG, D_MAX, TF_MAX, check_bound, check_distance, check_mu
 from sto.paper.catalog import case_id
 
 __all__ = [
@@ -51,6 +52,9 @@ __all__ = [
     "case_id",
     "read_records",
     "validate_record",
+    "validate_frame",
+    "derive_status",
+    "FIRST_ORDER_STATUS",
     "case_rows",
     "sweep_rows",
     "cases_table",
@@ -232,13 +236,24 @@ def read_records(paths: Iterable[str | Path]) -> list[dict]:
 
 
 def _times(where: str, field: str, value, tf: float) -> list[float]:
-    if not isinstance(value, list):
+    """Switch times: a list, each inside (0, tf), strictly increasing."""
+    if isinstance(value, np.ndarray):
+        value = value.tolist()
+    if not isinstance(value, list | tuple):
         raise InputError(f"{where}: {field}", "must be a list of switch times", value)
-    return [check_number(f"{where}: {field}[{j}]", v, lo=0.0, hi=tf) for j, v in enumerate(value)]
+    out = [check_number(f"{where}: {field}[{j}]", v) for j, v in enumerate(value)]
+    for j, v in enumerate(out):
+        if not 0.0 < v < tf:
+            raise InputError(f"{where}: {field}[{j}]", f"must lie inside (0, tf = {tf:g})", v)
+    if any(b <= a for a, b in zip(out, out[1:], strict=False)):
+        raise InputError(f"{where}: {field}", "switch times must be strictly increasing", out)
+    return out
 
 
-def _opt_number(where: str, field: str, value) -> float | None:
-    return None if value is None else check_number(f"{where}: {field}", value)
+def _opt_number(where: str, field: str, value, **limits) -> float | None:
+    if value is None or (isinstance(value, float) and math.isnan(value) and not limits):
+        return None
+    return check_number(f"{where}: {field}", value, **limits)
 
 
 def _sign(where: str, field: str, value) -> int | None:
@@ -250,29 +265,98 @@ def _sign(where: str, field: str, value) -> int | None:
     return int(v)
 
 
-def validate_record(record: Mapping) -> dict:
-    """One table row's solution columns from a record, or :class:`InputError` naming the
-    first bad field (prefixed by the record's source file)."""
-    where = record.get("_source", "record")
-    for key in ("problem", "tf", "ts", "te", "status", "certificate"):
-        if key not in record:
-            raise InputError(f"{where}: {key}", "is required in a solution record")
-    if not isinstance(record["problem"], str):
-        raise InputError(f"{where}: problem", "must be a string", record["problem"])
-    if not isinstance(record["status"], str):
-        raise InputError(f"{where}: status", "must be a string", record["status"])
-    tf = check_number(f"{where}: tf", record["tf"], lo=0.0, lo_open=True)
-    ts = _times(where, "ts", record["ts"], tf)
-    te = _times(where, "te", record["te"], tf)
-    cert = record["certificate"]
+#: status words of a record whose first-order conditions (Eqs 15-21) hold: today's
+#: "converged" and the words of issue 13 (second-order conditions)
+FIRST_ORDER_STATUS = (
+    "converged",
+    "strict local minimum",
+    "extremal",
+    "extremal, singular arc approximated",
+)
+NOT_CONVERGED_STATUS = "not converged"
+PROBLEMS = ("given_distance", "fixed_endpoints")
+_ANGLES = ("ths0_deg", "the0_deg", "ths_f_deg", "the_f_deg")
+
+
+def _status_word_ok(status: str, words: Sequence[str]) -> bool:
+    """``status`` is one of ``words``, or one of them followed by a qualification."""
+    return any(status == w or status.startswith((f"{w}:", f"{w} (", f"{w};")) for w in words)
+
+
+def derive_status(where: str, status, failed, passed=None) -> bool:
+    """Whether the first-order conditions hold, re-derived from the certificate.
+
+    Parameters
+    ----------
+    where : str
+        The record's source, for error messages.
+    status : str
+        The record's status word.
+    failed : list of str
+        The certificate's failed checks (``certificate.failed``); empty: every check of
+        Eqs 15-21 and the optimizer passed.
+    passed : bool, optional
+        ``certificate.passed`` where present; it must agree with ``failed``.
+
+    Returns
+    -------
+    bool
+        True when ``failed`` is empty. The status word must agree: one of
+        :data:`FIRST_ORDER_STATUS` then, ``"not converged..."`` otherwise; a disagreement
+        raises :class:`~sto.errors.InputError` naming ``status`` (or
+        ``certificate.passed``).
+    """
+    if not isinstance(status, str):
+        raise InputError(f"{where}: status", "must be a string", status)
+    ok = not list(failed)
+    if passed is not None and bool(passed) != ok:
+        raise InputError(
+            f"{where}: certificate.passed", f"contradicts certificate.failed {list(failed)}", passed
+        )
+    if ok and not _status_word_ok(status, FIRST_ORDER_STATUS):
+        raise InputError(
+            f"{where}: status",
+            f"must be one of {', '.join(FIRST_ORDER_STATUS)}: the certificate has no failed check",
+            status,
+        )
+    if not ok and not status.startswith(NOT_CONVERGED_STATUS):
+        raise InputError(
+            f"{where}: status",
+            f"must be '{NOT_CONVERGED_STATUS}': the certificate failed {', '.join(failed)}",
+            status,
+        )
+    return ok
+
+
+def _problem_columns(where: str, record: Mapping, tf: float) -> dict:
+    """problem, mu, bounds, D and end angles of a record, each in its range."""
+    kind = record["problem"]
+    if kind not in PROBLEMS:
+        raise InputError(f"{where}: problem", f"must be one of {', '.join(PROBLEMS)}", kind)
+    row: dict = {"problem": kind}
+    row["mu"] = check_mu(f"{where}: mu", record.get("mu"))
+    row["us_max"] = check_bound(f"{where}: us_max", record.get("us_max"))
+    row["ue_max"] = check_bound(f"{where}: ue_max", record.get("ue_max"))
+    if kind == "given_distance":
+        row["D"] = check_distance(f"{where}: D", record.get("D"))
+    else:
+        row["D"] = _opt_number(where, "D", record.get("D"), lo=0.0, hi=D_MAX)
+    for key in _ANGLES:
+        v = record.get(key)
+        if kind == "fixed_endpoints" or not _missing(v):
+            v = check_number(f"{where}: {key}", v, lo=-ANGLE_MAX_DEG, hi=ANGLE_MAX_DEG)
+        row[key] = None if _missing(v) else float(v)
+    return row
+
+
+def _missing(v) -> bool:
+    return v is None or (isinstance(v, float) and math.isnan(v))
+
+
+def _certificate_columns(where: str, cert, tf: float) -> dict:
     if not isinstance(cert, dict):
         raise InputError(f"{where}: certificate", "must be an object", cert)
-    row: dict = {"problem": record["problem"], "tf": tf, "ts": ts, "te": te}
-    for key in ("mu", "us_max", "ue_max", "D", "ths0_deg", "the0_deg", "ths_f_deg", "the_f_deg"):
-        row[key] = _opt_number(where, key, record.get(key))
-    row["theta_e0"] = _opt_number(where, "theta_e0", record.get("theta_e0"))
-    row["us0"] = _sign(where, "us0", record.get("us0"))
-    row["ue0"] = _sign(where, "ue0", record.get("ue0"))
+    row: dict = {}
     for key in _CERT_REQUIRED:
         if key not in cert:
             raise InputError(f"{where}: certificate.{key}", "is required")
@@ -281,22 +365,77 @@ def validate_record(record: Mapping) -> dict:
         row[key] = _opt_number(where, f"certificate.{key}", cert.get(key))
     arcs = []
     for j, arc in enumerate(cert.get("singular_arcs") or []):
+        w = f"{where}: certificate.singular_arcs[{j}]"
         if not isinstance(arc, list | tuple) or len(arc) != 3:
-            raise InputError(
-                f"{where}: certificate.singular_arcs[{j}]", "must be [control, t_start, t_end]"
-            )
+            raise InputError(w, "must be [control, t_start, t_end]")
+        a = check_number(w, arc[1], lo=0.0, hi=tf)
         arcs.append(
-            {
-                "control": str(arc[0]),
-                "t_start": check_number(f"{where}: certificate.singular_arcs[{j}]", arc[1]),
-                "t_end": check_number(f"{where}: certificate.singular_arcs[{j}]", arc[2]),
-            }
+            {"control": str(arc[0]), "t_start": a, "t_end": check_number(w, arc[2], lo=a, hi=tf)}
         )
     row["singular_arcs"] = arcs
-    row["failed"] = [str(v) for v in cert.get("failed") or []]
+    failed = cert.get("failed") or []
+    if not isinstance(failed, list):
+        raise InputError(f"{where}: certificate.failed", "must be a list of check names", failed)
+    row["failed"] = [str(v) for v in failed]
+    return row
+
+
+def _local_minima(where: str, minima) -> list[dict]:
+    out = []
+    for j, m in enumerate(minima or []):
+        w = f"{where}: local_minima[{j}]"
+        if not isinstance(m, dict) or "tf" not in m:
+            raise InputError(w, "must be an object with tf, ts, te, status")
+        mtf = check_number(f"{w}.tf", m["tf"], lo=0.0, hi=TF_MAX, lo_open=True)
+        out.append(
+            {
+                "tf": mtf,
+                "ts": _times(w, "ts", m.get("ts", []), mtf),
+                "te": _times(w, "te", m.get("te", []), mtf),
+                "status": str(m.get("status", "")),
+            }
+        )
+    return out
+
+
+def validate_record(record: Mapping) -> dict:
+    """One table row's solution columns from a JSON record, every field re-validated.
+
+    Parameters
+    ----------
+    record : mapping
+        A record of ``sto case`` / ``sto sweep`` (:meth:`sto.Solution.to_dict` + extras);
+        ``_source`` (its file) prefixes error messages.
+
+    Returns
+    -------
+    dict
+        The columns of :data:`SWEEPS_SCHEMA`. Switch times sorted and inside (0, tf); mu,
+        the torque bounds and D in the ranges of :mod:`sto.io.limits`; ``converged``
+        re-derived from the certificate (:func:`derive_status`), never trusted.
+
+    Raises
+    ------
+    InputError
+        Naming the first bad field, prefixed by the record's source.
+    """
+    where = record.get("_source", "record")
+    for key in ("problem", "tf", "ts", "te", "status", "certificate"):
+        if key not in record:
+            raise InputError(f"{where}: {key}", "is required in a solution record")
+    tf = check_number(f"{where}: tf", record["tf"], lo=0.0, hi=TF_MAX, lo_open=True)
+    row = _problem_columns(where, record, tf)
+    row["tf"] = tf
+    row["ts"] = _times(where, "ts", record["ts"], tf)
+    row["te"] = _times(where, "te", record["te"], tf)
+    row["theta_e0"] = _opt_number(where, "theta_e0", record.get("theta_e0"))
+    row["us0"] = _sign(where, "us0", record.get("us0"))
+    row["ue0"] = _sign(where, "ue0", record.get("ue0"))
+    cert = record["certificate"]
+    row.update(_certificate_columns(where, cert, tf))
+    row["converged"] = derive_status(where, record["status"], row["failed"], cert.get("passed"))
     row["status"] = record["status"]
-    row["converged"] = record["status"] == "converged"
-    row["n_ts"], row["n_te"] = len(ts), len(te)
+    row["n_ts"], row["n_te"] = len(row["ts"]), len(row["te"])
     reg = record.get("regime")
     if reg is None:
         reg = regime(record)
@@ -308,23 +447,44 @@ def validate_record(record: Mapping) -> dict:
     )
     for key in ("method", "message", "canonical_transform"):
         row[key] = None if record.get(key) is None else str(record[key])
-    minima = []
-    for j, m in enumerate(record.get("local_minima") or []):
-        w = f"{where}: local_minima[{j}]"
-        if not isinstance(m, dict) or "tf" not in m:
-            raise InputError(w, "must be an object with tf, ts, te, status")
-        mtf = check_number(f"{w}.tf", m["tf"], lo=0.0, lo_open=True)
-        minima.append(
-            {
-                "tf": mtf,
-                "ts": _times(w, "ts", m.get("ts", []), mtf),
-                "te": _times(w, "te", m.get("te", []), mtf),
-                "status": str(m.get("status", "")),
-            }
-        )
-    row["local_minima"] = minima
-    row["n_local_minima"] = len(minima)
+    row["local_minima"] = _local_minima(where, record.get("local_minima"))
+    row["n_local_minima"] = len(row["local_minima"])
     return row
+
+
+def validate_frame(df, kind: str, where: str = "table") -> None:
+    """Re-validate the rows of a cases or sweeps table read back from parquet.
+
+    Parameters
+    ----------
+    df : pandas.DataFrame
+        The table (:func:`read_table`).
+    kind : {"cases", "sweeps"}
+        Which table; the cases table's ``figure`` must be a printed figure.
+    where : str
+        The file, for error messages.
+
+    Raises
+    ------
+    InputError
+        Naming ``<where>[row]: <column>``: the same checks as :func:`validate_record`
+        (switch times, ranges, ``converged`` and ``status`` against ``failed``).
+    """
+    known = _published_by_figure() if kind == "cases" else {}
+    for i, r in enumerate(df.to_dict("records")):
+        w = f"{where}[{i}]" + (f" (figure {r.get('figure')})" if kind == "cases" else "")
+        if kind == "cases" and r.get("figure") not in known:
+            raise InputError(
+                f"{w}: figure", f"must be a printed figure ({', '.join(known)})", r.get("figure")
+            )
+        tf = check_number(f"{w}: tf", r["tf"], lo=0.0, hi=TF_MAX, lo_open=True)
+        _problem_columns(w, r, tf)
+        _times(w, "ts", r["ts"], tf)
+        _times(w, "te", r["te"], tf)
+        failed = list(r["failed"]) if r.get("failed") is not None else []
+        ok = derive_status(w, r["status"], failed)
+        if bool(r["converged"]) != ok:
+            raise InputError(f"{w}: converged", f"contradicts failed {failed}", r["converged"])
 
 
 def _printed_columns(figure: str, published: Mapping) -> dict:
@@ -365,6 +525,10 @@ def case_rows(records: Iterable[Mapping], published: Mapping | None = None) -> l
         fig = rec.get("figure")
         if not isinstance(fig, str) or not fig:
             raise InputError(f"{where}: figure", "is required in a case record (e.g. '5')", fig)
+        if fig not in published:
+            raise InputError(
+                f"{where}: figure", f"must be a printed figure ({', '.join(published)})", fig
+            )
         if fig in seen:
             raise InputError(f"{where}: figure", f"duplicates the case of {seen[fig]}", fig)
         seen[fig] = where
@@ -434,15 +598,15 @@ def problem_from_record(record: Mapping):
     where = record.get("_source", "record")
     kind = record.get("problem")
     arm = TwoLinkArm(
-        mu=check_number(f"{where}: mu", record.get("mu"), lo=0.0, lo_open=True),
-        us_max=check_number(f"{where}: us_max", record.get("us_max"), lo=0.0, lo_open=True),
-        ue_max=check_number(f"{where}: ue_max", record.get("ue_max"), lo=0.0, lo_open=True),
+        mu=check_mu(f"{where}: mu", record.get("mu")),
+        us_max=check_bound(f"{where}: us_max", record.get("us_max")),
+        ue_max=check_bound(f"{where}: ue_max", record.get("ue_max")),
     )
     if kind == "given_distance":
-        return GivenDistance(arm, check_number(f"{where}: D", record.get("D"), lo=0.0, hi=4.0))
+        return GivenDistance(arm, check_distance(f"{where}: D", record.get("D")))
     if kind == "fixed_endpoints":
-        names = ("ths0_deg", "the0_deg", "ths_f_deg", "the_f_deg")
-        deg = [check_number(f"{where}: {k}", record.get(k)) for k in names]
+        lim = {"lo": -ANGLE_MAX_DEG, "hi": ANGLE_MAX_DEG}
+        deg = [check_number(f"{where}: {k}", record.get(k), **lim) for k in _ANGLES]
         r = [math.radians(v) for v in deg]
         return FixedEndpoints(arm, (r[0], r[1]), (r[2], r[3]))
     raise InputError(f"{where}: problem", "must be given_distance or fixed_endpoints", kind)
