@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import csv
 import filecmp
+import hashlib
 from pathlib import Path
 
 import pytest
@@ -39,12 +40,15 @@ def times(s: str) -> list[float]:
     return [float(v) for v in s.split(";")] if s.strip() else []
 
 
+# sha256 of shared/paper/published_values.csv, the paper's printed numbers (read 2026-12-15);
+# a fresh clone has no shared/ beside it, so the copies are checked against this, always
+PUBLISHED_SHA256 = "bea2ab8d0dd8e4a7a46fd996c483088396f51a5c5c9e0abbd1d699fc4533192f"
+
+
 def test_copy_of_the_published_table_is_verbatim():
-    shared = Path(__file__).resolve().parents[3] / "shared" / "paper" / "published_values.csv"
     packaged = Path(__file__).resolve().parents[2] / "src" / "sto" / "data" / DATA.name
     assert filecmp.cmp(DATA, packaged, shallow=False)
-    if shared.exists():
-        assert filecmp.cmp(DATA, shared, shallow=False)
+    assert hashlib.sha256(DATA.read_bytes()).hexdigest() == PUBLISHED_SHA256
 
 
 @pytest.mark.parametrize("row", ROWS, ids=[r["figure"] for r in ROWS])

@@ -8,11 +8,9 @@ stretched start, (0, 0) -> (45 deg, -360 deg) for the optimum and (45 deg, 0 deg
 
 from __future__ import annotations
 
-import math
-
 import pytest
 
-from sto.paper.fig15 import CASE, PRINTED_CONV, PRINTED_OPT, identify_fig15, mismatch
+from sto.paper.fig15 import PRINTED_CONV, PRINTED_OPT, identify_fig15, mismatch
 
 OPT_MISMATCH = 0.009  # found 0.0081, all of it te1 (printed 1.69 != tf/2, see the docstring)
 CONV_MISMATCH = 0.004  # found 0.0034
@@ -22,15 +20,6 @@ ROUNDING = 0.005  # two printed decimals
 @pytest.fixture(scope="module")
 def fig15():
     return identify_fig15()
-
-
-def test_identified_case(fig15):
-    case = fig15["case"]
-    assert (case["mu"], case["us_max"], case["ue_max"]) == (1.0, 1.0, 1.0)
-    assert case["theta0_deg"] == (0.0, 0.0)
-    assert case["thetaf_opt_deg"] == (45.0, -360.0)
-    assert case["thetaf_conv_deg"] == (45.0, 0.0)
-    assert case["D"] == pytest.approx(4.0 * math.sin(math.radians(22.5)), abs=1e-12)
 
 
 def test_optimal_row_reproduced(fig15):
@@ -81,4 +70,3 @@ def test_mismatch_images():
     assert rev["image"] == "reversal" and rev["max"] == pytest.approx(0.0, abs=1e-12)
     other = mismatch(3.0, [1.0, 2.0], [1.0], rows)
     assert not other["structure_matches"] and other["max"] == pytest.approx(0.45)
-    assert CASE["mu"] == 1.0

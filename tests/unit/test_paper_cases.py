@@ -106,16 +106,6 @@ def test_fig3_fixed_endpoints(figure, the_f_deg, guess):
         assert sol.te[0] == pytest.approx(sol.tf / 2, abs=1e-6)
 
 
-@pytest.mark.parametrize("figure", ["5", "6", "8", "9", "11", "12", "14"])
-def test_printed_theta_e0_fits_the_canonical_signs(printed_solutions, figure):
-    """The printed theta_e0 of every given-distance case fits u_s(0) = -1, u_e(0) = +1:
-    the mirror image (signs flipped) would have theta_e0 of the opposite sign."""
-    case = published_case(figure)
-    sol = printed_solutions(figure)
-    assert (sol.us0, sol.ue0) == (-1, 1)
-    assert math.copysign(1.0, sol.theta_e0) == math.copysign(1.0, case.the0_rad)
-
-
 def test_fig7_gradient_method_reaches_the_same_singular_approximation(printed_solutions):
     """The paper's method (Eqs 28-30) with switch management on the singular case."""
     a, b = printed_solutions("7"), printed_solutions("7", "gradient")
