@@ -354,10 +354,8 @@ HANDLERS: dict[str, Callable[[argparse.Namespace], int]] = {
 
 
 # -- parsers ---------------------------------------------------------------------------------
-def add_parsers(sub) -> None:
-    """Add ``table``, ``history``, ``crosscheck``, ``figure`` and ``report`` to argparse
-    subparsers."""
-    fmt = argparse.RawDescriptionHelpFormatter
+def _add_table(sub, fmt) -> None:
+    """The ``sto table`` parser."""
     p = sub.add_parser(
         "table",
         help="collect JSON solution records into a parquet table",
@@ -373,6 +371,9 @@ def add_parsers(sub) -> None:
     p.add_argument("--out", required=True, metavar="PARQUET")
     p.add_argument("--quiet", "-q", action="store_true", help="no summary on stderr")
 
+
+def _add_history(sub, fmt) -> None:
+    """The ``sto history`` parser."""
     p = sub.add_parser(
         "history",
         help="time history of one solved case (parquet)",
@@ -387,6 +388,9 @@ def add_parsers(sub) -> None:
     p.add_argument("--config-hash", default="", metavar="H", help="stored in the file metadata")
     p.add_argument("--quiet", "-q", action="store_true", help="no summary on stderr")
 
+
+def _add_crosscheck(sub, fmt) -> None:
+    """The ``sto crosscheck`` parser."""
     p = sub.add_parser(
         "crosscheck",
         help="solve the cases again by direct collocation (CasADi + IPOPT), parquet",
@@ -419,6 +423,9 @@ def add_parsers(sub) -> None:
     p.add_argument("--out", required=True, metavar="PARQUET")
     p.add_argument("--quiet", "-q", action="store_true", help="no progress on stderr")
 
+
+def _add_figure(sub, fmt) -> None:
+    """The ``sto figure`` parser."""
     p = sub.add_parser(
         "figure",
         help="draw one figure of the paper (PNG and PDF)",
@@ -439,6 +446,9 @@ def add_parsers(sub) -> None:
     p.add_argument("--dpi", default=str(DEFAULT_DPI), help=f"PNG resolution ({DEFAULT_DPI})")
     p.add_argument("--quiet", "-q", action="store_true", help="no summary on stderr")
 
+
+def _add_report(sub, fmt) -> None:
+    """The ``sto report`` parser."""
     p = sub.add_parser(
         "report",
         help="write the reproduction report (Markdown)",
@@ -455,3 +465,20 @@ def add_parsers(sub) -> None:
     )
     p.add_argument("--out", required=True, metavar="MD")
     p.add_argument("--quiet", "-q", action="store_true", help="no summary on stderr")
+
+
+def add_parsers(sub) -> None:
+    """Add ``table``, ``history``, ``crosscheck``, ``figure`` and ``report`` to argparse
+    subparsers (one function per command).
+
+    Parameters
+    ----------
+    sub : argparse._SubParsersAction
+        The ``sto`` parser's subparsers.
+    """
+    fmt = argparse.RawDescriptionHelpFormatter
+    _add_table(sub, fmt)
+    _add_history(sub, fmt)
+    _add_crosscheck(sub, fmt)
+    _add_figure(sub, fmt)
+    _add_report(sub, fmt)
