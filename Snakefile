@@ -4,18 +4,24 @@
 #
 #   snakemake -j2                                  # the paper's full run (config/config.yaml)
 #   snakemake -j2 --configfile config/smoke.yaml   # the tiny CI run
+#   snakemake --report report.html                 # after a run: Snakemake's HTML report
 #
 # All logic lives in the package; every rule calls the `sto` command line.
+import os
+
 from snakemake.utils import min_version, validate
 
 from sto.cli.pipeline import check_config, seed_flags
 from sto.io.tables import config_hash
-from sto.paper.catalog import FIGURE_NAMES
+from sto.paper.catalog import CROSSCHECK_FIGURE, FIGURE_NAMES
 
 min_version("8.0")
 
 
 configfile: "config/config.yaml"
+
+
+report: "workflow/report/workflow.rst"
 
 
 validate(config, "workflow/schemas/config.schema.yaml")
@@ -37,6 +43,7 @@ include: "workflow/rules/tables.smk"
 include: "workflow/rules/figures.smk"
 include: "workflow/rules/crosscheck.smk"
 include: "workflow/rules/report.smk"
+include: "workflow/rules/animations.smk"
 
 
 rule all:
@@ -45,6 +52,7 @@ rule all:
         "results/sweeps.parquet",
         expand("results/histories/{case}.parquet", case=CASES),
         expand("paper_figures/{name}.{ext}", name=FIGURE_NAMES, ext=("png", "pdf")),
+        expand("paper_figures/animations/{case}.gif", case=CASES),
         "results/crosscheck.parquet",
         expand("paper_figures/crosscheck.{ext}", ext=("png", "pdf")),
         "paper_figures/REPORT.md",

@@ -47,6 +47,7 @@ def test_every_target_exists(smoke):
     targets += [f"results/seeds/{c}.json" for c in case_ids()]
     targets += [f"results/sweeps/{s}.json" for s in ("mu1_us1", "mu2_us1", "mu1_us05")]
     targets += [f"paper_figures/{n}.{ext}" for n in FIGURE_NAMES for ext in ("png", "pdf")]
+    targets += [f"paper_figures/animations/{c}.gif" for c in case_ids()]
     targets += ["results/crosscheck.parquet"]
     targets += [f"paper_figures/{CROSSCHECK_FIGURE}.{ext}" for ext in ("png", "pdf")]
     missing = [t for t in targets if not (work / t).is_file() or (work / t).stat().st_size == 0]
@@ -147,3 +148,28 @@ def test_lint_clean_but_for_the_conda_hint(tmp_path, snakemake, copy_workflow):
     lints = [line.strip() for line in out.splitlines() if line.strip().startswith("* ")]
     assert lints, out[-2000:]  # the linter ran
     assert all(line.startswith(f"* {CONDA_HINT}") for line in lints), lints
+
+
+def test_snakemake_html_report_has_every_figure_with_its_caption(smoke, snakemake):
+    """`snakemake --report report.html` after the smoke run: Snakemake's self-contained HTML
+    report holds every figure (and the tables and REPORT.md), each with its caption."""
+    work, _ = smoke
+    res = snakemake(
+        work, "--report", "report.html", "--configfile", "config/smoke.yaml", timeout=300
+    )
+    assert res.returncode == 0, res.stderr[-3000:]
+    html = (work / "report.html").read_text()
+    for name in (*FIGURE_NAMES, CROSSCHECK_FIGURE):
+        assert f"{name}.png" in html, name
+    for name in ("cases.parquet", "sweeps.parquet", "crosscheck.parquet", "REPORT.md"):
+        assert name in html, name
+    for c in case_ids():  # one animation per printed case, embedded and linked
+        assert f"{c}.gif" in html, c
+        assert f"(animations/{c}.gif)" in (work / "paper_figures" / "REPORT.md").read_text()
+    captions = work / "results" / "captions"
+    for name in (*FIGURE_NAMES, CROSSCHECK_FIGURE):
+        assert (captions / f"{name}.rst").stat().st_size > 200, name
+    for c in published_cases():  # the printed tf of every case sits in some caption
+        assert any(f"{c.tf:.4f}" in (captions / f"{n}.rst").read_text() for n in FIGURE_NAMES)
+    for category in ("cases", "sweeps", "cross-check", "tables", "animations"):
+        assert category in html

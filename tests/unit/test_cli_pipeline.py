@@ -421,3 +421,41 @@ def pa_array(values):
     import pyarrow as pa
 
     return pa.array(values, pa.string())
+
+
+def test_report_writes_a_caption_per_figure(pipeline_tables, tmp_path):
+    """`sto report --captions-dir`: one reStructuredText caption per figure (Snakemake's HTML
+    report), with the printed numbers beside ours."""
+    from docutils.core import publish_parts
+
+    d = tmp_path / "captions"
+    argv = ["report", "--cases", str(pipeline_tables / "cases.parquet")]
+    argv += ["--sweeps", str(pipeline_tables / "sweeps.parquet"), "--out", str(tmp_path / "R.md")]
+    assert run([*argv, "--captions-dir", str(d), "-q"]) == 0
+    assert sorted(p.stem for p in d.glob("*.rst")) == sorted((*FIGURE_NAMES, "crosscheck"))
+    fig05 = (d / "fig05.rst").read_text()
+    assert "Fig. 5" in fig05 and "2.1600" in fig05 and "1.0800" in fig05  # printed and ours
+    assert "identified by fitting" in (d / "fig15.rst").read_text()
+    assert "Fig. 10: tf(mu = 2) / tf(mu = 1)" in (d / "fig10.rst").read_text()
+    for p in d.glob("*.rst"):  # valid reStructuredText: docutils renders it without errors
+        html = publish_parts(p.read_text(), writer="html", settings_overrides={"halt_level": 2})[
+            "body"
+        ]
+        assert "<table" in html or p.stem == "crosscheck"
+
+
+def test_animate_writes_the_same_gif_twice(pipeline_tables, tmp_path):
+    """`sto animate`: a GIF of one printed case (Pillow writer), deterministic bytes."""
+    from PIL import Image
+
+    argv = ["animate", "fig05", "--cases", str(pipeline_tables / "cases.parquet")]
+    argv += ["--histories-dir", str(pipeline_tables / "histories"), "--frames", "6", "-q"]
+    for name in ("a.gif", "b.gif"):
+        assert run([*argv, "--out", str(tmp_path / name)]) == 0
+    assert (tmp_path / "a.gif").read_bytes() == (tmp_path / "b.gif").read_bytes()
+    with Image.open(tmp_path / "a.gif") as im:
+        assert im.n_frames == 6
+    with pytest.raises(InputError, match="--out"):
+        run([*argv, "--out", str(tmp_path / "a.mp4")])
+    with pytest.raises(InputError, match="case"):
+        run([*argv[:1], "fig99", *argv[2:], "--out", str(tmp_path / "c.gif")])

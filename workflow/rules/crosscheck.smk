@@ -7,7 +7,11 @@ rule crosscheck:
         cases=expand("results/cases/{case}.json", case=CASES),
         sweeps=expand("results/sweeps/{sweep}.json", sweep=SWEEPS),
     output:
-        "results/crosscheck.parquet",
+        report(
+            "results/crosscheck.parquet",
+            caption="../report/crosscheck_table.rst",
+            category="tables",
+        ),
     log:
         "logs/crosscheck.log",
     params:
@@ -31,7 +35,11 @@ rule crosscheck_figure:
         cases="results/cases.parquet",
         crosscheck="results/crosscheck.parquet",
     output:
-        png="paper_figures/crosscheck.png",
+        png=report(
+            "paper_figures/crosscheck.png",
+            caption="../../results/captions/crosscheck.rst",
+            category="cross-check",
+        ),
         pdf="paper_figures/crosscheck.pdf",
     log:
         "logs/figures/crosscheck.log",

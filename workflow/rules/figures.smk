@@ -1,5 +1,7 @@
 # One figure, one plotting function (sto.paper.figures), one rule, generated from the one
 # list of figures (sto.paper.catalog.FIGURES). `sto figure` writes the PDF beside the PNG.
+# The PNG goes into Snakemake's HTML report (snakemake --report report.html) with the
+# caption `sto report --captions-dir` writes: the printed numbers beside ours.
 from sto.paper.catalog import FIGURES
 
 
@@ -26,7 +28,11 @@ for fig in FIGURES:
         input:
             **figure_inputs(fig),
         output:
-            png=f"paper_figures/{fig.name}.png",
+            png=report(
+                f"paper_figures/{fig.name}.png",
+                caption=f"../../results/captions/{fig.name}.rst",
+                category="sweeps" if fig.sweeps else "cases",
+            ),
             pdf=f"paper_figures/{fig.name}.pdf",
         log:
             f"logs/figures/{fig.name}.log",

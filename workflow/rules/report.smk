@@ -1,5 +1,5 @@
 # The reproduction report: printed against reproduced numbers, errata, what is not reproduced,
-# the cross-check by direct collocation.
+# the cross-check by direct collocation; and the figure captions of Snakemake's HTML report.
 
 
 rule report:
@@ -10,13 +10,19 @@ rule report:
         figures=expand("paper_figures/{name}.png", name=FIGURE_NAMES),
         crosscheck_figure="paper_figures/crosscheck.png",
     output:
-        "paper_figures/REPORT.md",
+        md=report("paper_figures/REPORT.md", caption="../report/report_md.rst", category="report"),
+        captions=expand(
+            "results/captions/{name}.rst", name=(*FIGURE_NAMES, CROSSCHECK_FIGURE)
+        ),
     log:
         "logs/report.log",
+    params:
+        captions_dir="results/captions",
     threads: 1
     resources:
         mem_mb=1000,
         runtime=5,
     shell:
         "sto report --cases {input.cases} --sweeps {input.sweeps}"
-        " --crosscheck {input.crosscheck} --out {output} 2> {log}"
+        " --crosscheck {input.crosscheck} --out {output.md}"
+        " --captions-dir {params.captions_dir} 2> {log}"

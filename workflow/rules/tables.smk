@@ -5,7 +5,7 @@ rule table_cases:
     input:
         expand("results/cases/{case}.json", case=CASES),
     output:
-        "results/cases.parquet",
+        report("results/cases.parquet", caption="../report/cases_table.rst", category="tables"),
     log:
         "logs/tables/cases.log",
     params:
@@ -22,7 +22,7 @@ rule table_sweeps:
     input:
         expand("results/sweeps/{sweep}.json", sweep=SWEEPS),
     output:
-        "results/sweeps.parquet",
+        report("results/sweeps.parquet", caption="../report/sweeps_table.rst", category="tables"),
     log:
         "logs/tables/sweeps.log",
     params:

@@ -1,5 +1,5 @@
 """Pipeline subcommands of the ``sto`` command line: ``table``, ``history``,
-``crosscheck``, ``figure``, ``report``.
+``crosscheck``, ``figure``, ``animate``, ``report``.
 
 ``cli.py`` wires them in with :func:`add_parsers` (on its subparsers) and :data:`HANDLERS`
 (command name -> handler taking the parsed arguments and returning the exit status). Bad
@@ -49,6 +49,7 @@ HISTORY_TF_TOL = 1e-6  # re-solved tf must equal the recorded tf within this
 DEFAULT_DPI = 200
 DEFAULT_COLLOC_N = 200
 DEFAULT_SWEEP_EVERY = 5
+MAX_FRAMES = 500.0  # frames of an animation
 _SEED_FLAGS = (("mu", "--mu"), ("us_max", "--us-max"), ("ue_max", "--ue-max"))
 _FIXED_FLAGS = (
     ("theta_s0_deg", "--theta-s0-deg"),
@@ -318,10 +319,35 @@ def cmd_figure(a) -> int:
     return 0
 
 
+def cmd_animate(a) -> int:
+    """``sto animate CASE``: one printed case as a GIF (arm, tip path, control cursor)."""
+    from sto.paper.animations import case_animation, save_gif
+
+    out = Path(a.out)
+    if out.suffix.lower() != ".gif":
+        raise InputError("--out", "must end in .gif", a.out)
+    frames = check_number("--frames", a.frames, lo=2.0, hi=MAX_FRAMES)
+    fps = check_number("--fps", a.fps, lo=1.0, hi=50.0)
+    dpi = check_number("--dpi", a.dpi, lo=10.0, hi=300.0)
+    if frames != int(frames) or fps != int(fps):
+        raise InputError("--frames/--fps", "must be integers", f"{a.frames}/{a.fps}")
+    cases = _read_checked(a.cases, "cases")
+    rows = [r for _, r in cases.iterrows() if case_id(str(r["figure"])) == a.case]
+    if not rows:
+        raise InputError("case", f"not in {a.cases} (e.g. fig05)", a.case)
+    history = _Histories(a.histories_dir)[str(rows[0]["figure"])]
+    out.parent.mkdir(parents=True, exist_ok=True)
+    save_gif(case_animation(rows[0], history, int(frames)), out, int(fps), dpi)
+    if not a.quiet:
+        print(f"sto animate: {a.case} -> {out}", file=sys.stderr)
+    return 0
+
+
 def cmd_report(a) -> int:
     """``sto report``: the Markdown reproduction report."""
     from sto.io import tables
-    from sto.paper.report import report_markdown
+    from sto.paper.captions import figure_captions
+    from sto.paper.report import check_claims, report_markdown
 
     cases = _read_checked(a.cases, "cases")
     sweeps = _read_checked(a.sweeps, "sweeps")
@@ -329,16 +355,23 @@ def cmd_report(a) -> int:
     if a.crosscheck is not None:
         crosscheck = tables.read_table(a.crosscheck, tables.CROSSCHECK_SCHEMA)
         crosscheck_meta = tables.table_metadata(a.crosscheck)
+    claims = check_claims(sweeps, cases)
     text = report_markdown(
         cases,
         sweeps,
         tables.table_metadata(a.cases),
         crosscheck=crosscheck,
         crosscheck_meta=crosscheck_meta,
+        claims=claims,
     )
     out = Path(a.out)
     out.parent.mkdir(parents=True, exist_ok=True)
     out.write_text(text)
+    if a.captions_dir is not None:
+        d = Path(a.captions_dir)
+        d.mkdir(parents=True, exist_ok=True)
+        for name, caption in figure_captions(cases, claims, crosscheck).items():
+            (d / f"{name}.rst").write_text(caption + "\n")
     if not a.quiet:
         print(f"sto report: -> {out}", file=sys.stderr)
     return 0
@@ -349,6 +382,7 @@ HANDLERS: dict[str, Callable[[argparse.Namespace], int]] = {
     "history": cmd_history,
     "crosscheck": cmd_crosscheck,
     "figure": cmd_figure,
+    "animate": cmd_animate,
     "report": cmd_report,
 }
 
@@ -464,6 +498,34 @@ def _add_report(sub, fmt) -> None:
         "--crosscheck", metavar="PARQUET", help="`sto crosscheck` table: adds its section"
     )
     p.add_argument("--out", required=True, metavar="MD")
+    p.add_argument(
+        "--captions-dir",
+        metavar="DIR",
+        help="also write DIR/<figure>.rst, the captions of Snakemake's HTML report",
+    )
+    p.add_argument("--quiet", "-q", action="store_true", help="no summary on stderr")
+
+
+def _add_animate(sub, fmt) -> None:
+    """The ``sto animate`` parser."""
+    from sto.paper.animations import DEFAULT_FPS, DEFAULT_FRAMES
+
+    p = sub.add_parser(
+        "animate",
+        help="animate one printed case (GIF)",
+        description="The arm of one printed case moving along its time-optimal trajectory, "
+        "its tip path traced, and a cursor running along both controls; a GIF (Pillow).",
+        epilog="example:\n  sto animate fig05 --cases results/cases.parquet "
+        "--histories-dir results/histories --out paper_figures/animations/fig05.gif",
+        formatter_class=fmt,
+    )
+    p.add_argument("case", help="file stem of the case: fig03a, fig05, ..., fig15opt")
+    p.add_argument("--cases", required=True, metavar="PARQUET", help="the cases table")
+    p.add_argument("--histories-dir", required=True, metavar="DIR", help="time histories")
+    p.add_argument("--out", required=True, metavar="GIF")
+    p.add_argument("--frames", default=str(DEFAULT_FRAMES), help=f"({DEFAULT_FRAMES})")
+    p.add_argument("--fps", default=str(DEFAULT_FPS), help=f"frames per second ({DEFAULT_FPS})")
+    p.add_argument("--dpi", default="60", help="frame resolution (60)")
     p.add_argument("--quiet", "-q", action="store_true", help="no summary on stderr")
 
 
@@ -481,4 +543,5 @@ def add_parsers(sub) -> None:
     _add_history(sub, fmt)
     _add_crosscheck(sub, fmt)
     _add_figure(sub, fmt)
+    _add_animate(sub, fmt)
     _add_report(sub, fmt)

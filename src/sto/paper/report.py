@@ -880,8 +880,7 @@ def _certificates_section(cases: pd.DataFrame) -> list[str]:
     return ["Certificates of the cases (Eqs 15-21):", "", _table(header, rows), ""]
 
 
-def _claims_section(sweeps: pd.DataFrame, cases: pd.DataFrame) -> list[str]:
-    claims = check_claims(sweeps, cases)
+def _claims_section(claims: Sequence[Mapping]) -> list[str]:
     rows = [[c["claim"], c["text"], c["reproduced"], c["verdict"]] for c in claims]
     return [
         "## Qualitative claims (Figs 3, 4, 10-13)",
@@ -994,11 +993,15 @@ def _not_reproduced_section(cases, sweeps, comparisons) -> list[str]:
     return lines + ["Sweep points without a passed certificate:", "", _table(header, rows), ""]
 
 
-def _figures_section() -> list[str]:
-    from sto.paper.catalog import FIGURE_NAMES
+def _figures_section(cases: pd.DataFrame) -> list[str]:
+    from sto.paper.catalog import FIGURE_NAMES, case_id
 
     lines = ["## Figures", ""]
     lines += [f"- [{n}]({n}.png) ([PDF]({n}.pdf))" for n in FIGURE_NAMES]
+    stems = [case_id(str(f)) for f in cases["figure"]]
+    if stems:
+        links = ", ".join(f"[{s}](animations/{s}.gif)" for s in stems)
+        lines += ["", f"Animations of the printed cases (arm, tip path, control cursor): {links}."]
     return lines + [""]
 
 
@@ -1009,6 +1012,7 @@ def report_markdown(
     tolerance: float | None = None,
     crosscheck: pd.DataFrame | None = None,
     crosscheck_meta: Mapping[str, str] | None = None,
+    claims: Sequence[Mapping] | None = None,
 ) -> str:
     """The Markdown report of the cases and sweeps tables.
 
@@ -1026,6 +1030,8 @@ def report_markdown(
         section "Cross-check by direct collocation".
     crosscheck_meta : mapping, optional
         Its file metadata.
+    claims : sequence of mapping, optional
+        The claims of :func:`check_claims`, where the caller has computed them already.
 
     Returns
     -------
@@ -1043,10 +1049,10 @@ def report_markdown(
     lines += _printed_section(reproduced)
     lines += _certificates_section(cases)
     lines += _identified_section(identified)
-    lines += _claims_section(sweeps, cases)
+    lines += _claims_section(check_claims(sweeps, cases) if claims is None else claims)
     lines += _errata_section()
     lines += _not_reproduced_section(cases[~cases["figure"].isin(fitted)], sweeps, reproduced)
     if crosscheck is not None:
         lines += crosscheck_section(crosscheck, crosscheck_meta)
-    lines += _figures_section()
+    lines += _figures_section(cases)
     return "\n".join(lines)
