@@ -21,8 +21,14 @@ Examples::
         --out paper_figures/fig04.png
     sto figure crosscheck --cases results/cases.parquet \\
         --crosscheck results/crosscheck.parquet --out paper_figures/crosscheck.png
+    sto animate fig05 --cases results/cases.parquet --histories-dir results/histories \\
+        --out paper_figures/animations/fig05.gif
     sto report --cases results/cases.parquet --sweeps results/sweeps.parquet \\
-        --crosscheck results/crosscheck.parquet --out paper_figures/REPORT.md
+        --crosscheck results/crosscheck.parquet --out paper_figures/REPORT.md \\
+        --captions-dir results/captions
+
+Every command re-validates what it reads (:func:`sto.io.tables.validate_record`,
+:func:`sto.io.tables.validate_frame`) before any work.
 """
 
 from __future__ import annotations
