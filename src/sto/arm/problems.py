@@ -12,6 +12,7 @@ import math
 import numpy as np
 
 from sto.arm.geometry import D_MAX, distance, tip_offset
+from sto.arm.limits import ANGLE_MAX_DEG, check_bound, check_distance, check_mu
 from sto.arm.model import THETA_E, THETA_S, TwoLinkArm
 from sto.arm.search import arm_starts, rough_tf
 from sto.arm.symmetry import canonical_fixed_endpoints, canonical_given_distance
@@ -20,7 +21,6 @@ from sto.errors import InputError, check_number
 
 __all__ = ["GivenDistance", "FixedEndpoints", "stretched_equivalents", "problem_from_spec", "D_MAX"]
 
-ANGLE_LIMIT_DEG = 720.0  # joint angles of fixed end points: |angle| <= two turns
 END_ANGLES = ("ths0_deg", "the0_deg", "ths_f_deg", "the_f_deg")  # record keys, degrees
 
 
@@ -209,7 +209,8 @@ def problem_from_spec(spec, where: str = "", labels=None) -> GivenDistance | Fix
     ----------
     spec : mapping
         ``problem`` ("given_distance" or "fixed_endpoints"), ``mu``, ``us_max``,
-        ``ue_max`` (> 0); with a given distance ``D`` (0 < D <= 4, link lengths); with fixed
+        ``ue_max`` (within the ranges of :mod:`sto.arm.limits`); with a given distance ``D``
+        (0 < D <= 4, link lengths); with fixed
         end points the joint angles in degrees, ``ths0_deg``, ``the0_deg`` (default 0),
         ``ths_f_deg``, ``the_f_deg`` (each within +-720 deg). The keys of a JSON record.
     where : str
@@ -228,16 +229,15 @@ def problem_from_spec(spec, where: str = "", labels=None) -> GivenDistance | Fix
         return f"{where}: {label}" if where else label
 
     arm = TwoLinkArm(
-        mu=check_number(name("mu"), spec.get("mu"), lo=0.0, lo_open=True),
-        us_max=check_number(name("us_max"), spec.get("us_max"), lo=0.0, lo_open=True),
-        ue_max=check_number(name("ue_max"), spec.get("ue_max"), lo=0.0, lo_open=True),
+        mu=check_mu(name("mu"), spec.get("mu")),
+        us_max=check_bound(name("us_max"), spec.get("us_max")),
+        ue_max=check_bound(name("ue_max"), spec.get("ue_max")),
     )
     kind = spec.get("problem")
     if kind == "given_distance":
-        D = check_number(name("D"), spec.get("D"), lo=0.0, hi=D_MAX, lo_open=True)
-        return GivenDistance(arm, D)
+        return GivenDistance(arm, check_distance(name("D"), spec.get("D")))
     if kind == "fixed_endpoints":
-        lim = ANGLE_LIMIT_DEG
+        lim = ANGLE_MAX_DEG
         deg = [
             check_number(
                 name(k), spec.get(k, 0.0 if k.endswith("0_deg") else None), lo=-lim, hi=lim

@@ -12,6 +12,7 @@ import math
 import sys
 
 from sto.arm.geometry import D_MAX
+from sto.arm.limits import TF_MAX, check_bound, check_distance, check_mu
 from sto.cli.pipeline import HANDLERS as PIPELINE_HANDLERS
 from sto.cli.pipeline import add_parsers as add_pipeline_parsers
 from sto.core.status import is_extremal
@@ -19,6 +20,8 @@ from sto.errors import InputError, check_number
 
 EXIT_INPUT = 2
 EXIT_NOT_CONVERGED = 3
+SEED_B_MAX = 1e6  # penalty weight of Eq. (31); the paper: 100
+SWEEP_STEP_MIN = 1e-3  # step in D of a sweep (at most 4000 points)
 
 DESCRIPTION = """\
 Time-optimal rest-to-rest maneuvers of the two-link arm of Meier & Bryson (1990) by
@@ -43,7 +46,7 @@ def _times(field: str, values) -> list[float]:
     out = []
     for v in values or []:
         for part in str(v).replace(",", " ").split():
-            out.append(check_number(field, part, lo=0.0, lo_open=True))
+            out.append(check_number(field, part, lo=0.0, hi=TF_MAX, lo_open=True))
     return out
 
 
@@ -73,9 +76,9 @@ def _add_problem_args(s) -> None:
     g.add_argument("--theta-e0-deg", default="0", metavar="DEG", help="elbow angle at t0")
     g.add_argument("--theta-s-f-deg", metavar="DEG", help="shoulder angle at tf")
     g.add_argument("--theta-e-f-deg", metavar="DEG", help="elbow angle at tf")
-    g.add_argument("--mu", default="1", help="tip mass / link mass, > 0 (default 1)")
-    g.add_argument("--us-max", default="1", help="shoulder torque bound, > 0 (default 1)")
-    g.add_argument("--ue-max", default="1", help="elbow torque bound, > 0 (default 1)")
+    g.add_argument("--mu", default="1", help="tip mass / link mass, 0 < mu <= 100 (default 1)")
+    g.add_argument("--us-max", default="1", help="shoulder torque bound, 0.001 to 100 (default 1)")
+    g.add_argument("--ue-max", default="1", help="elbow torque bound, 0.001 to 100 (default 1)")
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -95,8 +98,10 @@ def build_parser() -> argparse.ArgumentParser:
     g = s.add_argument_group("guess (omit --ts/--te/--tf to run the global search)")
     g.add_argument("--ts", nargs="+", metavar="T", help="shoulder switch times, ascending")
     g.add_argument("--te", nargs="+", metavar="T", help="elbow switch times, ascending")
-    g.add_argument("--tf", metavar="T", help="final time, > 0")
-    g.add_argument("--theta-e0", metavar="RAD", help="initial elbow angle (given distance)")
+    g.add_argument("--tf", metavar="T", help="final time, 0 < tf <= 100")
+    g.add_argument(
+        "--theta-e0", metavar="RAD", help="initial elbow angle (given distance; wrapped)"
+    )
     g.add_argument(
         "--us0", metavar="SIGN", help="initial shoulder sign, +1 or -1 (default: try every pattern)"
     )
@@ -223,10 +228,10 @@ def _guess(a, problem):
         return None
     if a.tf is None:
         raise InputError("tf", "a guess needs --tf (> 0) with --ts/--te")
-    tf = check_number("tf", a.tf, lo=0.0, lo_open=True)
+    tf = check_number("tf", a.tf, lo=0.0, hi=TF_MAX, lo_open=True)
     the0 = None
-    if a.theta_e0 is not None:
-        the0 = check_number("theta_e0", a.theta_e0, lo=-2 * math.pi, hi=2 * math.pi)
+    if a.theta_e0 is not None:  # an angle: any finite value, wrapped by Guess.resolve
+        the0 = check_number("theta_e0", a.theta_e0)
     guess = Guess(
         ts=_times("ts", a.ts),
         te=_times("te", a.te),
@@ -307,8 +312,41 @@ def cmd_solve(a) -> int:
     return 0 if sol.converged else EXIT_NOT_CONVERGED
 
 
+#: keys of wall-clock times: printed to stderr (the job logs), never written to a record
+WALL_TIME_KEYS = frozenset({"seconds"})
+
+
+def without_wall_times(obj):
+    """A copy of a JSON-able record with every wall-clock entry removed.
+
+    Parameters
+    ----------
+    obj : dict, list or scalar
+        A record (or list of records) of ``sto solve|seed|case|sweep``.
+
+    Returns
+    -------
+    The same structure without the keys of :data:`WALL_TIME_KEYS`, at any depth, so that
+    two runs on the same inputs write the same bytes.
+    """
+    if isinstance(obj, dict):
+        return {k: without_wall_times(v) for k, v in obj.items() if k not in WALL_TIME_KEYS}
+    if isinstance(obj, list | tuple):
+        return [without_wall_times(v) for v in obj]
+    return obj
+
+
 def write_json(path: str, obj) -> None:
-    """Write JSON atomically (a temporary file renamed), so no half-written result."""
+    """Write a record as JSON atomically (a temporary file renamed), so no half-written
+    result; wall-clock times are left out (:func:`without_wall_times`).
+
+    Parameters
+    ----------
+    path : str
+        Output file; its directory is created.
+    obj : dict or list
+        The record(s).
+    """
     import os
     import tempfile
     from pathlib import Path
@@ -317,7 +355,7 @@ def write_json(path: str, obj) -> None:
     p.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(dir=p.parent, prefix=f".{p.name}.", suffix=".tmp")
     with os.fdopen(fd, "w") as fh:
-        json.dump(obj, fh, indent=1, default=float)
+        json.dump(without_wall_times(obj), fh, indent=1, default=float)
     os.replace(tmp, p)
 
 
@@ -327,7 +365,7 @@ def cmd_seed(a) -> int:
     from sto.arm.seed import lowfreq_u0, seed
 
     problem = _problem(a)
-    B = check_number("B", a.B, lo=0.0)
+    B = check_number("B", a.B, lo=0.0, hi=SEED_B_MAX)
     N = int(check_number("N", a.N, lo=10, hi=2000))
     u0 = lowfreq_u0(N, (1, 1), (-1, 1)) * problem.system.bounds if a.start == "lowfreq" else None
     if not a.quiet:
@@ -387,7 +425,8 @@ def cmd_case(a) -> int:
     write_json(a.out, rec)
     if not a.quiet:
         print(
-            f"[sto case] figure {a.figure}: tf = {rec['tf']:.5f} ({rec['status']})",
+            f"[sto case] figure {a.figure}: tf = {rec['tf']:.5f} ({rec['status']}, "
+            f"{float(rec.get('seconds', 0.0)):.2f} s)",
             file=sys.stderr,
             flush=True,
         )
@@ -397,13 +436,13 @@ def cmd_case(a) -> int:
 def cmd_sweep(a) -> int:
     from sto.arm.sweep import grid, stderr_progress, sweep
 
-    mu = check_number("mu", a.mu, lo=0.0, lo_open=True)
-    us = check_number("us_max", a.us_max, lo=0.0, lo_open=True)
-    ue = check_number("ue_max", a.ue_max, lo=0.0, lo_open=True)
-    d0 = check_number("d_start", a.d_start, lo=0.0, hi=D_MAX, lo_open=True)
+    mu = check_mu("mu", a.mu)
+    us = check_bound("us_max", a.us_max)
+    ue = check_bound("ue_max", a.ue_max)
+    d0 = check_distance("d_start", a.d_start)
     d1 = check_number("d_stop", a.d_stop, lo=d0, hi=D_MAX)
-    step = check_number("d_step", a.d_step, lo=0.0, lo_open=True)
-    anchor = check_number("anchor_step", a.anchor_step, lo=0.0, lo_open=True)
+    step = check_number("d_step", a.d_step, lo=SWEEP_STEP_MIN, hi=D_MAX)
+    anchor = check_number("anchor_step", a.anchor_step, lo=SWEEP_STEP_MIN, hi=D_MAX)
     recs = sweep(
         mu,
         us,
@@ -458,6 +497,20 @@ def main(argv=None) -> int:
     except InputError as err:
         print(f"sto: error: {err}", file=sys.stderr)
         return EXIT_INPUT
+    except (ArithmeticError, ValueError) as err:
+        if not _arithmetic_failure(err):
+            raise
+        print(f"sto: not converged: the solver's arithmetic failed ({err!r})", file=sys.stderr)
+        return EXIT_NOT_CONVERGED
     except KeyboardInterrupt:
         print("sto: interrupted", file=sys.stderr)
         return 130
+
+
+def _arithmetic_failure(err: Exception) -> bool:
+    """An overflow or a failed factorisation inside a solve (numpy's ``LinAlgError``, a
+    ``ValueError``; ``FloatingPointError``, ``OverflowError``): a solve that found no
+    answer, exit 3. Any other ``ValueError`` is a bug and keeps its traceback."""
+    np = sys.modules.get("numpy")
+    linalg = getattr(getattr(np, "linalg", None), "LinAlgError", ())
+    return isinstance(err, ArithmeticError) or (bool(linalg) and isinstance(err, linalg))

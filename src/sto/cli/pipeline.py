@@ -1,5 +1,5 @@
 """Pipeline subcommands of the ``sto`` command line: ``table``, ``history``,
-``crosscheck``, ``figure``, ``report``.
+``crosscheck``, ``figure``, ``animate``, ``report``.
 
 ``cli.py`` wires them in with :func:`add_parsers` (on its subparsers) and :data:`HANDLERS`
 (command name -> handler taking the parsed arguments and returning the exit status). Bad
@@ -21,8 +21,14 @@ Examples::
         --out paper_figures/fig04.png
     sto figure crosscheck --cases results/cases.parquet \\
         --crosscheck results/crosscheck.parquet --out paper_figures/crosscheck.png
+    sto animate fig05 --cases results/cases.parquet --histories-dir results/histories \\
+        --out paper_figures/animations/fig05.gif
     sto report --cases results/cases.parquet --sweeps results/sweeps.parquet \\
-        --crosscheck results/crosscheck.parquet --out paper_figures/REPORT.md
+        --crosscheck results/crosscheck.parquet --out paper_figures/REPORT.md \\
+        --captions-dir results/captions
+
+Every command re-validates what it reads (:func:`sto.io.tables.validate_record`,
+:func:`sto.io.tables.validate_frame`) before any work.
 """
 
 from __future__ import annotations
@@ -40,15 +46,16 @@ __all__ = [
     "HANDLERS",
     "seed_flags",
     "check_config",
+    "check_case_config",
     "FIGURE_NAMES",
     "CROSSCHECK_FIGURE",
 ]
 
 HISTORY_TF_TOL = 1e-6  # re-solved tf must equal the recorded tf within this
 DEFAULT_DPI = 200
-DEFAULT_TOLERANCE = 0.01  # printed values have two decimals
 DEFAULT_COLLOC_N = 200
 DEFAULT_SWEEP_EVERY = 5
+MAX_FRAMES = 500.0  # frames of an animation
 _SEED_FLAGS = (("mu", "--mu"), ("us_max", "--us-max"), ("ue_max", "--ue-max"))
 _FIXED_FLAGS = (
     ("theta_s0_deg", "--theta-s0-deg"),
@@ -80,8 +87,9 @@ def check_config(config: Mapping) -> None:
     """Checks of a schema-validated workflow config that JSON-Schema cannot express.
 
     Raises :class:`InputError` naming the key: a sweep's ``d_stop`` below its ``d_start``,
-    a case key that is not the file stem of its figure (:func:`sto.io.tables.case_id`), or two
-    cases of one figure.
+    a case key that is not the file stem of its figure (:func:`sto.io.tables.case_id`), two
+    cases of one figure, or a case whose parameters differ from the problem ``sto case``
+    solves (:func:`check_case_config`).
     """
 
     for name, s in config.get("sweeps", {}).items():
@@ -95,6 +103,68 @@ def check_config(config: Mapping) -> None:
         if fig in seen:
             raise InputError(f"cases.{key}.figure", f"duplicates cases.{seen[fig]}", fig)
         seen[fig] = key
+        check_case_config(key, case)
+
+
+#: config key of a case -> key of ``Problem.describe()``; a fixed end point's keys are nested
+_ARM_KEYS = ("mu", "us_max", "ue_max")
+_FIXED_KEYS = (
+    ("theta_s0_deg", "ths0_deg"),
+    ("theta_e0_deg", "the0_deg"),
+    ("theta_s_f_deg", "ths_f_deg"),
+    ("theta_e_f_deg", "the_f_deg"),
+)
+CONFIG_MATCH_TOL = 1e-9  # config numbers against the packaged case (exact decimals)
+
+
+def check_case_config(key: str, case: Mapping) -> None:
+    """The config's case must pose the problem ``sto case`` solves.
+
+    ``sto case FIGURE`` solves the packaged printed case (:func:`sto.paper.cases.case_problem`);
+    the config's parameters feed the Seed guess. A config that differs would silently
+    change nothing but the guess, so it stops the run before any job.
+
+    Parameters
+    ----------
+    key : str
+        The case's key in the config (``fig05``).
+    case : mapping
+        Its entry: ``figure``, ``distance`` or ``fixed_endpoints``, ``mu``, ``us_max``,
+        ``ue_max`` (the schema's defaults filled in).
+
+    Raises
+    ------
+    InputError
+        Naming ``cases.<key>.<field>`` and the packaged value.
+    """
+    from sto.paper.cases import case_problem
+
+    want = case_problem(str(case["figure"])).describe()
+    kind = "fixed_endpoints" if "fixed_endpoints" in case else "given_distance"
+    if kind != want["problem"]:
+        field = "fixed_endpoints" if kind == "fixed_endpoints" else "distance"
+        raise InputError(
+            f"cases.{key}.{field}",
+            f"figure {case['figure']} is a {want['problem']} problem in the packaged table",
+        )
+    pairs = [(f"cases.{key}.{c}", case.get(c, 1.0), want[c]) for c in _ARM_KEYS]
+    if kind == "given_distance":
+        if "distance" not in case:
+            raise InputError(f"cases.{key}", "needs distance or fixed_endpoints")
+        pairs.append((f"cases.{key}.distance", case["distance"], want["D"]))
+    else:
+        fe = case["fixed_endpoints"]
+        pairs += [
+            (f"cases.{key}.fixed_endpoints.{c}", fe.get(c, 0.0), want[d]) for c, d in _FIXED_KEYS
+        ]
+    for field, got, expected in pairs:
+        if abs(float(got) - float(expected)) > CONFIG_MATCH_TOL:
+            raise InputError(
+                field,
+                f"must be {expected:g}, the packaged case that `sto case` solves "
+                f"(figure {case['figure']})",
+                got,
+            )
 
 
 # -- handlers --------------------------------------------------------------------------------
@@ -155,8 +225,12 @@ def cmd_crosscheck(a) -> int:
     if every != int(every):
         raise InputError("--sweep-every", "must be an integer >= 1", a.sweep_every)
     records = tables.read_records(a.cases)
+    tables.case_rows(records)  # validated as `sto table` does: bad input stops here
     for path in a.sweeps or []:
-        records += tables.read_records([path])[:: int(every)]
+        sweep = tables.read_records([path])
+        for rec in sweep:
+            tables.validate_record(rec)
+        records += sweep[:: int(every)]
     say = None
     if not a.quiet:
 
@@ -182,6 +256,17 @@ def cmd_crosscheck(a) -> int:
             file=sys.stderr,
         )
     return 0
+
+
+def _read_checked(path: str, kind: str):
+    """The cases or sweeps table at ``path``, every row re-validated
+    (:func:`sto.io.tables.validate_frame`)."""
+    from sto.io import tables
+
+    schema = tables.CASES_SCHEMA if kind == "cases" else tables.SWEEPS_SCHEMA
+    df = tables.read_table(path, schema)
+    tables.validate_frame(df, kind, str(path))
+    return df
 
 
 class _Histories(Mapping):
@@ -219,7 +304,7 @@ def cmd_figure(a) -> int:
     if out.suffix.lower() not in (".png", ".pdf"):
         raise InputError("--out", "must end in .png or .pdf (both are written)", a.out)
     dpi = check_number("--dpi", a.dpi, lo=10.0, hi=2000.0)
-    cases = tables.read_table(a.cases, tables.CASES_SCHEMA)
+    cases = _read_checked(a.cases, "cases")
     if a.name == CROSSCHECK_FIGURE:
         if a.crosscheck is None:
             raise InputError("--crosscheck", f"is needed for {a.name}")
@@ -229,41 +314,70 @@ def cmd_figure(a) -> int:
     elif a.name in plots.SWEEP_FIGURES:
         if a.sweeps is None:
             raise InputError("--sweeps", f"is needed for {a.name}")
-        sweeps = tables.read_table(a.sweeps, tables.SWEEPS_SCHEMA)
-        fig = plots.SWEEP_FIGURES[a.name](sweeps, cases)
+        fig = plots.SWEEP_FIGURES[a.name](_read_checked(a.sweeps, "sweeps"), cases)
     else:
         fig = plots.TRAJECTORY_FIGURES[a.name](cases, _Histories(a.histories_dir))
     out.parent.mkdir(parents=True, exist_ok=True)
     for path in (out.with_suffix(".png"), out.with_suffix(".pdf")):
-        fig.savefig(path, dpi=dpi)
+        plots.save_figure(fig, path, dpi)
     if not a.quiet:
         print(f"sto figure: {a.name} -> {out.with_suffix('.png')} (+ .pdf)", file=sys.stderr)
+    return 0
+
+
+def cmd_animate(a) -> int:
+    """``sto animate CASE``: one printed case as a GIF (arm, tip path, control cursor)."""
+    from sto.paper.animations import case_animation, save_gif
+
+    out = Path(a.out)
+    if out.suffix.lower() != ".gif":
+        raise InputError("--out", "must end in .gif", a.out)
+    frames = check_number("--frames", a.frames, lo=2.0, hi=MAX_FRAMES)
+    fps = check_number("--fps", a.fps, lo=1.0, hi=50.0)
+    dpi = check_number("--dpi", a.dpi, lo=10.0, hi=300.0)
+    if frames != int(frames) or fps != int(fps):
+        raise InputError("--frames/--fps", "must be integers", f"{a.frames}/{a.fps}")
+    cases = _read_checked(a.cases, "cases")
+    rows = [r for _, r in cases.iterrows() if case_id(str(r["figure"])) == a.case]
+    if not rows:
+        raise InputError("case", f"not in {a.cases} (e.g. fig05)", a.case)
+    history = _Histories(a.histories_dir)[str(rows[0]["figure"])]
+    out.parent.mkdir(parents=True, exist_ok=True)
+    save_gif(case_animation(rows[0], history, int(frames)), out, int(fps), dpi)
+    if not a.quiet:
+        print(f"sto animate: {a.case} -> {out}", file=sys.stderr)
     return 0
 
 
 def cmd_report(a) -> int:
     """``sto report``: the Markdown reproduction report."""
     from sto.io import tables
-    from sto.paper.report import report_markdown
+    from sto.paper.captions import figure_captions
+    from sto.paper.report import check_claims, report_markdown
 
-    tol = check_number("--tolerance", a.tolerance, lo=0.0, lo_open=True)
-    cases = tables.read_table(a.cases, tables.CASES_SCHEMA)
-    sweeps = tables.read_table(a.sweeps, tables.SWEEPS_SCHEMA)
+    cases = _read_checked(a.cases, "cases")
+    sweeps = _read_checked(a.sweeps, "sweeps")
     crosscheck = crosscheck_meta = None
     if a.crosscheck is not None:
         crosscheck = tables.read_table(a.crosscheck, tables.CROSSCHECK_SCHEMA)
         crosscheck_meta = tables.table_metadata(a.crosscheck)
+    claims = check_claims(sweeps, cases)
     text = report_markdown(
         cases,
         sweeps,
         tables.table_metadata(a.cases),
-        tolerance=tol,
         crosscheck=crosscheck,
         crosscheck_meta=crosscheck_meta,
+        claims=claims,
     )
     out = Path(a.out)
     out.parent.mkdir(parents=True, exist_ok=True)
     out.write_text(text)
+    if a.captions_dir is not None:
+        d = Path(a.captions_dir)
+        d.mkdir(parents=True, exist_ok=True)
+        for name, caption in figure_captions(cases, claims, crosscheck).items():
+            (d / f"{name}.rst").write_text(caption + "\n")
     if not a.quiet:
         print(f"sto report: -> {out}", file=sys.stderr)
     return 0
@@ -274,15 +388,14 @@ HANDLERS: dict[str, Callable[[argparse.Namespace], int]] = {
     "history": cmd_history,
     "crosscheck": cmd_crosscheck,
     "figure": cmd_figure,
+    "animate": cmd_animate,
     "report": cmd_report,
 }
 
 
 # -- parsers ---------------------------------------------------------------------------------
-def add_parsers(sub) -> None:
-    """Add ``table``, ``history``, ``crosscheck``, ``figure`` and ``report`` to argparse
-    subparsers."""
-    fmt = argparse.RawDescriptionHelpFormatter
+def _add_table(sub, fmt) -> None:
+    """The ``sto table`` parser."""
     p = sub.add_parser(
         "table",
         help="collect JSON solution records into a parquet table",
@@ -298,6 +411,9 @@ def add_parsers(sub) -> None:
     p.add_argument("--out", required=True, metavar="PARQUET")
     p.add_argument("--quiet", "-q", action="store_true", help="no summary on stderr")
 
+
+def _add_history(sub, fmt) -> None:
+    """The ``sto history`` parser."""
     p = sub.add_parser(
         "history",
         help="time history of one solved case (parquet)",
@@ -312,6 +428,9 @@ def add_parsers(sub) -> None:
     p.add_argument("--config-hash", default="", metavar="H", help="stored in the file metadata")
     p.add_argument("--quiet", "-q", action="store_true", help="no summary on stderr")
 
+
+def _add_crosscheck(sub, fmt) -> None:
+    """The ``sto crosscheck`` parser."""
     p = sub.add_parser(
         "crosscheck",
         help="solve the cases again by direct collocation (CasADi + IPOPT), parquet",
@@ -344,6 +463,9 @@ def add_parsers(sub) -> None:
     p.add_argument("--out", required=True, metavar="PARQUET")
     p.add_argument("--quiet", "-q", action="store_true", help="no progress on stderr")
 
+
+def _add_figure(sub, fmt) -> None:
+    """The ``sto figure`` parser."""
     p = sub.add_parser(
         "figure",
         help="draw one figure of the paper (PNG and PDF)",
@@ -364,6 +486,9 @@ def add_parsers(sub) -> None:
     p.add_argument("--dpi", default=str(DEFAULT_DPI), help=f"PNG resolution ({DEFAULT_DPI})")
     p.add_argument("--quiet", "-q", action="store_true", help="no summary on stderr")
 
+
+def _add_report(sub, fmt) -> None:
+    """The ``sto report`` parser."""
     p = sub.add_parser(
         "report",
         help="write the reproduction report (Markdown)",
@@ -380,8 +505,49 @@ def add_parsers(sub) -> None:
     )
     p.add_argument("--out", required=True, metavar="MD")
     p.add_argument(
-        "--tolerance",
-        default=str(DEFAULT_TOLERANCE),
-        help=f"largest |reproduced - printed| counted as reproduced ({DEFAULT_TOLERANCE})",
+        "--captions-dir",
+        metavar="DIR",
+        help="also write DIR/<figure>.rst, the captions of Snakemake's HTML report",
     )
     p.add_argument("--quiet", "-q", action="store_true", help="no summary on stderr")
+
+
+def _add_animate(sub, fmt) -> None:
+    """The ``sto animate`` parser."""
+    from sto.paper.animations import DEFAULT_FPS, DEFAULT_FRAMES
+
+    p = sub.add_parser(
+        "animate",
+        help="animate one printed case (GIF)",
+        description="The arm of one printed case moving along its time-optimal trajectory, "
+        "its tip path traced, and a cursor running along both controls; a GIF (Pillow).",
+        epilog="example:\n  sto animate fig05 --cases results/cases.parquet "
+        "--histories-dir results/histories --out paper_figures/animations/fig05.gif",
+        formatter_class=fmt,
+    )
+    p.add_argument("case", help="file stem of the case: fig03a, fig05, ..., fig15opt")
+    p.add_argument("--cases", required=True, metavar="PARQUET", help="the cases table")
+    p.add_argument("--histories-dir", required=True, metavar="DIR", help="time histories")
+    p.add_argument("--out", required=True, metavar="GIF")
+    p.add_argument("--frames", default=str(DEFAULT_FRAMES), help=f"({DEFAULT_FRAMES})")
+    p.add_argument("--fps", default=str(DEFAULT_FPS), help=f"frames per second ({DEFAULT_FPS})")
+    p.add_argument("--dpi", default="60", help="frame resolution (60)")
+    p.add_argument("--quiet", "-q", action="store_true", help="no summary on stderr")
+
+
+def add_parsers(sub) -> None:
+    """Add ``table``, ``history``, ``crosscheck``, ``figure`` and ``report`` to argparse
+    subparsers (one function per command).
+
+    Parameters
+    ----------
+    sub : argparse._SubParsersAction
+        The ``sto`` parser's subparsers.
+    """
+    fmt = argparse.RawDescriptionHelpFormatter
+    _add_table(sub, fmt)
+    _add_history(sub, fmt)
+    _add_crosscheck(sub, fmt)
+    _add_figure(sub, fmt)
+    _add_animate(sub, fmt)
+    _add_report(sub, fmt)

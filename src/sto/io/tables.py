@@ -18,6 +18,10 @@ The input records are the JSON objects of :meth:`sto.Solution.to_dict` plus ``fi
 ``regime`` and ``local_minima`` where present. Every table carries the package version and
 the config hash in its parquet file metadata (:data:`META_VERSION`, :data:`META_CONFIG`).
 This module and the command line are the only places that read or write files.
+
+No table holds a wall-clock time, and :func:`write_table` fixes every parquet writer option,
+so two runs on the same inputs and library versions give byte-identical files (timings go
+to the job logs and to ``benchmarks/``).
 """
 
 from __future__ import annotations
@@ -25,15 +29,16 @@ from __future__ import annotations
 import hashlib
 import json
 import math
-from collections.abc import Iterable, Mapping
+from collections.abc import Iterable, Mapping, Sequence
 from pathlib import Path
 
 import numpy as np
 import pyarrow as pa
 import pyarrow.parquet as pq
 
+from sto.arm.limits import ANGLE_MAX_DEG, D_MAX, TF_MAX, check_bound, check_distance, check_mu
 from sto.arm.regimes import REGIMES, regime
-from sto.core.status import is_extremal
+from sto.core.status import EXTREMAL_STATUSES, NOT_CONVERGED, STRICT_LOCAL_MINIMUM
 from sto.errors import InputError, check_number
 from sto.paper.catalog import case_id
 
@@ -48,6 +53,9 @@ __all__ = [
     "case_id",
     "read_records",
     "validate_record",
+    "validate_frame",
+    "derive_status",
+    "FIRST_ORDER_STATUS",
     "case_rows",
     "sweep_rows",
     "cases_table",
@@ -112,7 +120,6 @@ _SOLUTION_FIELDS = [
     pa.field("ssc_min_eigenvalue", pa.float64()),  # smallest reduced Hessian eigenvalue, 1/time
     pa.field("failed", pa.list_(pa.string())),
     pa.field("iterations", pa.int32(), nullable=False),
-    pa.field("seconds", pa.float64(), nullable=False),
     pa.field("method", pa.string()),
     pa.field("message", pa.string()),
     pa.field("canonical_transform", pa.string()),
@@ -138,6 +145,7 @@ CASES_SCHEMA = pa.schema(
     [
         pa.field("figure", pa.string(), nullable=False),
         *_SOLUTION_FIELDS,
+        pa.field("chosen", pa.string()),  # `sto case`: which minimum the record is, and why
         *_PRINTED_FIELDS,
         *_NO_GUESS_FIELDS,
     ]
@@ -186,9 +194,6 @@ CROSSCHECK_SCHEMA = pa.schema(
         pa.field("theta_e0_colloc", pa.float64()),  # rad
         pa.field("N", pa.int32(), nullable=False),
         pa.field("mesh_error", pa.float64()),  # |tf_N - tf_2N|, NaN if the 2N solve failed
-        pa.field("colloc_seconds", pa.float64(), nullable=False),  # both starts
-        pa.field("colloc_seconds_warm", pa.float64(), nullable=False),
-        pa.field("colloc_seconds_multistart", pa.float64(), nullable=False),
         pa.field("colloc_success", pa.bool_(), nullable=False),
         pa.field("colloc_status", pa.string(), nullable=False),
         pa.field("u_s_colloc", pa.list_(pa.float64()), nullable=False),  # N interval values
@@ -242,13 +247,24 @@ def read_records(paths: Iterable[str | Path]) -> list[dict]:
 
 
 def _times(where: str, field: str, value, tf: float) -> list[float]:
-    if not isinstance(value, list):
+    """Switch times: a list, each inside (0, tf), strictly increasing."""
+    if isinstance(value, np.ndarray):
+        value = value.tolist()
+    if not isinstance(value, list | tuple):
         raise InputError(f"{where}: {field}", "must be a list of switch times", value)
-    return [check_number(f"{where}: {field}[{j}]", v, lo=0.0, hi=tf) for j, v in enumerate(value)]
+    out = [check_number(f"{where}: {field}[{j}]", v) for j, v in enumerate(value)]
+    for j, v in enumerate(out):
+        if not 0.0 < v < tf:
+            raise InputError(f"{where}: {field}[{j}]", f"must lie inside (0, tf = {tf:g})", v)
+    if any(b <= a for a, b in zip(out, out[1:], strict=False)):
+        raise InputError(f"{where}: {field}", "switch times must be strictly increasing", out)
+    return out
 
 
-def _opt_number(where: str, field: str, value) -> float | None:
-    return None if value is None else check_number(f"{where}: {field}", value)
+def _opt_number(where: str, field: str, value, **limits) -> float | None:
+    if value is None or (isinstance(value, float) and math.isnan(value) and not limits):
+        return None
+    return check_number(f"{where}: {field}", value, **limits)
 
 
 def _sign(where: str, field: str, value) -> int | None:
@@ -260,29 +276,93 @@ def _sign(where: str, field: str, value) -> int | None:
     return int(v)
 
 
-def validate_record(record: Mapping) -> dict:
-    """One table row's solution columns from a record, or :class:`InputError` naming the
-    first bad field (prefixed by the record's source file)."""
-    where = record.get("_source", "record")
-    for key in ("problem", "tf", "ts", "te", "status", "certificate"):
-        if key not in record:
-            raise InputError(f"{where}: {key}", "is required in a solution record")
-    if not isinstance(record["problem"], str):
-        raise InputError(f"{where}: problem", "must be a string", record["problem"])
-    if not isinstance(record["status"], str):
-        raise InputError(f"{where}: status", "must be a string", record["status"])
-    tf = check_number(f"{where}: tf", record["tf"], lo=0.0, lo_open=True)
-    ts = _times(where, "ts", record["ts"], tf)
-    te = _times(where, "te", record["te"], tf)
-    cert = record["certificate"]
+#: status words of a record whose first-order conditions (Eqs 15-21) hold: today's
+#: "converged" and the words of issue 13 (second-order conditions)
+FIRST_ORDER_STATUS = ("converged", *EXTREMAL_STATUSES)  # "converged": records before issue 13
+NOT_CONVERGED_STATUS = NOT_CONVERGED
+PROBLEMS = ("given_distance", "fixed_endpoints")
+_ANGLES = ("ths0_deg", "the0_deg", "ths_f_deg", "the_f_deg")
+
+
+def _status_word_ok(status: str, words: Sequence[str]) -> bool:
+    """``status`` is one of ``words``, or one of them followed by a qualification."""
+    return any(status == w or status.startswith((f"{w}:", f"{w} (", f"{w};")) for w in words)
+
+
+def derive_status(where: str, status, failed, passed=None) -> bool:
+    """Whether the first-order conditions hold, re-derived from the certificate.
+
+    Parameters
+    ----------
+    where : str
+        The record's source, for error messages.
+    status : str
+        The record's status word.
+    failed : list of str
+        The certificate's failed checks (``certificate.failed``); empty: every check of
+        Eqs 15-21 and the optimizer passed.
+    passed : bool, optional
+        ``certificate.passed`` where present; it must agree with ``failed``.
+
+    Returns
+    -------
+    bool
+        True when ``failed`` is empty. The status word must agree: one of
+        :data:`FIRST_ORDER_STATUS` then, ``"not converged..."`` otherwise; a disagreement
+        raises :class:`~sto.errors.InputError` naming ``status`` (or
+        ``certificate.passed``).
+    """
+    if not isinstance(status, str):
+        raise InputError(f"{where}: status", "must be a string", status)
+    ok = not list(failed)
+    if passed is not None and bool(passed) != ok:
+        raise InputError(
+            f"{where}: certificate.passed", f"contradicts certificate.failed {list(failed)}", passed
+        )
+    if ok and not _status_word_ok(status, FIRST_ORDER_STATUS):
+        raise InputError(
+            f"{where}: status",
+            f"must be one of {', '.join(FIRST_ORDER_STATUS)}: the certificate has no failed check",
+            status,
+        )
+    if not ok and not status.startswith(NOT_CONVERGED_STATUS):
+        raise InputError(
+            f"{where}: status",
+            f"must be '{NOT_CONVERGED_STATUS}': the certificate failed {', '.join(failed)}",
+            status,
+        )
+    return ok
+
+
+def _problem_columns(where: str, record: Mapping, tf: float) -> dict:
+    """problem, mu, bounds, D and end angles of a record, each in its range."""
+    kind = record["problem"]
+    if kind not in PROBLEMS:
+        raise InputError(f"{where}: problem", f"must be one of {', '.join(PROBLEMS)}", kind)
+    row: dict = {"problem": kind}
+    row["mu"] = check_mu(f"{where}: mu", record.get("mu"))
+    row["us_max"] = check_bound(f"{where}: us_max", record.get("us_max"))
+    row["ue_max"] = check_bound(f"{where}: ue_max", record.get("ue_max"))
+    if kind == "given_distance":
+        row["D"] = check_distance(f"{where}: D", record.get("D"))
+    else:
+        row["D"] = _opt_number(where, "D", record.get("D"), lo=0.0, hi=D_MAX)
+    for key in _ANGLES:
+        v = record.get(key)
+        if kind == "fixed_endpoints" or not _missing(v):
+            v = check_number(f"{where}: {key}", v, lo=-ANGLE_MAX_DEG, hi=ANGLE_MAX_DEG)
+        row[key] = None if _missing(v) else float(v)
+    return row
+
+
+def _missing(v) -> bool:
+    return v is None or (isinstance(v, float) and math.isnan(v))
+
+
+def _certificate_columns(where: str, cert, tf: float) -> dict:
     if not isinstance(cert, dict):
         raise InputError(f"{where}: certificate", "must be an object", cert)
-    row: dict = {"problem": record["problem"], "tf": tf, "ts": ts, "te": te}
-    for key in ("mu", "us_max", "ue_max", "D", "ths0_deg", "the0_deg", "ths_f_deg", "the_f_deg"):
-        row[key] = _opt_number(where, key, record.get(key))
-    row["theta_e0"] = _opt_number(where, "theta_e0", record.get("theta_e0"))
-    row["us0"] = _sign(where, "us0", record.get("us0"))
-    row["ue0"] = _sign(where, "ue0", record.get("ue0"))
+    row: dict = {}
     for key in _CERT_REQUIRED:
         if key not in cert:
             raise InputError(f"{where}: certificate.{key}", "is required")
@@ -291,23 +371,82 @@ def validate_record(record: Mapping) -> dict:
         row[key] = _opt_number(where, f"certificate.{key}", cert.get(key))
     arcs = []
     for j, arc in enumerate(cert.get("singular_arcs") or []):
+        w = f"{where}: certificate.singular_arcs[{j}]"
         if not isinstance(arc, list | tuple) or len(arc) != 3:
-            raise InputError(
-                f"{where}: certificate.singular_arcs[{j}]", "must be [control, t_start, t_end]"
-            )
+            raise InputError(w, "must be [control, t_start, t_end]")
+        a = check_number(w, arc[1], lo=0.0, hi=tf)
         arcs.append(
-            {
-                "control": str(arc[0]),
-                "t_start": check_number(f"{where}: certificate.singular_arcs[{j}]", arc[1]),
-                "t_end": check_number(f"{where}: certificate.singular_arcs[{j}]", arc[2]),
-            }
+            {"control": str(arc[0]), "t_start": a, "t_end": check_number(w, arc[2], lo=a, hi=tf)}
         )
     row["singular_arcs"] = arcs
-    row["failed"] = [str(v) for v in cert.get("failed") or []]
+    failed = cert.get("failed") or []
+    if not isinstance(failed, list):
+        raise InputError(f"{where}: certificate.failed", "must be a list of check names", failed)
+    row["failed"] = [str(v) for v in failed]
+    return row
+
+
+def _local_minima(where: str, minima) -> list[dict]:
+    out = []
+    for j, m in enumerate(minima or []):
+        w = f"{where}: local_minima[{j}]"
+        if not isinstance(m, dict) or "tf" not in m:
+            raise InputError(w, "must be an object with tf, ts, te, status")
+        mtf = check_number(f"{w}.tf", m["tf"], lo=0.0, hi=TF_MAX, lo_open=True)
+        out.append(
+            {
+                "tf": mtf,
+                "ts": _times(w, "ts", m.get("ts", []), mtf),
+                "te": _times(w, "te", m.get("te", []), mtf),
+                "status": str(m.get("status", "")),
+            }
+        )
+    return out
+
+
+def validate_record(record: Mapping) -> dict:
+    """One table row's solution columns from a JSON record, every field re-validated.
+
+    Parameters
+    ----------
+    record : mapping
+        A record of ``sto case`` / ``sto sweep`` (:meth:`sto.Solution.to_dict` + extras);
+        ``_source`` (its file) prefixes error messages.
+
+    Returns
+    -------
+    dict
+        The columns of :data:`SWEEPS_SCHEMA`. Switch times sorted and inside (0, tf); mu,
+        the torque bounds and D in the ranges of :mod:`sto.arm.limits`; ``converged``
+        re-derived from the certificate (:func:`derive_status`), never trusted.
+
+    Raises
+    ------
+    InputError
+        Naming the first bad field, prefixed by the record's source.
+    """
+    where = record.get("_source", "record")
+    for key in ("problem", "tf", "ts", "te", "status", "certificate"):
+        if key not in record:
+            raise InputError(f"{where}: {key}", "is required in a solution record")
+    tf = check_number(f"{where}: tf", record["tf"], lo=0.0, hi=TF_MAX, lo_open=True)
+    row = _problem_columns(where, record, tf)
+    row["tf"] = tf
+    row["ts"] = _times(where, "ts", record["ts"], tf)
+    row["te"] = _times(where, "te", record["te"], tf)
+    row["theta_e0"] = _opt_number(where, "theta_e0", record.get("theta_e0"))
+    row["us0"] = _sign(where, "us0", record.get("us0"))
+    row["ue0"] = _sign(where, "ue0", record.get("ue0"))
+    cert = record["certificate"]
+    row.update(_certificate_columns(where, cert, tf))
+    row["converged"] = derive_status(where, record["status"], row["failed"], cert.get("passed"))
     row["status"] = record["status"]
-    row["converged"] = is_extremal(record["status"])  # first-order conditions hold
     row["ssc"] = str(cert["ssc"]) if cert.get("ssc") is not None else None
-    row["n_ts"], row["n_te"] = len(ts), len(te)
+    if record["status"] == STRICT_LOCAL_MINIMUM and row["ssc"] != "holds":
+        raise InputError(
+            f"{where}: status", "is 'strict local minimum' but certificate.ssc is not 'holds'"
+        )
+    row["n_ts"], row["n_te"] = len(row["ts"]), len(row["te"])
     reg = record.get("regime")
     if reg is None:
         reg = regime(record)
@@ -317,26 +456,46 @@ def validate_record(record: Mapping) -> dict:
     row["iterations"] = int(
         check_number(f"{where}: iterations", record.get("iterations", 0), lo=0.0)
     )
-    row["seconds"] = check_number(f"{where}: seconds", record.get("seconds", 0.0), lo=0.0)
     for key in ("method", "message", "canonical_transform"):
         row[key] = None if record.get(key) is None else str(record[key])
-    minima = []
-    for j, m in enumerate(record.get("local_minima") or []):
-        w = f"{where}: local_minima[{j}]"
-        if not isinstance(m, dict) or "tf" not in m:
-            raise InputError(w, "must be an object with tf, ts, te, status")
-        mtf = check_number(f"{w}.tf", m["tf"], lo=0.0, lo_open=True)
-        minima.append(
-            {
-                "tf": mtf,
-                "ts": _times(w, "ts", m.get("ts", []), mtf),
-                "te": _times(w, "te", m.get("te", []), mtf),
-                "status": str(m.get("status", "")),
-            }
-        )
-    row["local_minima"] = minima
-    row["n_local_minima"] = len(minima)
+    row["local_minima"] = _local_minima(where, record.get("local_minima"))
+    row["n_local_minima"] = len(row["local_minima"])
     return row
+
+
+def validate_frame(df, kind: str, where: str = "table") -> None:
+    """Re-validate the rows of a cases or sweeps table read back from parquet.
+
+    Parameters
+    ----------
+    df : pandas.DataFrame
+        The table (:func:`read_table`).
+    kind : {"cases", "sweeps"}
+        Which table; the cases table's ``figure`` must be a printed figure.
+    where : str
+        The file, for error messages.
+
+    Raises
+    ------
+    InputError
+        Naming ``<where>[row]: <column>``: the same checks as :func:`validate_record`
+        (switch times, ranges, ``converged`` and ``status`` against ``failed``).
+    """
+    known = _published_by_figure() if kind == "cases" else {}
+    for i, r in enumerate(df.to_dict("records")):
+        w = f"{where}[{i}]" + (f" (figure {r.get('figure')})" if kind == "cases" else "")
+        if kind == "cases" and r.get("figure") not in known:
+            raise InputError(
+                f"{w}: figure", f"must be a printed figure ({', '.join(known)})", r.get("figure")
+            )
+        tf = check_number(f"{w}: tf", r["tf"], lo=0.0, hi=TF_MAX, lo_open=True)
+        _problem_columns(w, r, tf)
+        _times(w, "ts", r["ts"], tf)
+        _times(w, "te", r["te"], tf)
+        failed = list(r["failed"]) if r.get("failed") is not None else []
+        ok = derive_status(w, r["status"], failed)
+        if bool(r["converged"]) != ok:
+            raise InputError(f"{w}: converged", f"contradicts failed {failed}", r["converged"])
 
 
 def _printed_columns(figure: str, published: Mapping) -> dict:
@@ -377,13 +536,19 @@ def case_rows(records: Iterable[Mapping], published: Mapping | None = None) -> l
         fig = rec.get("figure")
         if not isinstance(fig, str) or not fig:
             raise InputError(f"{where}: figure", "is required in a case record (e.g. '5')", fig)
+        if fig not in published:
+            raise InputError(
+                f"{where}: figure", f"must be a printed figure ({', '.join(published)})", fig
+            )
         if fig in seen:
             raise InputError(f"{where}: figure", f"duplicates the case of {seen[fig]}", fig)
         seen[fig] = where
+        chosen = rec.get("chosen")
+        if chosen is not None and not isinstance(chosen, str):
+            raise InputError(f"{where}: chosen", "must be a string", chosen)
         no_guess = {f.name: rec.get(f.name) for f in _NO_GUESS_FIELDS}
-        rows.append(
-            {"figure": fig, **validate_record(rec), **_printed_columns(fig, published), **no_guess}
-        )
+        row = {"figure": fig, **validate_record(rec), "chosen": chosen}
+        rows.append({**row, **_printed_columns(fig, published), **no_guess})
     return rows
 
 
@@ -492,11 +657,32 @@ def crosscheck_table(rows: list[dict], config: str = "", extra: Mapping | None =
 
 
 # -- I/O ---------------------------------------------------------------------------------------
+#: parquet writer options, fixed so that the bytes depend on the table only
+PARQUET_OPTIONS = {
+    "version": "2.6",
+    "compression": "zstd",
+    "compression_level": 9,
+    "use_dictionary": True,
+    "write_statistics": True,
+    "data_page_version": "1.0",
+}
+
+
 def write_table(table: pa.Table, path: str | Path) -> None:
-    """Write a table as parquet, creating the parent directory."""
+    """Write ``table`` as parquet to ``path``, creating the parent directory.
+
+    Parameters
+    ----------
+    table : pyarrow.Table
+        A table of this module (schema and file metadata included).
+    path : str or pathlib.Path
+        Output file.
+
+    The writer options are :data:`PARQUET_OPTIONS`; the same table gives the same bytes.
+    """
     p = Path(path)
     p.parent.mkdir(parents=True, exist_ok=True)
-    pq.write_table(table, p)
+    pq.write_table(table, p, **PARQUET_OPTIONS)
 
 
 def read_table(path: str | Path, schema: pa.Schema | None = None):
