@@ -46,6 +46,8 @@ def record(**kw) -> dict:
             "singular_arcs": [],
             "singular_violation": 0.0,
             "nu": [-1.0, 1.0, -1.0],
+            "ssc": "holds",
+            "ssc_min_eigenvalue": 0.6,
             "failed": [],
             "passed": True,
         },
@@ -355,3 +357,11 @@ def test_problem_from_record_fixed_endpoints_and_errors():
         tables.problem_from_record(record(problem="unstated"))
     with pytest.raises(InputError, match="mu"):
         tables.problem_from_record(record(mu=0.0))
+
+
+def test_strict_local_minimum_needs_the_ssc_in_its_certificate():
+    """The status word is re-derived, not trusted: 'strict local minimum' with a
+    certificate whose second-order conditions do not hold is refused, naming status."""
+    cert = dict(record()["certificate"], ssc="fails")
+    with pytest.raises(InputError, match="status"):
+        tables.validate_record(record(certificate=cert))

@@ -27,13 +27,11 @@ import sys
 from sto.api import solve
 from sto.core.search import Start, global_search
 from sto.core.solution import Guess
+from sto.paper.catalog import BEST_FOUND
 from sto.paper.published import published_case
 
-__all__ = ["solve_case", "case_problem", "SUBOPTIMAL_RULE", "DISTINCT_TF", "BEST_FOUND"]
+__all__ = ["solve_case", "case_problem", "SUBOPTIMAL_RULE", "DISTINCT_TF"]
 
-#: the record of a case: the fastest certified minimum the search found (not a proof of a
-#: global optimum; the search's guarantees are in README)
-BEST_FOUND = "best certified minimum found"
 #: minima closer than this in tf are one minimum (a switch pair more or less on a
 #: near-singular arc moves tf by ~1e-4)
 DISTINCT_TF = 1e-3

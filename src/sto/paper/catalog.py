@@ -6,7 +6,7 @@ from dataclasses import dataclass
 
 from sto.errors import InputError
 
-__all__ = ["Figure", "FIGURES", "FIGURE_NAMES", "CROSSCHECK_FIGURE", "case_id"]
+__all__ = ["Figure", "FIGURES", "FIGURE_NAMES", "CROSSCHECK_FIGURE", "BEST_FOUND", "case_id"]
 
 
 @dataclass(frozen=True)
@@ -36,6 +36,9 @@ FIGURES = (
     Figure("fig15", "Fig. 15: time-optimal against conventional", ("fig15opt", "fig15conv")),
 )
 FIGURE_NAMES = tuple(f.name for f in FIGURES)  # every figure with results
+#: the ``chosen`` field of a case record that is the fastest certified minimum the search
+#: found (not a proof of a global optimum; the search's guarantees are in README)
+BEST_FOUND = "best certified minimum found"
 CROSSCHECK_FIGURE = "crosscheck"  # not a paper figure: collocation against STO (Figs 7, 9)
 
 

@@ -211,6 +211,8 @@ def _compare_switches(add, out: list, key: str, printed, reproduced) -> None:
 
 def _selection_note(row: Mapping) -> str:
     """How the record was chosen among the minima found, where it is not the best one."""
+    from sto.paper.catalog import BEST_FOUND
+
     chosen = row.get("chosen")
     if _present(chosen) and str(chosen) not in ("global optimum", BEST_FOUND):
         return f"selection: {chosen}"
