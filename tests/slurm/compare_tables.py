@@ -1,0 +1,76 @@
+"""Do two runs of the workflow give the same tables? ``compare_tables.py REF_DIR OTHER_DIR``.
+
+Compares ``results/{cases,sweeps,crosscheck}.parquet`` of two work directories row by row:
+every column but the wall times (names containing ``seconds``) must agree, numbers within
+:data:`RTOL` (the solvers are deterministic: a SLURM job and a local job run the same
+code on the same machine). Exit 0 when they agree, 1 with one line per difference.
+"""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+import numpy as np
+import pyarrow.parquet as pq
+
+TABLES = ("cases", "sweeps", "crosscheck")
+RTOL = 1e-9  # relative, and absolute for values near zero
+SKIP = "seconds"  # wall-time columns differ between any two runs
+
+
+def _same(a, b) -> bool:
+    if isinstance(a, float) or isinstance(b, float):
+        if a is None or b is None:
+            return a is b
+        return bool(np.isclose(a, b, rtol=RTOL, atol=RTOL, equal_nan=True))
+    if isinstance(a, list) and isinstance(b, list):
+        return len(a) == len(b) and all(_same(x, y) for x, y in zip(a, b, strict=True))
+    if isinstance(a, dict) and isinstance(b, dict):
+        return a.keys() == b.keys() and all(_same(a[k], b[k]) for k in a)
+    return a == b
+
+
+def compare(ref: Path, other: Path) -> list[str]:
+    """Differences between the tables of two work directories, one line each.
+
+    Parameters
+    ----------
+    ref, other : Path
+        Work directories holding ``results/<table>.parquet`` for every table of
+        :data:`TABLES`.
+
+    Returns
+    -------
+    list of str
+        Empty when every table agrees.
+    """
+    out = []
+    for name in TABLES:
+        a = pq.read_table(ref / "results" / f"{name}.parquet").to_pylist()
+        b = pq.read_table(other / "results" / f"{name}.parquet").to_pylist()
+        if len(a) != len(b):
+            out.append(f"{name}: {len(a)} rows against {len(b)}")
+            continue
+        for i, (ra, rb) in enumerate(zip(a, b, strict=True)):
+            for col in ra:
+                if SKIP in col or _same(ra[col], rb.get(col)):
+                    continue
+                out.append(f"{name}[{i}].{col}: {ra[col]!r} against {rb.get(col)!r}")
+    return out
+
+
+def main(argv: list[str]) -> int:
+    if len(argv) != 2:
+        print(__doc__.splitlines()[0], file=sys.stderr)
+        return 2
+    diffs = compare(Path(argv[0]), Path(argv[1]))
+    for line in diffs[:50]:
+        print(line, file=sys.stderr)
+    n = sum(pq.read_metadata(Path(argv[0]) / "results" / f"{t}.parquet").num_rows for t in TABLES)
+    print(f"compare_tables: {n} rows of {', '.join(TABLES)}: {len(diffs)} differences")
+    return 1 if diffs else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv[1:]))

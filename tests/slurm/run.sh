@@ -1,0 +1,162 @@
+#!/usr/bin/env bash
+# A real SLURM run of the smoke workflow through workflow/profiles/slurm.
+#
+#   bash tests/slurm/run.sh [REFERENCE_DIR]
+#
+# 1. installs Debian's slurm-wlm and munge (apt-get; needs root) unless already there;
+# 2. starts a single-node cluster on this machine, every daemon in the foreground of a
+#    background job so that its process id is known: munged (private key and socket),
+#    slurmctld and slurmd (accounting off, MinJobAge one day, so the executor plugin's
+#    status command is squeue). The plugin clears every SLURM_* variable in its jobs, so
+#    srun there reads the default /etc/slurm/slurm.conf: the script writes it (refusing
+#    to replace one it did not write) and removes it at the end;
+# 3. runs `snakemake --workflow-profile workflow/profiles/slurm --configfile
+#    config/smoke.yaml` in a temporary copy of the workflow;
+# 4. checks that its tables equal those of a local `snakemake -j2` run of the same config
+#    (REFERENCE_DIR: the work directory of such a run, e.g. the e2e test's; without it the
+#    local run is made here) with tests/slurm/compare_tables.py;
+# 5. stops every daemon it started, by process id (trap on EXIT).
+#
+# Environment: STO_PYTHON (default: python3 on PATH, which must import sto and snakemake),
+# STO_SLURM_PORT (slurmctld port, default 6817; slurmd uses the next one), STO_SLURM_KEEP=1
+# keeps the temporary directory (logs) for inspection. Exit status 0: the tables agree.
+set -euo pipefail
+
+REPO="$(cd "$(dirname "$0")/../.." && pwd)"
+PY="${STO_PYTHON:-python3}"
+PORT="${STO_SLURM_PORT:-6817}"
+REFERENCE="${1:-}"
+T0=$(date +%s)
+
+say() { echo "[slurm-run $(($(date +%s) - T0)) s] $*" >&2; }
+
+if [ "$(id -u)" != 0 ]; then
+    echo "tests/slurm/run.sh: needs root (apt-get, munged, slurmd)" >&2
+    exit 2
+fi
+if ! command -v slurmctld >/dev/null || ! command -v munged >/dev/null; then
+    say "installing slurm-wlm and munge"
+    export DEBIAN_FRONTEND=noninteractive
+    apt-get update -qq >/dev/null
+    apt-get install -y -qq slurm-wlm munge >/dev/null
+fi
+
+WORK="$(mktemp -d /tmp/sto-slurm.XXXXXX)"
+PIDS=()
+SLURM_CONF_PATH=/etc/slurm/slurm.conf
+MARK="# written by sto tests/slurm/run.sh"
+CONF_WRITTEN=
+cleanup() {
+    local rc=$?
+    # stop the daemons we started, newest first, by process id only
+    for ((i = ${#PIDS[@]} - 1; i >= 0; i--)); do
+        kill "${PIDS[i]}" 2>/dev/null || true
+    done
+    for pid in "${PIDS[@]}"; do
+        for _ in $(seq 50); do kill -0 "$pid" 2>/dev/null || break; sleep 0.1; done
+        kill -9 "$pid" 2>/dev/null || true
+    done
+    if [ "$rc" != 0 ]; then
+        for f in "$WORK"/slurmctld.log "$WORK"/slurmd.log "$WORK"/snakemake-slurm.log \
+            $(find "$WORK/slurm/.snakemake/slurm_logs" -name '*.log' 2>/dev/null | head -n 2); do
+            [ -f "$f" ] && { echo "== $f" >&2; tail -n 40 "$f" >&2; }
+        done
+    fi
+    if [ -n "$CONF_WRITTEN" ]; then rm -f "$SLURM_CONF_PATH"; fi
+    if [ "${STO_SLURM_KEEP:-0}" = 1 ]; then say "kept $WORK"; else rm -rf "$WORK"; fi
+    exit "$rc"
+}
+trap cleanup EXIT
+trap 'exit 130' INT TERM
+
+# -- munge: own key and socket, so a system munged (if any) is left alone ------------------
+mkdir -p "$WORK/munge" "$WORK/state" "$WORK/spool"
+chmod 700 "$WORK" "$WORK/munge"
+dd if=/dev/urandom of="$WORK/munge/munge.key" bs=1024 count=1 status=none
+chmod 400 "$WORK/munge/munge.key"
+SOCK="$WORK/munge/munge.socket"
+munged --foreground --force --key-file="$WORK/munge/munge.key" --socket="$SOCK" \
+    --pid-file="$WORK/munge/munged.pid" --seed-file="$WORK/munge/munged.seed" \
+    --log-file="$WORK/munge/munged.log" 2>"$WORK/munged.stderr" &
+PIDS+=($!)
+for _ in $(seq 50); do [ -S "$SOCK" ] && break; sleep 0.1; done
+[ -S "$SOCK" ] || { echo "munged did not start" >&2; exit 1; }
+
+# -- slurm.conf: one node (this machine as slurmd -C sees it), accounting off ---------------
+NODE_LINE="$(slurmd -C | head -n 1)"
+NODE="$(hostname -s)"
+if [ -e "$SLURM_CONF_PATH" ] && ! grep -qF "$MARK" "$SLURM_CONF_PATH"; then
+    echo "tests/slurm/run.sh: $SLURM_CONF_PATH exists and is not ours; not replacing it" >&2
+    exit 2
+fi
+mkdir -p "$(dirname "$SLURM_CONF_PATH")"
+CONF_WRITTEN=1
+cat >"$SLURM_CONF_PATH" <<EOF
+$MARK (removed at its end)
+ClusterName=sto-test
+SlurmctldHost=$NODE
+SlurmUser=root
+SlurmctldPort=$PORT
+SlurmdPort=$((PORT + 1))
+AuthType=auth/munge
+AuthInfo=socket=$SOCK
+CredType=cred/munge
+StateSaveLocation=$WORK/state
+SlurmdSpoolDir=$WORK/spool
+SlurmctldPidFile=$WORK/slurmctld.pid
+SlurmdPidFile=$WORK/slurmd.pid
+SlurmctldLogFile=$WORK/slurmctld.log
+SlurmdLogFile=$WORK/slurmd.log
+ProctrackType=proctrack/linuxproc
+TaskPlugin=task/none
+JobAcctGatherType=jobacct_gather/none
+AccountingStorageType=accounting_storage/none
+JobCompType=jobcomp/none
+SchedulerType=sched/backfill
+SelectType=select/cons_tres
+SelectTypeParameters=CR_Core_Memory
+# finished jobs stay visible to squeue for a day: the plugin's squeue status command
+MinJobAge=86400
+ReturnToService=2
+$NODE_LINE
+PartitionName=debug Nodes=$NODE Default=YES MaxTime=INFINITE State=UP
+EOF
+slurmctld -D -i 2>"$WORK/slurmctld.stderr" &
+PIDS+=($!)
+slurmd -D 2>"$WORK/slurmd.stderr" &
+PIDS+=($!)
+for _ in $(seq 100); do
+    state="$(sinfo -h -N -o %t 2>/dev/null | head -n 1 || true)"
+    [ "$state" = idle ] && break
+    sleep 0.2
+done
+[ "$state" = idle ] || { echo "node not idle (sinfo: '$state')" >&2; exit 1; }
+say "cluster up: node $NODE idle, MinJobAge $(scontrol show config | awk '/^MinJobAge/ {print $3}') s"
+
+# -- the smoke workflow through the profile ----------------------------------------------
+copy() {
+    mkdir -p "$1"
+    cp -r "$REPO/Snakefile" "$REPO/config" "$REPO/workflow" "$1/"
+}
+copy "$WORK/slurm"
+say "snakemake --workflow-profile workflow/profiles/slurm --configfile config/smoke.yaml"
+(
+    cd "$WORK/slurm"
+    MPLBACKEND=Agg "$PY" -m snakemake --workflow-profile workflow/profiles/slurm \
+        --configfile config/smoke.yaml --slurm-no-account \
+        --default-resources slurm_partition=debug mem_mb=1000 runtime=30 \
+        >"$WORK/snakemake-slurm.log" 2>&1
+)
+T_SLURM=$(($(date +%s) - T0))
+NJOBS="$(squeue -h --states=all -o %i | wc -l)"
+say "slurm run done: $NJOBS SLURM jobs"
+
+if [ -z "$REFERENCE" ]; then
+    copy "$WORK/local"
+    say "local reference: snakemake -j2 --configfile config/smoke.yaml"
+    (cd "$WORK/local" && MPLBACKEND=Agg "$PY" -m snakemake -j2 --configfile config/smoke.yaml \
+        --quiet >"$WORK/snakemake-local.log" 2>&1)
+    REFERENCE="$WORK/local"
+fi
+"$PY" "$REPO/tests/slurm/compare_tables.py" "$REFERENCE" "$WORK/slurm"
+say "tables agree with the local run (slurm part ${T_SLURM} s, total $(($(date +%s) - T0)) s)"
