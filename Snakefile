@@ -4,6 +4,7 @@
 #
 #   snakemake -j2                                  # the paper's full run (config/config.yaml)
 #   snakemake -j2 --configfile config/smoke.yaml   # the tiny CI run
+#   snakemake -j2 --configfile config/atlas.yaml atlas  # the regime atlas (own target)
 #
 # All logic lives in the package; every rule calls the `sto` command line.
 from snakemake.utils import min_version, validate
@@ -37,6 +38,7 @@ include: "workflow/rules/tables.smk"
 include: "workflow/rules/figures.smk"
 include: "workflow/rules/crosscheck.smk"
 include: "workflow/rules/report.smk"
+include: "workflow/rules/atlas.smk"
 
 
 rule all:

@@ -168,6 +168,78 @@ properties:
         description: >
           Cross-check every K-th point of each sweep set (the 1st, (K+1)-th, ...); 1 checks
           every point.
+  atlas:
+    type: object
+    additionalProperties: false
+    description: >
+      The regime atlas (rules atlas_row, atlas_merge, atlas_figure, atlas_report; target
+      `atlas`; sto.arm.atlas): tf and the optimal switching structure on a grid of D x a
+      row parameter (mu, or us_max/ue_max). Absent: no atlas rules have inputs.
+    required: [maps]
+    properties:
+      d_start:
+        type: number
+        exclusiveMinimum: 0
+        maximum: 4
+        default: 0.1
+        description: First given distance D of every row (link lengths L).
+      d_stop:
+        type: number
+        exclusiveMinimum: 0
+        maximum: 4
+        default: 3.95
+        description: Last D of every row (always on the grid, even off the step).
+      d_step:
+        type: number
+        exclusiveMinimum: 0
+        default: 0.1
+        description: Step in D (link lengths).
+      anchor_step:
+        type: number
+        exclusiveMinimum: 0
+        default: 0.5
+        description: Global searches every this in D along each row (sto.arm.sweep).
+      bisect_tol:
+        type: number
+        minimum: 1.0e-6
+        maximum: 0.1
+        default: 1.0e-3
+        description: Width in D to which each regime boundary is bisected (link lengths).
+      compare_sweeps:
+        type: boolean
+        default: false
+        description: >
+          The atlas report compares rows shared with the sweeps (results/sweeps.parquet,
+          which then becomes an input) point by point.
+      maps:
+        type: object
+        minProperties: 1
+        description: One entry per atlas, named by its table results/atlas_<name>.parquet.
+        additionalProperties:
+          type: object
+          additionalProperties: false
+          required: [axis, values]
+          properties:
+            axis:
+              enum: [mu, torque_ratio]
+              description: >
+                Row parameter: mu (tip mass / link mass, Eqs 1-2; both bounds ue_max) or
+                torque_ratio (us_max / ue_max, at payload mu).
+            values:
+              type: array
+              minItems: 1
+              items: {type: number, minimum: 0}
+              description: Row parameter values, ascending (mu >= 0; a ratio > 0).
+            mu:
+              type: number
+              minimum: 0
+              default: 1
+              description: Payload of torque_ratio rows (M/m).
+            ue_max:
+              type: number
+              exclusiveMinimum: 0
+              default: 1
+              description: Elbow torque bound of every row (Tmax).
   report:
     type: object
     additionalProperties: false

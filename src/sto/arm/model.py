@@ -299,7 +299,7 @@ class TwoLinkArm(BangBangSystem):
 
     Parameters
     ----------
-    mu : tip mass over link mass, M/m (erratum 1), > 0.
+    mu : tip mass over link mass, M/m (erratum 1), >= 0 (0: two bare links).
     us_max, ue_max : torque bounds of shoulder and elbow (units of m L^2 / time^2).
     """
 
@@ -307,7 +307,7 @@ class TwoLinkArm(BangBangSystem):
     control_names = ("u_s", "u_e")
 
     def __init__(self, mu: float = 1.0, us_max: float = 1.0, ue_max: float = 1.0):
-        self.mu = check_number("mu", mu, lo=0.0, lo_open=True)
+        self.mu = check_number("mu", mu, lo=0.0)  # mu = 0: no tip mass (the atlas row)
         self.us_max = check_number("us_max", us_max, lo=0.0, lo_open=True)
         self.ue_max = check_number("ue_max", ue_max, lo=0.0, lo_open=True)
         self.bounds = np.array([self.us_max, self.ue_max])

@@ -11,6 +11,8 @@ import json
 import math
 import sys
 
+from sto.cli.atlas import HANDLERS as ATLAS_HANDLERS
+from sto.cli.atlas import add_parser as add_atlas_parser
 from sto.cli.pipeline import HANDLERS as PIPELINE_HANDLERS
 from sto.cli.pipeline import add_parsers as add_pipeline_parsers
 from sto.errors import InputError, check_number
@@ -164,6 +166,7 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--out", metavar="FILE", required=True, help="JSON list of records")
     s.add_argument("--quiet", "-q", action="store_true", help="no progress on stderr")
     add_pipeline_parsers(sub)
+    add_atlas_parser(sub)
     return p
 
 
@@ -408,7 +411,7 @@ def main(argv=None) -> int:
         return EXIT_INPUT
     try:
         handlers = {"solve": cmd_solve, "seed": cmd_seed, "case": cmd_case, "sweep": cmd_sweep}
-        return {**handlers, **PIPELINE_HANDLERS}[a.command](a)
+        return {**handlers, **PIPELINE_HANDLERS, **ATLAS_HANDLERS}[a.command](a)
     except InputError as err:
         print(f"sto: error: {err}", file=sys.stderr)
         return EXIT_INPUT

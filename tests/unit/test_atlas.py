@@ -1,0 +1,195 @@
+"""The regime atlas (sto.arm.atlas): grid, rows, continuation across rows, boundary
+bisection and its classification, tables, figure, report section, command line."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from sto.arm.atlas import (
+    BISECT_TOL,
+    Boundary,
+    bisect_boundary,
+    classify,
+    cross_rows,
+    d_grid,
+    row_arm,
+    row_boundaries,
+)
+from sto.arm.problems import GivenDistance
+from sto.arm.sweep import grid as sweep_grid
+from sto.arm.sweep import record
+from sto.cli.app import main
+from sto.cli.atlas import atlas_row_files, atlas_row_flags
+from sto.core.search import global_search
+from sto.errors import InputError
+from sto.io import atlas_tables
+
+
+def test_d_grid_keeps_the_sweep_points_and_the_stop():
+    Ds = d_grid(0.1, 3.95, 0.1)
+    assert len(Ds) == 40 and Ds[-1] == 3.95
+    assert set(np.round(sweep_grid(0.1, 4.0, 0.1), 9)) >= set(Ds[:-1])
+    assert list(d_grid(1.4, 2.6, 0.6)) == [1.4, 2.0, 2.6]
+
+
+def test_row_arm_axes():
+    a = row_arm("mu", 0.0, ue_max=1.0)
+    assert (a.mu, a.us_max, a.ue_max) == (0.0, 1.0, 1.0)
+    b = row_arm("torque_ratio", 0.5, mu=1.0, ue_max=2.0)
+    assert (b.mu, b.us_max, b.ue_max) == (1.0, 1.0, 2.0)
+    with pytest.raises(ValueError, match="axis"):
+        row_arm("payload", 1.0)
+
+
+def _boundary(**kw) -> Boundary:
+    base = dict(
+        regime_lo="one_switch",
+        regime_hi="two_shoulder",
+        D_lo=1.4789,
+        D_hi=1.4797,
+        tf_lo_at_lo=2.22550,
+        tf_lo_at_hi=2.22615,
+        tf_hi_at_lo=2.22568,
+        tf_hi_at_hi=2.22611,
+        jump=6e-4,
+        jump_prev=1.2e-3,
+        slope=0.78,
+        kind="unresolved",
+        steps=7,
+        located=True,
+    )
+    base.update(kw)
+    return Boundary(**base)
+
+
+def test_classify_kink_jump_continuous():
+    assert classify(_boundary()) == "kink"  # both branches on both sides, crossing
+    # the high branch does not reach D_lo and tf changes by 0.05 whatever the width
+    jump = _boundary(tf_hi_at_lo=math.nan, jump=0.05, jump_prev=0.05)
+    assert classify(jump) == "jump"
+    # the same family on both sides: tf change halves with the bracket
+    cont = _boundary(tf_hi_at_lo=math.nan, jump=4e-3, jump_prev=8e-3)
+    assert classify(cont) == "continuous"
+    small = _boundary(tf_lo_at_hi=math.nan, jump=3e-4, jump_prev=3e-4)
+    assert classify(small) == "continuous"
+
+
+def _atlas_record(mu: float, D: float) -> dict:
+    sol = global_search(GivenDistance(row_arm("mu", mu), D))
+    rec = record(sol, D, "test")
+    rec.update({"atlas": "t", "axis": "mu", "row_value": mu, "torque_ratio": 1.0})
+    rec.update({"second_order": None, "origin": "row"})
+    return rec
+
+
+@pytest.fixture(scope="module")
+def fig5_fig6():
+    """mu = 1 at D = 1.4 (one switch per control, Fig. 5) and 1.5 (two shoulder, Fig. 6)."""
+    return _atlas_record(1.0, 1.4), _atlas_record(1.0, 1.5)
+
+
+def test_bisection_locates_the_fig5_fig6_boundary(fig5_fig6):
+    lo, hi = fig5_fig6
+    assert (lo["regime"], hi["regime"]) == ("one_switch", "two_shoulder")
+    (b,) = row_boundaries([lo, hi])
+    assert b.located and b.D_hi - b.D_lo <= BISECT_TOL
+    assert 1.4 < b.D_lo < b.D_hi < 1.5
+    # evidence of the type: both branches' tf on both sides of the final bracket
+    values = (b.tf_lo_at_lo, b.tf_lo_at_hi, b.tf_hi_at_lo, b.tf_hi_at_hi)
+    assert not any(math.isnan(v) for v in values)
+    assert b.kind == classify(b)
+    assert b.kind == "kink"  # two branches cross (the one-switch branch goes on past 1.5)
+    assert lo["tf"] < b.tf_lo_at_lo + b.jump + 1e-9 < hi["tf"] + 1e-9
+
+
+def test_bisection_of_a_single_step(fig5_fig6):
+    lo, hi = fig5_fig6
+    b = bisect_boundary(lo, hi, tol=0.05)
+    assert b.steps == 1 and b.D_hi - b.D_lo == pytest.approx(0.05)
+
+
+def test_cross_rows_repairs_a_point_from_the_neighbouring_row(fig5_fig6):
+    """A point whose own solve failed is re-solved warm from the row above."""
+    lo, _ = fig5_fig6
+    below = _atlas_record(1.2, 1.4)
+    broken = dict(below, status="not converged: terminal", tf=below["tf"] * 1.5)
+    grid, stats = cross_rows([[broken], [lo]])
+    assert stats["improved"] == 1 and stats["solves"] >= 1
+    fixed = grid[0][0]
+    assert fixed["status"] == "converged" and fixed["mu"] == 1.2
+    assert fixed["tf"] == pytest.approx(below["tf"], rel=1e-6)
+    assert fixed["origin"] == "from mu = 1"
+    assert grid[1][0] is lo  # never made worse
+
+
+def test_row_flags_and_files():
+    atlas = {"d_start": 0.1, "d_stop": 3.95, "d_step": 0.1, "maps": {}}
+    atlas["maps"]["bounds"] = {"axis": "torque_ratio", "values": [0.25, 0.5], "mu": 1}
+    assert atlas_row_files(atlas, "bounds") == [
+        "results/atlas/bounds/row00.json",
+        "results/atlas/bounds/row01.json",
+    ]
+    flags = atlas_row_flags(atlas, "bounds", 1)
+    assert flags.startswith("--atlas bounds --axis torque_ratio --value 0.5 --mu 1")
+    assert "--d-stop 3.95" in flags
+
+
+@pytest.mark.parametrize(
+    ("args", "field"),
+    [
+        (["--axis", "torque_ratio", "--value", "0"], "value"),
+        (["--axis", "mu", "--value", "-1"], "value"),
+        (["--axis", "mu", "--value", "1", "--d-stop", "5"], "d_stop"),
+        (["--axis", "mu", "--value", "1", "--d-step", "0"], "d_step"),
+    ],
+)
+def test_cli_row_bad_input(args, field, tmp_path, capsys):
+    code = main(["atlas", "row", "--atlas", "t", *args, "--out", str(tmp_path / "r.json")])
+    assert code == 2
+    err = capsys.readouterr().err
+    assert field in err and "Traceback" not in err
+
+
+def test_atlas_rows_need_the_atlas_keys(fig5_fig6):
+    lo, hi = fig5_fig6
+    rows = atlas_tables.atlas_rows([hi, lo])
+    assert [r["D"] for r in rows] == [1.4, 1.5]
+    table = atlas_tables.atlas_table(rows, "h", "atlas_t")
+    assert table.schema.remove_metadata().equals(atlas_tables.ATLAS_SCHEMA)
+    bad = {k: v for k, v in lo.items() if k != "row_value"}
+    with pytest.raises(InputError, match="row_value"):
+        atlas_tables.atlas_rows([bad])
+
+
+def _frames(fig5_fig6):
+    lo, hi = fig5_fig6
+    rows = atlas_tables.atlas_rows([lo, hi])
+    for r in rows:
+        r["row_seconds"] = 1.0
+    df = pd.DataFrame(rows)
+    df2 = df.assign(row_value=1.5, mu=1.5)
+    df = pd.concat([df, df2], ignore_index=True)
+    b = row_boundaries([lo, hi])[0]
+    brow = {**b.__dict__, "D": b.D, "atlas": "t", "axis": "mu", "row_value": 1.0}
+    brow.update({"mu": 1.0, "us_max": 1.0, "ue_max": 1.0})
+    bd = pd.DataFrame([brow, {**brow, "row_value": 1.5}])
+    return df, bd
+
+
+def test_atlas_figure_and_report_section(fig5_fig6):
+    from sto.paper.atlas_figures import atlas_figure
+    from sto.paper.report import ATLAS_REGION_TEXT, atlas_section
+
+    df, bd = _frames(fig5_fig6)
+    fig = atlas_figure(df, bd)
+    assert len(fig.axes) >= 3  # two panels + colour bar (+ glyph insets)
+    sweeps = df[df["row_value"] == 1.0][["mu", "us_max", "ue_max", "D", "tf"]]
+    text = atlas_section(df, bd, sweeps=sweeps, figure="atlas_t.png")
+    assert "### Regions" in text and "### Boundaries" in text
+    assert ATLAS_REGION_TEXT["one_switch"] in text
+    assert "one_switch -> two_shoulder" in text and "kink" in text
+    assert "| mu = 1, us_max = 1, ue_max = 1 | 2 | 2/2 |" in text
