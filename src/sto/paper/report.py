@@ -865,3 +865,146 @@ def report_markdown(
     lines += [f"- [{n}]({n}.png) ([PDF]({n}.pdf))" for n in FIGURE_NAMES]
     lines.append("")
     return "\n".join(lines)
+
+
+# -- the regime atlas (sto.arm.atlas; sto atlas report) ----------------------------------------
+#: what the arm does in each region, after the paper's account of Figs 4-9, 13 and 14
+ATLAS_REGION_TEXT = {
+    "one_switch": "each motor switches once (the elbow near tf/3, the shoulder near tf/2): "
+    "the arm accelerates the whole way out and brakes the whole way in, a short swing.",
+    "two_shoulder": "the elbow switches as in a short swing but the shoulder switches twice: "
+    "it brakes briefly early on so that the elbow can swing the forearm round.",
+    "singular": "the shoulder has to slow down and wait for the elbow: a singular shoulder "
+    "arc, approximated by many shoulder switches toward the end (the paper: about 1% in tf "
+    "for any number of them).",
+    "symmetric": "controls symmetric about tf/2: the two motors mostly push in opposite "
+    "directions and help each other while the elbow swings round by up to 360 deg; here a "
+    "longer move can take less time.",
+    "other": "a structure outside the four of Fig. 4 (e.g. an extra elbow switch pair that "
+    "slows the forearm while a weak shoulder catches up, as in Fig. 14).",
+}
+ATLAS_SWEEP_TOL = 1e-6  # atlas rows shared with the sweeps must agree to this in tf
+
+
+def _atlas_vs_sweeps(df: pd.DataFrame, sweeps: pd.DataFrame) -> list[list[str]]:
+    keys = ["mu", "us_max", "ue_max", "D"]
+    a = df.assign(**{k: df[k].round(9) for k in keys})
+    s = sweeps.assign(**{k: sweeps[k].round(9) for k in keys})
+    m = a.merge(s[keys + ["tf"]], on=keys, suffixes=("", "_sweep"))
+    out = []
+    for (mu, us, ue), g in m.groupby(["mu", "us_max", "ue_max"]):
+        diff = (g["tf"] - g["tf_sweep"]).abs()
+        n_ok = int((diff <= ATLAS_SWEEP_TOL).sum())
+        worst = g.loc[diff.idxmax()]
+        out.append(
+            [
+                f"mu = {mu:g}, us_max = {us:g}, ue_max = {ue:g}",
+                str(len(g)),
+                f"{n_ok}/{len(g)}",
+                f"{diff.max():.1e} (D = {worst['D']:g})",
+                f"{(g['tf'] - g['tf_sweep']).min():+.1e}",
+            ]
+        )
+    return out
+
+
+def atlas_section(
+    df: pd.DataFrame,
+    boundaries: pd.DataFrame,
+    sweeps: pd.DataFrame | None = None,
+    figure: str | None = None,
+) -> str:
+    """The report's section on one regime atlas (Markdown).
+
+    Parameters
+    ----------
+    df : pandas.DataFrame
+        An atlas table (:data:`sto.io.atlas_tables.ATLAS_SCHEMA`).
+    boundaries : pandas.DataFrame
+        Its located boundaries (:data:`sto.io.atlas_tables.BOUNDARY_SCHEMA`).
+    sweeps : pandas.DataFrame, optional
+        The sweeps table: rows the two share are compared point by point.
+    figure : str, optional
+        File name of the atlas figure, linked from the section.
+
+    Returns
+    -------
+    str
+        The regions (points, ranges, one sentence each on what the arm does), the
+        boundaries with their type and evidence, and the per-point solve times.
+    """
+    axis = str(df["axis"].iloc[0])
+    name = str(df["atlas"].iloc[0])
+    conv = df["status"] == "converged"
+    lines = [f"## Atlas `{name}`: D x {axis}", ""]
+    lines.append(
+        f"{df['row_value'].nunique()} rows ({axis} = {df['row_value'].min():g} to "
+        f"{df['row_value'].max():g}) x {df['D'].nunique()} distances (D = {df['D'].min():g} "
+        f"to {df['D'].max():g}): {len(df)} points, {int(conv.sum())} certified extremals "
+        f"(Eqs 15-21), {int((df['origin'] != 'row').sum())} improved by continuation from a "
+        f"neighbouring row. Each point is the fastest extremal found (global only as "
+        f"evidence); second-order conditions are not checked."
+    )
+    if figure:
+        lines += ["", f"![atlas {name}]({figure})"]
+    rows = []
+    for reg, g in df.groupby("regime"):
+        rows.append(
+            [
+                reg,
+                str(len(g)),
+                f"{g['row_value'].min():g}-{g['row_value'].max():g}",
+                f"{g['D'].min():g}-{g['D'].max():g}",
+                f"{g['tf'].min():.3f}-{g['tf'].max():.3f}",
+                ATLAS_REGION_TEXT.get(reg, ""),
+            ]
+        )
+    lines += ["", "### Regions", ""]
+    lines.append(_table(["regime", "points", axis, "D", "tf", "what the arm does"], rows))
+    lines += ["", "### Boundaries (bisection in D to 1e-3, both branches followed)", ""]
+    if boundaries.empty:
+        lines.append("No regime changes between neighbouring grid points.")
+    else:
+        counts = boundaries["kind"].value_counts().to_dict()
+        lines.append(
+            "Types: "
+            + ", ".join(f"{k} {v}" for k, v in sorted(counts.items()))
+            + ". kink: both branches exist on both sides and cross (tf continuous, slope "
+            "jumps); jump: the best tf changes across the bracket by more than 5e-4 and "
+            "does not shrink with it; continuous: one family whose structure changes. "
+            "tf columns: low-D branch / high-D branch, at D_lo and at D_hi (nan: the branch "
+            "does not converge there)."
+        )
+        brows = []
+        for _, b in boundaries.sort_values(["row_value", "D"]).iterrows():
+            brows.append(
+                [
+                    f"{b['row_value']:g}",
+                    f"{b['regime_lo']} -> {b['regime_hi']}",
+                    f"{b['D']:.4f}",
+                    b["kind"],
+                    f"{b['tf_lo_at_lo']:.5f} / {b['tf_hi_at_lo']:.5f}",
+                    f"{b['tf_lo_at_hi']:.5f} / {b['tf_hi_at_hi']:.5f}",
+                    f"{b['jump']:+.1e}",
+                ]
+            )
+        lines.append("")
+        lines.append(
+            _table([axis, "regimes", "D", "type", "tf at D_lo", "tf at D_hi", "jump"], brows)
+        )
+    if sweeps is not None and not sweeps.empty:
+        comp = _atlas_vs_sweeps(df, sweeps)
+        if comp:
+            lines += ["", f"### Rows shared with the sweeps (tf to {ATLAS_SWEEP_TOL:g})", ""]
+            lines.append(
+                _table(["row", "shared D", "agree", "max abs diff", "min atlas - sweep"], comp)
+            )
+    sec = df["seconds"]
+    lines += [
+        "",
+        f"Solve time of the final solve of each point: median {sec.median() * 1e3:.1f} ms, "
+        f"max {sec.max():.2f} s; row jobs (sweep of one row): median "
+        f"{df.groupby('row_value')['row_seconds'].first().median():.1f} s.",
+        "",
+    ]
+    return "\n".join(lines)
