@@ -158,9 +158,9 @@ def cmd_figure(a) -> int:
 def cmd_report(a) -> int:
     """``sto atlas report``: the atlas section of the report (Markdown)."""
     from sto.io import atlas_tables, tables
-    from sto.paper.report import atlas_section
+    from sto.paper.report import atlas_overlap_section, atlas_section
 
-    parts = []
+    parts, frames = [], {}
     for path in a.tables:
         p = Path(path)
         df = tables.read_table(p, atlas_tables.ATLAS_SCHEMA)
@@ -168,6 +168,8 @@ def cmd_report(a) -> int:
         bd = tables.read_table(bpath, atlas_tables.BOUNDARY_SCHEMA)
         sweeps = tables.read_table(a.sweeps, tables.SWEEPS_SCHEMA) if a.sweeps else None
         parts.append(atlas_section(df, bd, sweeps=sweeps, figure=f"{p.stem}.png"))
+        frames[p.stem] = df
+    parts.append(atlas_overlap_section(frames))
     out = Path(a.out)
     out.parent.mkdir(parents=True, exist_ok=True)
     out.write_text("# Regime atlas\n\n" + "\n".join(parts))

@@ -32,7 +32,7 @@ __all__ = ["atlas_figure", "PAPER_ROWS", "AXIS_LABELS", "BOUNDARY_STYLES"]
 #: the paper's rows of each atlas: (value, label)
 PAPER_ROWS = {
     "mu": ((1.0, r"$\mu$ = 1 (Fig. 4)"), (2.0, r"$\mu$ = 2 (Fig. 10)")),
-    "torque_ratio": ((1.0, "1 (Fig. 4)"), (0.5, r"$u_{s,max}$ = 0.5 (Fig. 13)")),
+    "torque_ratio": ((1.0, "equal bounds (Fig. 4)"), (0.5, r"$u_{s,max}$ = 0.5 (Fig. 13)")),
 }
 AXIS_LABELS = {
     "mu": r"payload $\mu = M/m$",
@@ -40,6 +40,7 @@ AXIS_LABELS = {
 }
 BOUNDARY_STYLES = {"kink": "-", "jump": "--", "continuous": ":", "unresolved": "-."}
 _REGIMES = list(REGIME_COLORS)
+JOIN_DMAX = 0.3  # boundary points of neighbouring rows farther apart in D are not joined
 
 
 def _grid(df: pd.DataFrame, column: str) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -67,27 +68,30 @@ def _paper_rows(ax, axis: str, D: np.ndarray) -> None:
 
 
 def _boundaries(ax, bd: pd.DataFrame) -> None:
-    """Boundary points joined across neighbouring rows into curves, by regime pair."""
+    """Boundary points, each joined to the nearest one of the same regime pair in the row
+    below (within :data:`JOIN_DMAX` in D), drawn in the style of its type."""
     if bd.empty:
         return
     rows = np.sort(bd["row_value"].unique())
-    index = {v: i for i, v in enumerate(rows)}
+    ax.plot(bd["D"], bd["row_value"], "o", ms=3.5, color="k", ls="none", zorder=5)
     for _, g in bd.groupby(["regime_lo", "regime_hi"]):
-        g = g.sort_values(["row_value", "D"])
-        for _, b in g.iterrows():
-            ax.plot(b["D"], b["row_value"], "o", ms=3.5, color="k", ls="none", zorder=5)
-        prev = None
-        for _, b in g.iterrows():
-            if prev is not None and index[b["row_value"]] - index[prev["row_value"]] == 1:
+        for below, above in zip(rows[:-1], rows[1:], strict=True):
+            lo = g[g["row_value"] == below]
+            if lo.empty:
+                continue
+            for _, b in g[g["row_value"] == above].iterrows():
+                dist = (lo["D"] - b["D"]).abs()
+                if dist.min() > JOIN_DMAX:
+                    continue
+                a = lo.loc[dist.idxmin()]
                 ax.plot(
-                    [prev["D"], b["D"]],
-                    [prev["row_value"], b["row_value"]],
+                    [a["D"], b["D"]],
+                    [a["row_value"], b["row_value"]],
                     color="k",
                     lw=1.4,
                     ls=BOUNDARY_STYLES.get(b["kind"], "-"),
                     zorder=5,
                 )
-            prev = b
 
 
 def _glyphs(ax, df: pd.DataFrame) -> None:
@@ -129,9 +133,9 @@ def atlas_figure(df: pd.DataFrame, bd: pd.DataFrame):
     axis = str(df["axis"].iloc[0])
     D, v, tf = _grid(df, "tf")
     _, _, reg = _grid(df.assign(code=df["regime"].map(_REGIMES.index)), "code")
-    fig, (a0, a1) = plt.subplots(1, 2, figsize=(13, 5.2), layout="constrained", sharey=True)
+    fig, (a0, a1) = plt.subplots(1, 2, figsize=(13, 6.0), layout="constrained", sharey=True)
     mesh = a0.pcolormesh(_edges(D), _edges(v), tf, cmap="viridis", shading="flat")
-    fig.colorbar(mesh, ax=a0, label=rf"minimum time $t_f$ ({TIME_UNIT})")
+    fig.colorbar(mesh, ax=a0, location="bottom", label=rf"minimum time $t_f$ ({TIME_UNIT})")
     if len(D) > 1 and len(v) > 1:
         cs = a0.contour(D, v, tf, levels=10, colors="w", linewidths=0.7)
         a0.clabel(cs, fontsize=6, fmt="%.2f")

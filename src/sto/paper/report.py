@@ -1008,3 +1008,39 @@ def atlas_section(
         "",
     ]
     return "\n".join(lines)
+
+
+def atlas_overlap_section(tables: Mapping[str, pd.DataFrame]) -> str:
+    """Points that two atlases share (same mu, bounds and D), compared (Markdown).
+
+    Parameters
+    ----------
+    tables : mapping of str to pandas.DataFrame
+        Atlas tables by name. The mu atlas's mu = 1 row and the torque-ratio atlas's
+        ratio-1 row are the same problems, solved from different neighbours.
+
+    Returns
+    -------
+    str
+        Empty when no two atlases share a point.
+    """
+    names = sorted(tables)
+    rows = []
+    for i, a in enumerate(names):
+        for b in names[i + 1 :]:
+            for r in _atlas_vs_sweeps(tables[a], tables[b]):
+                rows.append([f"{a} against {b}", *r])
+    if not rows:
+        return ""
+    head = ["atlases", "row", "shared D", "agree", "max abs diff", "min first - second"]
+    return "\n".join(
+        [
+            f"## Points two atlases share (tf to {ATLAS_SWEEP_TOL:g})",
+            "",
+            "Each atlas continues from its own neighbouring rows, so a shared point may end "
+            "on different extremals; the lower tf is the better one found.",
+            "",
+            _table(head, rows),
+            "",
+        ]
+    )
