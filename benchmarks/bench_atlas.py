@@ -1,0 +1,151 @@
+"""Wall time of the regime atlas (``snakemake --configfile ... atlas``) with -j1 and -j2.
+
+Each run starts in a fresh copy of the workflow (Snakefile, config, workflow) in a temporary
+directory, so nothing is reused; ``--jobs 2`` alone times the full atlas, ``--jobs 1 2`` the
+scaling (same config, one run each). From the tables of the last run: the per-point solve
+time (``seconds`` of the solve that produced each point: median, max) and the row jobs'
+wall times (``row_seconds``). Prints a Markdown section and writes it to
+``benchmarks/RESULTS.md`` (between its own markers; other sections kept).
+
+    python benchmarks/bench_atlas.py --configfile config/atlas.yaml --jobs 2
+    python benchmarks/bench_atlas.py --configfile benchmarks/atlas_scaling.yaml --jobs 1 2
+    python benchmarks/bench_atlas.py --summarize WORKDIR   # solve times of a finished run
+
+The machine may be shared: the load average before and after each run is recorded with it.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import platform
+import shutil
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import pandas as pd
+
+ROOT = Path(__file__).resolve().parents[1]
+RESULTS = Path(__file__).resolve().parent / "RESULTS.md"
+BEGIN = "<!-- bench_atlas: begin -->"
+END = "<!-- bench_atlas: end -->"
+
+
+def run(configfile: str, jobs: int) -> tuple[float, Path, tuple, tuple]:
+    """One ``snakemake -j<jobs> --configfile <configfile> atlas`` in a fresh copy.
+
+    Returns
+    -------
+    (wall seconds, work directory, load average before, load average after)
+    """
+    work = Path(tempfile.mkdtemp(prefix=f"sto-bench-atlas-j{jobs}-"))
+    for name in ("Snakefile", "config", "workflow"):
+        src = ROOT / name
+        (shutil.copytree if src.is_dir() else shutil.copy2)(src, work / name)
+    cfg = work / Path(configfile).name
+    shutil.copy2(ROOT / configfile, cfg)
+    env = dict(os.environ, MPLBACKEND="Agg")
+    env["PATH"] = str(Path(sys.executable).parent) + os.pathsep + env.get("PATH", "")
+    load0 = os.getloadavg()
+    t0 = time.perf_counter()
+    res = subprocess.run(
+        [sys.executable, "-m", "snakemake", f"-j{jobs}", "--configfile", str(cfg), "--quiet"]
+        + ["--", "atlas"],
+        cwd=work,
+        env=env,
+        capture_output=True,
+        text=True,
+    )
+    wall = time.perf_counter() - t0
+    if res.returncode != 0:
+        sys.exit(f"snakemake -j{jobs} failed:\n{res.stderr[-3000:]}")
+    return wall, work, load0, os.getloadavg()
+
+
+def point_times(work: Path) -> pd.DataFrame:
+    """Per atlas: points, median and max solve seconds per point, median row job seconds."""
+    rows = []
+    for path in sorted((work / "results").glob("atlas_*.parquet")):
+        if path.stem.endswith("_boundaries"):
+            continue
+        df = pd.read_parquet(path)
+        rows.append(
+            {
+                "atlas": path.stem,
+                "points": len(df),
+                "median solve s": df["seconds"].median(),
+                "max solve s": df["seconds"].max(),
+                "median row job s": df.groupby("row_value")["row_seconds"].first().median(),
+                "max row job s": df.groupby("row_value")["row_seconds"].first().max(),
+            }
+        )
+    return pd.DataFrame(rows)
+
+
+def _markdown(df: pd.DataFrame) -> str:
+    cells = [[f"{v:.3f}" if isinstance(v, float) else str(v) for v in r] for r in df.values]
+    out = ["| " + " | ".join(df.columns) + " |", "|" + "---|" * len(df.columns)]
+    return "\n".join(out + ["| " + " | ".join(r) + " |" for r in cells])
+
+
+def write_section(text: str, path: Path = RESULTS) -> None:
+    """Replace this benchmark's section of RESULTS.md (or append it), keep the rest."""
+    old = path.read_text() if path.exists() else ""
+    block = f"{BEGIN}\n{text.rstrip()}\n{END}\n"
+    if BEGIN in old and END in old:
+        head, _, rest = old.partition(BEGIN)
+        _, _, tail = rest.partition(END)
+        path.write_text(head + block + tail.lstrip("\n"))
+    else:
+        path.write_text(old.rstrip("\n") + "\n\n" + block)
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--configfile", default="config/atlas.yaml")
+    ap.add_argument("--jobs", type=int, nargs="+", default=[2])
+    ap.add_argument("--no-write", action="store_true")
+    ap.add_argument("--keep", action="store_true", help="keep the work directories")
+    ap.add_argument("--summarize", metavar="DIR", help="only the solve times of a finished run")
+    a = ap.parse_args(argv)
+    if a.summarize:
+        print(_markdown(point_times(Path(a.summarize))))
+        return 0
+    walls, last = {}, None
+    lines = []
+    for j in a.jobs:
+        wall, work, l0, l1 = run(a.configfile, j)
+        walls[j] = wall
+        lines.append(
+            f"- `-j{j}`: {wall:.0f} s wall ({wall / 60:.1f} min); load average before "
+            f"{l0[0]:.1f}, after {l1[0]:.1f} (1 min)"
+        )
+        if last is not None and not a.keep:
+            shutil.rmtree(last, ignore_errors=True)
+        last = work
+    times = point_times(last)
+    head = (
+        f"## Regime atlas (`benchmarks/bench_atlas.py --configfile {a.configfile} "
+        f"--jobs {' '.join(map(str, a.jobs))}`)\n\n"
+        f"Date {time.strftime('%Y-%m-%d %H:%M')}; {platform.node()} {platform.machine()}, "
+        f"{os.cpu_count()} cores, python {platform.python_version()}. Fresh copy of the "
+        f"workflow per run (nothing reused), target `atlas`."
+    )
+    body = [head, "", *lines]
+    if 1 in walls and 2 in walls:
+        body.append(f"- scaling -j1 / -j2: {walls[1] / walls[2]:.2f}x")
+    body += ["", _markdown(times)]
+    text = "\n".join(body)
+    print(text)
+    if not a.no_write:
+        write_section(text)
+    if not a.keep:
+        shutil.rmtree(last, ignore_errors=True)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
