@@ -9,7 +9,11 @@ adds continuation across rows), and the report's atlas section.
 
 from __future__ import annotations
 
+import os
 import shutil
+import subprocess
+import sys
+from pathlib import Path
 
 import pyarrow.parquet as pq
 import pytest
@@ -21,12 +25,20 @@ CONFIGS = ("config/smoke.yaml", "config/atlas_smoke.yaml")
 
 
 @pytest.fixture(scope="module")
-def atlas_run(pipeline_run, snakemake_runner, tmp_path_factory):
+def atlas_run(pipeline_run, tmp_path_factory):
     smoke, _ = pipeline_run("config/smoke.yaml")
     work = tmp_path_factory.mktemp("atlas") / "work"
     shutil.copytree(smoke, work, symlinks=True)
-    res = snakemake_runner(
-        work, "-j2", "--configfile", *CONFIGS, "--quiet", "--", "atlas", timeout=ATLAS_TIMEOUT_S
+    env = dict(os.environ, MPLBACKEND="Agg")
+    env["PATH"] = str(Path(sys.executable).parent) + os.pathsep + env.get("PATH", "")
+    res = subprocess.run(
+        [sys.executable, "-m", "snakemake", "-j2", "--configfile", *CONFIGS, "--quiet"]
+        + ["--", "atlas"],
+        cwd=work,
+        env=env,
+        capture_output=True,
+        text=True,
+        timeout=ATLAS_TIMEOUT_S,
     )
     logs = "\n".join(f"== {p}\n{p.read_text()[-1500:]}" for p in (work / "logs").rglob("*.log"))
     assert res.returncode == 0, f"{res.stderr[-3000:]}\n{logs[-4000:]}"
