@@ -4,7 +4,7 @@
 #
 #   snakemake -j2                                  # the paper's full run (config/config.yaml)
 #   snakemake -j2 --configfile config/smoke.yaml   # the tiny CI run
-#   snakemake -j2 --configfile config/atlas.yaml atlas  # the regime atlas (own target)
+#   snakemake -j2 atlas --configfile config/atlas.yaml  # the regime atlas (own target)
 #
 # All logic lives in the package; every rule calls the `sto` command line.
 from snakemake.utils import min_version, validate

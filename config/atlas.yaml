@@ -1,7 +1,7 @@
 # The regime atlas (sto.arm.atlas): tf and the optimal switching structure over
 # D x mu (unit bounds) and D x us_max/ue_max (mu = 1), 40 distances x 16 rows each.
 #
-#   snakemake -j2 --configfile config/atlas.yaml atlas
+#   snakemake -j2 atlas --configfile config/atlas.yaml
 #
 # Snakemake merges this file over config/config.yaml; the target `atlas` runs only the
 # atlas rules (one job per row, then one merge job per atlas: continuation across rows and

@@ -1,6 +1,6 @@
 # A few points of each atlas for CI (tests/e2e/test_atlas.py):
 #
-#   snakemake -j2 --configfile config/smoke.yaml config/atlas_smoke.yaml atlas
+#   snakemake -j2 atlas --configfile config/smoke.yaml config/atlas_smoke.yaml
 #
 # Two rows per atlas (each includes a paper row, shared with the smoke sweeps at D = 1.4
 # and 2.6), three distances, so that regime boundaries are crossed and bisected.

@@ -1,7 +1,7 @@
 # The regime atlas (sto.arm.atlas): one job per row, one merge job per atlas (continuation
 # across rows, boundary bisection, tables), one figure per atlas, the report's atlas section.
 #
-#   snakemake -j2 --configfile config/atlas.yaml atlas
+#   snakemake -j2 atlas --configfile config/atlas.yaml
 from sto.cli.atlas import atlas_row_files, atlas_row_flags
 
 ATLAS = config.get("atlas", {})
