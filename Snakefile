@@ -5,6 +5,7 @@
 #   snakemake -j2                                  # the paper's full run (config/config.yaml)
 #   snakemake -j2 --configfile config/smoke.yaml   # the tiny CI run
 #   snakemake --report report.html                 # after a run: Snakemake's HTML report
+#   snakemake -j2 atlas --configfile config/atlas.yaml  # the regime atlas (own target)
 #
 # All logic lives in the package; every rule calls the `sto` command line.
 import os
@@ -44,6 +45,7 @@ include: "workflow/rules/figures.smk"
 include: "workflow/rules/crosscheck.smk"
 include: "workflow/rules/report.smk"
 include: "workflow/rules/animations.smk"
+include: "workflow/rules/atlas.smk"
 
 
 rule all:

@@ -13,6 +13,8 @@ import sys
 
 from sto.arm.geometry import D_MAX
 from sto.arm.limits import TF_MAX, check_bound, check_distance, check_mu
+from sto.cli.atlas import HANDLERS as ATLAS_HANDLERS
+from sto.cli.atlas import add_parser as add_atlas_parser
 from sto.cli.pipeline import HANDLERS as PIPELINE_HANDLERS
 from sto.cli.pipeline import add_parsers as add_pipeline_parsers
 from sto.core.status import is_extremal
@@ -189,6 +191,7 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--summary", metavar="FILE", help="JSON summary of the linking and audit")
     s.add_argument("--quiet", "-q", action="store_true", help="no progress on stderr")
     add_pipeline_parsers(sub)
+    add_atlas_parser(sub)
     return p
 
 
@@ -493,7 +496,7 @@ def main(argv=None) -> int:
             "sweep": cmd_sweep,
             "sweep-link": cmd_sweep_link,
         }
-        return {**handlers, **PIPELINE_HANDLERS}[a.command](a)
+        return {**handlers, **PIPELINE_HANDLERS, **ATLAS_HANDLERS}[a.command](a)
     except InputError as err:
         print(f"sto: error: {err}", file=sys.stderr)
         return EXIT_INPUT
