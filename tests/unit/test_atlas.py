@@ -25,6 +25,7 @@ from sto.arm.sweep import record
 from sto.cli.app import main
 from sto.cli.atlas import atlas_row_files, atlas_row_flags
 from sto.core.search import global_search
+from sto.core.status import is_extremal
 from sto.errors import InputError
 from sto.io import atlas_tables
 
@@ -120,7 +121,7 @@ def test_cross_rows_repairs_a_point_from_the_neighbouring_row(fig5_fig6):
     grid, stats = cross_rows([[broken], [lo]])
     assert stats["improved"] == 1 and stats["solves"] >= 1
     fixed = grid[0][0]
-    assert fixed["status"] == "converged" and fixed["mu"] == 1.2
+    assert is_extremal(fixed["status"]) and fixed["mu"] == 1.2
     assert fixed["tf"] == pytest.approx(below["tf"], rel=1e-6)
     assert fixed["origin"] == "from mu = 1"
     assert grid[1][0] is lo  # never made worse

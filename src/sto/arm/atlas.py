@@ -24,9 +24,9 @@ same machinery as the sweeps, in three steps that a workflow can scatter and gat
    t = 0 or tf).
 
 Every number comes from a solve; nothing here depends on a printed value. Each point is a
-certified extremal (Pontryagin's necessary conditions, Eqs 15-21) where its status says
-``converged``; "best" means the lowest tf among the extremals found, global only as
-evidence.
+certified extremal (Pontryagin's necessary conditions, Eqs 15-21) where its status is one
+of the extremal words of :mod:`sto.core.status`; "best" means the lowest tf among the
+extremals found, global only as evidence.
 """
 
 from __future__ import annotations
@@ -43,6 +43,7 @@ from sto.arm.problems import GivenDistance
 from sto.arm.sweep import ANCHOR_STEP, record, sweep
 from sto.core.solution import Guess
 from sto.core.solve import solve
+from sto.core.status import is_extremal
 
 __all__ = [
     "AXES",
@@ -111,7 +112,8 @@ def row_arm(axis: str, value: float, mu: float = 1.0, ue_max: float = 1.0) -> Tw
 def _atlas_keys(rec: dict, atlas: str, axis: str, value: float) -> dict:
     rec.update({"atlas": atlas, "axis": axis, "row_value": float(value)})
     rec["torque_ratio"] = rec["us_max"] / rec["ue_max"]
-    rec.setdefault("second_order", None)  # Solution has no second-order check yet
+    # the second-order verdict of the certificate (holds / fails / undecided)
+    rec.setdefault("second_order", (rec.get("certificate") or {}).get("ssc"))
     rec.setdefault("origin", "row")
     return rec
 
@@ -145,7 +147,8 @@ def solve_row(
     -------
     list of dict, length n
         Sweep records (:func:`sto.arm.sweep.record`) plus ``atlas``, ``axis``,
-        ``row_value``, ``torque_ratio``, ``second_order`` (null) and ``origin`` (``row``);
+        ``row_value``, ``torque_ratio``, ``second_order`` (the SSC verdict) and ``origin``
+        (``row``);
         ``row_seconds`` (wall time of the whole row) on each.
     """
     t0 = time.perf_counter()
@@ -176,7 +179,7 @@ def _resolve(target: dict, source: dict, origin: str) -> dict | None:
 
 
 def _better(new: dict, old: dict) -> bool:
-    if old["status"] != "converged":
+    if not is_extremal(old["status"]):
         return True
     return new["tf"] < old["tf"] - SAME_TF * old["tf"]
 
@@ -208,7 +211,7 @@ def cross_rows(
     while work and solves < budget:
         i, k, drow, dcol = work.pop()
         src = grid[i][k]
-        if src["status"] != "converged":
+        if not is_extremal(src["status"]):
             continue
         targets = [(i + d, k) for d in drow] + [(i, k + d) for d in dcol]
         for ti, tk in targets:
@@ -383,7 +386,7 @@ def row_boundaries(row: list[dict], tol: float = BISECT_TOL) -> list[Boundary]:
     for lo, hi in zip(row[:-1], row[1:], strict=True):
         if lo["regime"] == hi["regime"]:
             continue
-        if lo["status"] != "converged" or hi["status"] != "converged":
+        if not (is_extremal(lo["status"]) and is_extremal(hi["status"])):
             continue
         out.append(bisect_boundary(lo, hi, tol))
     return out

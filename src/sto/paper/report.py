@@ -1197,7 +1197,9 @@ def atlas_section(
     """
     axis = str(df["axis"].iloc[0])
     name = str(df["atlas"].iloc[0])
-    conv = df["status"] == "converged"
+    from sto.core.status import is_extremal
+
+    conv = df["status"].map(is_extremal)
     lines = [f"## Atlas `{name}`: D x {axis}", ""]
     lines.append(
         f"{df['row_value'].nunique()} rows ({axis} = {df['row_value'].min():g} to "
@@ -1205,7 +1207,7 @@ def atlas_section(
         f"to {df['D'].max():g}): {len(df)} points, {int(conv.sum())} certified extremals "
         f"(Eqs 15-21), {int((df['origin'] != 'row').sum())} improved by continuation from a "
         f"neighbouring row. Each point is the fastest extremal found (global only as "
-        f"evidence); second-order conditions are not checked."
+        f"evidence); the status column carries the second-order verdict where the table has it."
     )
     if figure:
         lines += ["", f"![atlas {name}]({figure})"]
@@ -1261,12 +1263,10 @@ def atlas_section(
             lines.append(
                 _table(["row", "shared D", "agree", "max abs diff", "min atlas - sweep"], comp)
             )
-    sec = df["seconds"]
     lines += [
         "",
-        f"Solve time of the final solve of each point: median {sec.median() * 1e3:.1f} ms, "
-        f"max {sec.max():.2f} s; row jobs (sweep of one row): median "
-        f"{df.groupby('row_value')['row_seconds'].first().median():.1f} s.",
+        "Solve times are not part of this report (reruns are byte-identical); they are in "
+        "the job logs and in benchmarks/RESULTS.md.",
         "",
     ]
     return "\n".join(lines)
