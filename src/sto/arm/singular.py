@@ -58,6 +58,9 @@ M_START = 25  # piecewise-constant values on the singular interval, first refine
 M_MAX = 1600  # ... at most
 REFINE_TOL = 1e-7  # stop when tf changes by less than this (time units) from M/2 to M
 H_MAX = 0.01  # largest RK4 step (time units), the step of sto.core
+#: the status of a solution whose singular arc is resolved by the direct fallback: the NLP's
+#: first-order conditions hold and, on the arc, H_u vanishes and Kelley's condition holds
+SINGULAR_STATUS = "extremal, singular arc"
 COLLAPSED = 1e-6  # an interval [a, b] shorter than this (time units) has vanished: no arc
 _IPOPT = {
     "ipopt.print_level": 0,
@@ -681,9 +684,32 @@ def singular_record(sol, **options) -> dict | None:
         return None
     out = r.to_dict()
     out.update(
+        status=f"{SINGULAR_STATUS} (direct fallback, M = {r.M})",
         t_grid=[float(v) for v in r.t_grid],
         u_grid=[float(v) for v in r.u_grid],
         bang_bang_tf=float(sol.tf),
         bang_bang_switches=[len(s) for s in sol.switches],
     )
     return out
+
+
+def singular_from_record(rec: dict, **options) -> dict | None:
+    """:func:`singular_record` for a JSON record of the arm (a sweep point or a case):
+    the record's bang-bang solution is re-solved warm (``insert=False``, the record's own
+    structure), then its longest singular-arc candidate resolved. None where the record
+    has no candidate, is not an extremal, or the candidate is no arc."""
+    from sto.arm.problems import problem_from_spec
+    from sto.core.solution import Guess
+    from sto.core.solve import solve
+    from sto.core.status import is_extremal
+
+    cert = rec.get("certificate") or {}
+    if not cert.get("singular_arcs") or not is_extremal(str(rec.get("status", ""))):
+        return None
+    if rec.get("problem") not in ("given_distance", "fixed_endpoints"):
+        return None
+    problem = problem_from_spec(rec, where=str(rec.get("_source", "record")))
+    if problem.equivalents():  # D = 4: the record is a fixed-end-point solution
+        return None
+    sol = solve(problem, Guess.from_record(rec), insert=False)
+    return singular_record(sol, **options) if sol.converged else None

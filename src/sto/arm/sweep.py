@@ -291,6 +291,8 @@ def link(
       (mu = 1 <-> 2, us_max = 1 <-> 0.5: a homotopy in the parameters);
     - the case records (``sto case``) at the same parameters and D;
     - then polish passes along D (each point from both neighbours) until none improves;
+    - the singular form of every point with a singular-arc candidate
+      (:mod:`sto.arm.singular`: the direct fallback on the arc), as its ``singular`` field;
     - with ``audit``: a broad collocation multistart at every point
       (:func:`sto.arm.collocation.broad_multistart`, ``audit_N`` intervals); where it is
       lower than the point by more than its mesh error (|tf_N - tf_N/2|) + 1e-3, STO is
@@ -333,7 +335,25 @@ def link(
         summary["polish_improved"] += _polish_set(recs, say)
     if audit:
         summary["audit"] = _audit(out, audit_N, say)
+    summary["singular_resolved"] = _singular_forms(out, say)
     return out, summary
+
+
+def _singular_forms(sets: dict[str, list[dict]], say) -> int:
+    """The singular form (:func:`sto.arm.singular.singular_from_record`) of every point
+    with a singular-arc candidate, as its ``singular`` field; the number resolved."""
+    from sto.arm.singular import singular_from_record
+
+    n = 0
+    for name, recs in sets.items():
+        for rec in recs:
+            s = singular_from_record(rec)
+            rec["singular"] = s
+            if s is not None:
+                n += 1
+                D, tf = float(rec["D"]), float(rec["tf"])
+                say(f"{name} D = {D:g}: singular arc, tf {tf:.6f} -> {s['tf']:.6f}")
+    return n
 
 
 def _audit(sets: dict[str, list[dict]], N: int, say) -> dict:

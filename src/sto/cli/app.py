@@ -116,6 +116,13 @@ def build_parser() -> argparse.ArgumentParser:
         help="newton: Newton-KKT with the exact Hessian, SLSQP fallback (default); "
         "slsqp: quasi-Newton SQP; gradient: the paper's Eqs (28)-(30)",
     )
+    g.add_argument(
+        "--no-singular",
+        action="store_true",
+        help="skip the singular form: by default a singular-arc candidate of the solution "
+        "is resolved by sto.arm.singular (a direct fallback on the arc) and reported "
+        "beside the bang-bang solution as 'singular'",
+    )
     g.add_argument("--json", action="store_true", help="print one JSON object")
     g.add_argument("--plot", metavar="FILE", help="draw the trajectory (PNG, PDF, SVG)")
     g.add_argument("--quiet", "-q", action="store_true", help="no progress on stderr")
@@ -301,12 +308,23 @@ def cmd_solve(a) -> int:
     d = sol.to_dict()
     if sol.local_minima:
         d["local_minima"] = sol.local_minima
+    if not a.no_singular and sol.converged and sol.certificate.singular_arcs:
+        from sto.arm.singular import singular_record
+
+        d["singular"] = singular_record(sol)
     if a.out:
         write_json(a.out, d)
     if a.json:
         print(json.dumps(d, indent=None, default=float))
     else:
         print(_summary(sol))
+        if d.get("singular"):
+            sg = d["singular"]
+            print(
+                f"singular   {sg['status']}: tf {sg['tf']:.7f} (bang-bang {sol.tf:.7f}), "
+                f"arc from {sg['junctions'][0]:.4f} to {sg['junctions'][1]:.4f}, "
+                f"error {sg['error']:.1e}"
+            )
     if a.plot:
         from sto.arm.draw import trajectory_figure
 

@@ -125,6 +125,15 @@ _SOLUTION_FIELDS = [
     pa.field("canonical_transform", pa.string()),
     pa.field("n_local_minima", pa.int32(), nullable=False),
     pa.field("local_minima", pa.list_(_LOCAL_MIN)),
+    # the singular arc resolved by the direct fallback (sto.arm.singular), null without one
+    pa.field("tf_singular", pa.float64()),
+    pa.field("singular_status", pa.string()),
+    pa.field("singular_control", pa.string()),
+    pa.field("singular_junctions", pa.list_(pa.float64())),  # where u leaves/returns to a bound
+    pa.field("singular_M", pa.int32()),
+    pa.field("singular_error", pa.float64()),  # |tf_M - tf_M/2|, time units
+    pa.field("singular_t", pa.list_(pa.float64())),  # (M + 1,) grid on [a, b]
+    pa.field("singular_u", pa.list_(pa.float64())),  # (M,) the control on it, torque units
 ]
 
 _PRINTED_FIELDS = [
@@ -386,6 +395,40 @@ def _certificate_columns(where: str, cert, tf: float) -> dict:
     return row
 
 
+_CONTROLS = ("u_s", "u_e")
+
+
+def _singular_columns(where: str, sing, tf: float) -> dict:
+    """The ``singular`` field of a record (:func:`sto.arm.singular.singular_record`) as
+    the table's ``*singular*`` columns, validated; nulls without one."""
+    keys = ("tf_singular", "singular_status", "singular_control", "singular_junctions")
+    keys += ("singular_M", "singular_error", "singular_t", "singular_u")
+    if sing is None:
+        return dict.fromkeys(keys)
+    w = f"{where}: singular"
+    if not isinstance(sing, dict):
+        raise InputError(w, "must be an object (sto.arm.singular.singular_record) or null", sing)
+    ts = check_number(f"{w}.tf", sing.get("tf"), lo=0.0, hi=tf * (1.0 + 1e-9), lo_open=True)
+    control = sing.get("control")
+    if control not in (0, 1):
+        raise InputError(f"{w}.control", "must be 0 (u_s) or 1 (u_e)", control)
+    grid = [check_number(f"{w}.t_grid", v, lo=0.0, hi=ts) for v in sing.get("t_grid") or []]
+    u = [check_number(f"{w}.u_grid", v) for v in sing.get("u_grid") or []]
+    if len(grid) != len(u) + 1 or any(b < a for a, b in zip(grid, grid[1:], strict=False)):
+        raise InputError(f"{w}.t_grid", "must be ascending, one longer than u_grid")
+    junctions = [float(v) for v in sing.get("junctions") or []]
+    return {
+        "tf_singular": ts,
+        "singular_status": str(sing.get("status", "")),
+        "singular_control": _CONTROLS[control],
+        "singular_junctions": junctions,
+        "singular_M": int(check_number(f"{w}.M", sing.get("M"), lo=1)),
+        "singular_error": _opt_number(w, "error", sing.get("error")),
+        "singular_t": grid,
+        "singular_u": u,
+    }
+
+
 def _local_minima(where: str, minima) -> list[dict]:
     out = []
     for j, m in enumerate(minima or []):
@@ -447,6 +490,7 @@ def validate_record(record: Mapping) -> dict:
             f"{where}: status", "is 'strict local minimum' but certificate.ssc is not 'holds'"
         )
     row["n_ts"], row["n_te"] = len(row["ts"]), len(row["te"])
+    row.update(_singular_columns(where, record.get("singular"), tf))
     reg = record.get("regime")
     if reg is None:
         reg = regime(record)

@@ -25,6 +25,7 @@ import math
 import sys
 
 from sto.api import solve
+from sto.arm.singular import singular_record
 from sto.core.search import Start, global_search
 from sto.core.solution import Guess
 from sto.paper.catalog import BEST_FOUND
@@ -152,6 +153,7 @@ def solve_case(figure: str, seed_json: str | None = None, progress: bool = False
             "seed_start": bool(seed_json),
             "tf_no_guess": tf_no_guess,
             "found_without_printed": _found(own, sol.tf),
+            "singular": singular_record(sol) if sol.converged else None,
         }
     )
     if progress:

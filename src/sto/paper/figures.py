@@ -154,6 +154,22 @@ def _values_text(row: Mapping) -> str:
     return txt + f"; {row['status']}"
 
 
+def _singular_overlay(ax, row: Mapping, i: int) -> None:
+    """The control of the singular form (sto.arm.singular: the direct fallback on the arc,
+    bang-bang outside) beside the bang-bang approximation, with its tf in the label."""
+    bound = float(row["us_max"] if i == 0 else row["ue_max"])
+    u = np.asarray(row["singular_u"], float) / bound
+    t_grid = np.asarray(row["singular_t"], float)
+    ax.stairs(
+        u,
+        t_grid,
+        baseline=None,
+        color="k",
+        lw=1.4,
+        label=f"singular arc resolved ($t_f$ = {float(row['tf_singular']):.5f})",
+    )
+
+
 def case_panels(fig, row: Mapping, history: pd.DataFrame, instants: int = 11) -> tuple:
     """The paper's layout for one case in ``fig`` (a Figure or SubFigure).
 
@@ -207,6 +223,8 @@ def case_panels(fig, row: Mapping, history: pd.DataFrame, instants: int = 11) ->
                     label=None if shaded else r"$|H_u| \approx 0$ (singular)",
                 )
                 shaded = True
+        if row.get("singular_control") == name and _present(row.get("singular_u")):
+            _singular_overlay(ax, row, i)
         printed = row.get(f"{key}_printed")
         if _present(printed):
             vals = [float(v) for v in printed]

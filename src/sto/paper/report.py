@@ -28,6 +28,7 @@ __all__ = [
     "check_claims",
     "crosscheck_section",
     "no_guess_section",
+    "singular_section",
     "explain_crosscheck",
     "sqrt2_ratios",
     "identified_figures",
@@ -913,6 +914,70 @@ def no_guess_section(cases: pd.DataFrame, tolerance: float) -> list[str]:
     ]
 
 
+def singular_section(cases: pd.DataFrame, sweeps: pd.DataFrame) -> list[str]:
+    """Issue 11: the singular arcs resolved by the direct fallback (sto.arm.singular).
+
+    Per case with a resolved arc: the paper's tf, the best bang-bang approximation (STO's
+    switches) with its number of switches, and the singular optimum with its refinement
+    and error; then the sweep points resolved. Empty where no table has the columns.
+    """
+    rows = []
+    for _, r in cases.iterrows():
+        if not _present(r.get("tf_singular")):
+            continue
+        n_sw = len(r["ts"]) if r.get("singular_control") == "u_s" else len(r["te"])
+        junc = r.get("singular_junctions")
+        junc = ", ".join(f"{float(v):.3f}" for v in junc) if _present(junc) else "-"
+        rows.append(
+            [
+                r["figure"],
+                _num(r.get("tf_printed"), ".2f"),
+                f"{float(r['tf']):.6f} ({n_sw} {r['singular_control']} switches)",
+                f"{float(r['tf_singular']):.7f}",
+                f"{int(r['singular_M'])}",
+                _sci(r.get("singular_error")),
+                junc,
+                str(r["singular_status"]),
+            ]
+        )
+    srows = []
+    if "tf_singular" in sweeps:
+        for _, r in sweeps[sweeps["tf_singular"].notna()].iterrows():
+            srows.append(
+                [
+                    f"{r['mu']:g}",
+                    f"{r['us_max']:g}",
+                    f"{float(r['D']):.2f}",
+                    f"{float(r['tf']):.6f}",
+                    f"{float(r['tf_singular']):.7f}",
+                    f"{float(r['tf_singular']) - float(r['tf']):+.1e}",
+                ]
+            )
+    if not rows and not srows:
+        return []
+    lines = [
+        "## Singular arcs, resolved",
+        "",
+        "Where the search finds a singular-arc candidate, `sto.arm.singular` resolves it by a "
+        "direct fallback: a piecewise-constant torque on the interval only (M values, doubled "
+        "until tf changes by less than 1e-7; that change is the error estimate), bang-bang "
+        "with exact switch times outside, the junction times free. A candidate counts as an "
+        "arc only where the torque leaves its bounds, Kelley's condition holds on it and tf "
+        "drops by more than the error; the status says so. The bang-bang tf is STO's best "
+        "approximation with finitely many switches.",
+        "",
+    ]
+    if rows:
+        header = ["Fig.", "printed tf", "bang-bang (STO)", "singular tf", "M", "error"]
+        header += ["junctions", "status"]
+        lines += [_table(header, rows), ""]
+    if srows:
+        header = ["mu", "us_max", "D/L", "bang-bang tf", "singular tf", "difference"]
+        lines += [f"Sweep points with a resolved arc: {len(srows)}.", "", _table(header, srows)]
+        lines.append("")
+    return lines
+
+
 def _certificates_section(cases: pd.DataFrame) -> list[str]:
     rows = [
         [
@@ -1119,6 +1184,7 @@ def report_markdown(
     lines += _printed_section(reproduced)
     lines += no_guess_section(cases, LAST_DIGIT_TOL)
     lines += _certificates_section(cases)
+    lines += singular_section(cases, sweeps)
     lines += _identified_section(identified)
     lines += _claims_section(check_claims(sweeps, cases) if claims is None else claims)
     lines += _errata_section()
