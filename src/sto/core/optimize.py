@@ -601,7 +601,10 @@ def newton_with_fallback(
 ) -> StepResult:
     """:func:`newton_kkt_method`; where it does not converge, SLSQP
     (:func:`newton_method`) from the same start, so it fails only where SLSQP fails."""
-    r = newton_kkt_method(problem, structure, z0, n_grid, **options)
+    try:
+        r = newton_kkt_method(problem, structure, z0, n_grid, **options)
+    except NotImplementedError as exc:  # no symbolic model: no exact Hessian
+        r = StepResult(np.array(z0, float), 0, 0, f"no second derivatives ({exc})")
     if r.message == "converged":
         return r
     r2 = newton_method(problem, structure, z0, n_grid)
