@@ -5,6 +5,8 @@ Warm start: the printed switch times, tf and theta_e0 with the canonical initial
 case and method (numba compilation, the compiled second-derivative kernels, caches), then
 ``--repeat`` timed solves; the median is reported. In the same run:
 
+- ``cpu ms``: the median CPU time of this process for the same solves (on a loaded
+  shared machine the wall time also counts the other processes' time slices);
 - ``ssc ms`` / ``ssc %``: the time spent in the second-order check
   (:func:`sto.core.second_order.attach_ssc`, timed inside the solve) and its share of the
   solve (target <= 20%);
@@ -73,16 +75,18 @@ class SSCTimer:
 
 
 def time_sto(problem, guess, method: str, repeat: int, timer: SSCTimer):
-    """(median solve s, median SSC s, last solution) of ``repeat`` warm solves."""
+    """(median wall s, median CPU s, median SSC s, last solution) of ``repeat`` warm
+    solves. The CPU time of this process is the better measure on a shared machine."""
     sol = sto.solve(problem, guess, method=method)  # warm-up
-    solves, sscs = [], []
+    solves, cpus, sscs = [], [], []
     for _ in range(repeat):
         timer.seconds = 0.0
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         sol = sto.solve(problem, guess, method=method)
         solves.append(time.perf_counter() - t0)
+        cpus.append(time.process_time() - c0)
         sscs.append(timer.seconds)
-    return statistics.median(solves), statistics.median(sscs), sol
+    return statistics.median(solves), statistics.median(cpus), statistics.median(sscs), sol
 
 
 def time_colloc(kw: dict, guess, repeat: int):
@@ -116,7 +120,7 @@ def main() -> None:
         f"python {platform.python_version()}, {time.strftime('%Y-%m-%d %H:%M')}, "
         f"load average {load:.1f}, repeat {a.repeat}"
     )
-    cols = f"{'figure':>6} {'method':>8} {'median ms':>9} {'ssc ms':>6} {'ssc %':>5}"
+    cols = f"{'figure':>6} {'method':>8} {'median ms':>9} {'cpu ms':>6} {'ssc ms':>6} {'ssc %':>5}"
     cols += f" {'tf':>9} {'colloc ms':>9} {'colloc tf':>9} {'ratio':>6}  status"
     lines = [head, cols]
     print(head)
@@ -124,9 +128,9 @@ def main() -> None:
     colloc_cache: dict = {}
     for method in a.method:
         for fig, problem, guess, kw in cases():
-            med, ssc, sol = time_sto(problem, guess, method, a.repeat, timer)
+            med, cpu, ssc, sol = time_sto(problem, guess, method, a.repeat, timer)
             row = (
-                f"{fig:>6} {method:>8} {1e3 * med:9.2f} {1e3 * ssc:6.2f} "
+                f"{fig:>6} {method:>8} {1e3 * med:9.2f} {1e3 * cpu:6.2f} {1e3 * ssc:6.2f} "
                 f"{100 * ssc / med:5.1f} {sol.tf:9.5f}"
             )
             if not a.no_colloc and method == a.method[0]:
