@@ -227,19 +227,22 @@ def _solve_rec(params, D: float, guess: Guess, method: str = "newton") -> Soluti
 
 def homotopy(src: dict, params, steps: int = HOMOTOPY_STEPS) -> Solution | None:
     """Continuation of the sweep record ``src`` in the parameters (mu, us_max, ue_max) to
-    ``params`` at the same D: ``steps`` equal steps, each warm-started from the last;
-    None where a step does not certify."""
+    ``params`` at the same D: first the direct warm start, and where it does not certify
+    ``steps`` equal steps, each warm-started from the last; None if neither certifies."""
     p0 = np.array(_params(src))
     p1 = np.array(params, float)
-    g = Guess.from_record(src)
-    sol = None
-    for k in range(1, steps + 1):
-        p = tuple(float(v) for v in p0 + (p1 - p0) * k / steps)
-        sol = _solve_rec(p, float(src["D"]), g)
-        if sol is None:
-            return None
-        g = _guess(sol)
-    return sol
+    for n in (1, steps) if steps > 1 else (1,):  # the direct warm start first
+        g = Guess.from_record(src)
+        sol = None
+        for k in range(1, n + 1):
+            p = tuple(float(v) for v in p0 + (p1 - p0) * k / n)
+            sol = _solve_rec(p, float(src["D"]), g)
+            if sol is None:
+                break
+            g = _guess(sol)
+        if sol is not None:
+            return sol
+    return None
 
 
 def _better(new: Solution | None, old: dict) -> bool:
@@ -300,7 +303,8 @@ def link(
     improved by each step; the audit's flagged, improved and unexplained points).
     """
     say = progress or (lambda msg: None)
-    out = {name: [dict(r) for r in recs] for name, recs in sets.items()}
+    out = {name: list(recs) for name, recs in sets.items()}
+    sets_in = {name: list(recs) for name, recs in sets.items()}
     summary = {"homotopy_improved": 0, "case_improved": 0, "polish_improved": 0}
     for name, recs in out.items():
         params = _params(recs[0])
@@ -330,7 +334,10 @@ def link(
                         say(f"{name} D = {D:g}: {recs[k]['tf']:.6f} -> {sol.tf:.6f} from case")
                         recs[k] = _replace(recs[k], sol, f"case {case.get('figure')}")
                         summary["case_improved"] += 1
-        summary["polish_improved"] += _polish_set(recs, say)
+        if any(r is not s0 for r, s0 in zip(recs, sets_in[name], strict=True)):
+            # a point changed: its neighbours may follow (the sweep's own polish
+            # already made the unchanged set consistent along D)
+            summary["polish_improved"] += _polish_set(recs, say)
     if audit:
         summary["audit"] = _audit(out, audit_N, say)
     return out, summary
