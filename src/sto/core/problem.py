@@ -64,9 +64,12 @@ class Problem:
         return 1.0
 
     def search_starts(self, progress=None, **options) -> list | None:
-        """The starts of the no-guess search (:class:`sto.core.search.Start` list), or None
-        for the generic enumeration :func:`sto.core.search.structure_starts` (default).
-        ``progress`` is a callable taking one message line, or None."""
+        """The starts of the no-guess search, or None for the generic enumeration
+        :func:`sto.core.search.structure_starts` (default). A list of
+        :class:`sto.core.search.Start` (run first) and tiers, callables ``tier(found)``
+        returning Starts, run while the search's stopping rule allows
+        (:func:`sto.core.search.global_search`). ``progress`` is a callable taking one
+        message line, or None."""
         if options:
             raise TypeError(f"unknown search options for {self.kind}: {sorted(options)}")
         return None
