@@ -129,3 +129,27 @@ def test_cli_search_json_lists_local_minima(capsys):
     d = json.loads(capsys.readouterr().out)
     assert abs(d["tf"] - 2.1589) < 1e-3
     assert {"tf", "ts", "te", "theta_e0", "status"} <= set(d["local_minima"][0])
+
+
+def test_stopping_rule_boender_rinnooy_kan():
+    """w (n - 1) / (n - w - 2) < w + 0.5: one minimum from 8 successful searches is
+    enough, from 7 it is not; two minima need 17."""
+    from sto.core.search import saturated
+
+    assert not saturated(7, 1) and saturated(8, 1)
+    assert not saturated(16, 2) and saturated(17, 2)
+    assert not saturated(100, 0)
+
+
+def test_structure_enumeration_is_generic():
+    """Every switch count 1..3 per control, fewest first, evenly spread, given signs."""
+    from sto.core.search import structure_starts
+
+    p = sto.GivenDistance(sto.TwoLinkArm(), 2.0)
+    starts = structure_starts(p, max_switches=3, min_switches=1, tf=4.0, signs=((-1, 1),))
+    counts = [tuple(len(s) for s in st.switches) for st in starts]
+    assert sorted(counts) == sorted((a, b) for a in (1, 2, 3) for b in (1, 2, 3))
+    assert [sum(c) for c in counts] == sorted(sum(c) for c in counts)
+    three = next(st for st in starts if len(st.switches[0]) == 3)
+    assert three.switches[0] == pytest.approx((1.0, 2.0, 3.0))
+    assert all(st.signs == ((-1, 1),) and st.tf == 4.0 for st in starts)
