@@ -51,3 +51,14 @@ def test_sweep_at_mu2_d38_matches_the_case():
     at = next(r for r in recs if abs(r["D"] - 3.8) < 1e-9)
     assert at["tf"] == pytest.approx(3.567549, abs=2e-6)
     assert len(at["ts"]) == 5
+
+
+def test_sweep_link_bad_input_exits_2(tmp_path, capsys):
+    from sto.cli.app import main
+
+    assert main(["sweep-link", "--in", str(tmp_path / "missing.json"), "--out", "x.json"]) == 2
+    assert "sto: error: in:" in capsys.readouterr().err
+    a = tmp_path / "a.json"
+    a.write_text("[]")
+    assert main(["sweep-link", "--in", str(a), "--out", "x.json", "y.json"]) == 2
+    assert "sto: error: out:" in capsys.readouterr().err

@@ -422,14 +422,19 @@ def cmd_sweep_link(a) -> int:
     if len(a.inputs) != len(a.out):
         raise InputError("out", f"needs one file per --in ({len(a.inputs)})", len(a.out))
     N = int(check_number("audit_N", a.audit_N, lo=0, hi=2000))
-    sets = {}
-    for path in a.inputs:
-        with open(path) as fh:
-            sets[path] = json.load(fh)
-    cases = []
-    for path in a.cases:
-        with open(path) as fh:
-            cases.append(json.load(fh))
+
+    def load(field: str, path: str):
+        try:
+            with open(path) as fh:
+                return json.load(fh)
+        except (OSError, ValueError) as err:
+            raise InputError(field, f"cannot read a JSON file ({err})", path) from None
+
+    sets = {path: load("in", path) for path in a.inputs}
+    for path, recs in sets.items():
+        if not isinstance(recs, list) or not recs:
+            raise InputError("in", "must be a non-empty JSON list of sweep records", path)
+    cases = [load("cases", path) for path in a.cases]
     linked, summary = link(
         sets, cases, audit=N > 0, audit_N=max(N, 2), progress=None if a.quiet else stderr_progress()
     )
