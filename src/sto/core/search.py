@@ -346,27 +346,7 @@ def global_search(
         r = min((m[1] for m in minima), key=lambda r: r.tf)
         if not r.certificate.singular_arcs:
             break
-        tried_here = []
-        # the result and its canonical image: the SQP path from the inserted pair differs
-        _, st_c, z_c = problem.canonical(r.structure, r.z, r.evaluation.xf)
-        for st0, z0 in ((r.structure, r.z), (st_c, z_c)):
-            hist = r.history
-            if st0 is not r.structure:
-                ev0 = evaluate(problem, st0, z0, grid_count(z0[-1], h_max))
-                hist = certify(problem, st0, ev0, tol)[1]
-            st2, z2, added = insert_pairs(st0, z0, hist, tol.switching)
-            if not added:
-                continue
-            try:
-                r2 = solve_structure(problem, st2, z2, method=method, tol=tol, h_max=h_max)
-            except (np.linalg.LinAlgError, ValueError, FloatingPointError):
-                continue
-            say(
-                f"pair inserted in a singular-arc candidate: tf {r.tf:.6f} -> {r2.tf:.6f} "
-                f"({'certified' if r2.certificate.passed else r2.certificate.failed})"
-            )
-            if r2.certificate.passed:
-                tried_here.append(r2)
+        tried_here = _singular_pairs(problem, r, method, tol, h_max, say)
         better = [r2 for r2 in tried_here if r2.tf < r.tf - SAME_TF * r.tf]
         if not better:
             break
@@ -387,6 +367,33 @@ def global_search(
     sol.seconds = time.perf_counter() - t0
     say(f"done in {sol.seconds:.2f} s: tf = {sol.tf:.5f} ({sol.status})")
     return sol
+
+
+def _singular_pairs(problem, r: StructureResult, method, tol, h_max, say) -> list:
+    """Phase 3 on one result: a switch pair inserted where H_ui has the wrong sign inside
+    its singular-arc candidate, from the result and from its canonical image (the SQP
+    paths differ); the certified results."""
+    out = []
+    _, st_c, z_c = problem.canonical(r.structure, r.z, r.evaluation.xf)
+    for st0, z0 in ((r.structure, r.z), (st_c, z_c)):
+        hist = r.history
+        if st0 is not r.structure:
+            ev0 = evaluate(problem, st0, z0, grid_count(z0[-1], h_max))
+            hist = certify(problem, st0, ev0, tol)[1]
+        st2, z2, added = insert_pairs(st0, z0, hist, tol.switching)
+        if not added:
+            continue
+        try:
+            r2 = solve_structure(problem, st2, z2, method=method, tol=tol, h_max=h_max)
+        except (np.linalg.LinAlgError, ValueError, FloatingPointError):
+            continue
+        say(
+            f"pair inserted in a singular-arc candidate: tf {r.tf:.6f} -> {r2.tf:.6f} "
+            f"({'certified' if r2.certificate.passed else r2.certificate.failed})"
+        )
+        if r2.certificate.passed:
+            out.append(r2)
+    return out
 
 
 def _minimum_record(st: Structure, sw, tf: float, r: StructureResult, start: str) -> dict:
