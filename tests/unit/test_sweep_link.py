@@ -62,3 +62,22 @@ def test_sweep_link_bad_input_exits_2(tmp_path, capsys):
     a.write_text("[]")
     assert main(["sweep-link", "--in", str(a), "--out", "x.json", "y.json"]) == 2
     assert "sto: error: out:" in capsys.readouterr().err
+
+
+def test_report_section_of_the_link_summary():
+    from sto.paper.report import sweep_link_section
+
+    summary = {"homotopy_improved": 3, "case_improved": 1, "polish_improved": 2}
+    text = "\n".join(sweep_link_section(summary))
+    assert "3 by the continuation across sets" in text and "No collocation audit" in text
+    point = {"set": "mu2_us1", "D": 2.2, "tf": 3.55, "tf_colloc": 3.53}
+    summary["audit"] = {
+        "points": 117,
+        "flagged": [point, point],
+        "improved": [dict(point, tf_new=3.529)],
+        "unexplained": [point],
+    }
+    text = "\n".join(sweep_link_section(summary))
+    assert "audit of 117 points" in text and "2 flagged" in text
+    assert "1 improved" in text and "1 still unexplained" in text
+    assert "**unexplained**" in text

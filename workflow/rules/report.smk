@@ -7,6 +7,7 @@ rule report:
         cases="results/cases.parquet",
         sweeps="results/sweeps.parquet",
         crosscheck="results/crosscheck.parquet",
+        sweep_link="results/sweep_link.json",
         figures=expand("paper_figures/{name}.png", name=FIGURE_NAMES),
         crosscheck_figure="paper_figures/crosscheck.png",
     output:
@@ -21,4 +22,5 @@ rule report:
         runtime=5,
     shell:
         "sto report --cases {input.cases} --sweeps {input.sweeps}"
-        " --crosscheck {input.crosscheck} --tolerance {params.tolerance} --out {output} 2> {log}"
+        " --crosscheck {input.crosscheck} --sweep-link {input.sweep_link}"
+        " --tolerance {params.tolerance} --out {output} 2> {log}"

@@ -28,6 +28,7 @@ Examples::
 from __future__ import annotations
 
 import argparse
+import json
 import sys
 from collections.abc import Callable, Iterator, Mapping
 from pathlib import Path
@@ -261,6 +262,16 @@ def cmd_report(a) -> int:
         crosscheck=crosscheck,
         crosscheck_meta=crosscheck_meta,
     )
+    if getattr(a, "sweep_link", None):
+        from sto.paper.report import sweep_link_section
+
+        try:
+            summary = json.loads(Path(a.sweep_link).read_text())
+        except (OSError, ValueError) as err:
+            raise InputError(
+                "--sweep-link", f"cannot read a JSON file ({err})", a.sweep_link
+            ) from None
+        text = text.rstrip("\n") + "\n\n" + "\n".join(sweep_link_section(summary)) + "\n"
     out = Path(a.out)
     out.parent.mkdir(parents=True, exist_ok=True)
     out.write_text(text)
@@ -377,6 +388,9 @@ def add_parsers(sub) -> None:
     p.add_argument("--sweeps", required=True, metavar="PARQUET")
     p.add_argument(
         "--crosscheck", metavar="PARQUET", help="`sto crosscheck` table: adds its section"
+    )
+    p.add_argument(
+        "--sweep-link", metavar="JSON", help="`sto sweep-link` summary: adds its section"
     )
     p.add_argument("--out", required=True, metavar="MD")
     p.add_argument(
