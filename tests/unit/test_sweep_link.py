@@ -51,3 +51,33 @@ def test_sweep_at_mu2_d38_matches_the_case():
     at = next(r for r in recs if abs(r["D"] - 3.8) < 1e-9)
     assert at["tf"] == pytest.approx(3.567549, abs=2e-6)
     assert len(at["ts"]) == 5
+
+
+def test_sweep_link_bad_input_exits_2(tmp_path, capsys):
+    from sto.cli.app import main
+
+    assert main(["sweep-link", "--in", str(tmp_path / "missing.json"), "--out", "x.json"]) == 2
+    assert "sto: error: in:" in capsys.readouterr().err
+    a = tmp_path / "a.json"
+    a.write_text("[]")
+    assert main(["sweep-link", "--in", str(a), "--out", "x.json", "y.json"]) == 2
+    assert "sto: error: out:" in capsys.readouterr().err
+
+
+def test_report_section_of_the_link_summary():
+    from sto.paper.report import sweep_link_section
+
+    summary = {"homotopy_improved": 3, "case_improved": 1, "polish_improved": 2}
+    text = "\n".join(sweep_link_section(summary))
+    assert "3 by the continuation across sets" in text and "No collocation audit" in text
+    point = {"set": "mu2_us1", "D": 2.2, "tf": 3.55, "tf_colloc": 3.53}
+    summary["audit"] = {
+        "points": 117,
+        "flagged": [point, point],
+        "improved": [dict(point, tf_new=3.529)],
+        "unexplained": [point],
+    }
+    text = "\n".join(sweep_link_section(summary))
+    assert "audit of 117 points" in text and "2 flagged" in text
+    assert "1 improved" in text and "1 still unexplained" in text
+    assert "**unexplained**" in text
