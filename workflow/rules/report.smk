@@ -17,7 +17,7 @@ rule report:
     log:
         "logs/report.log",
     params:
-        captions_dir="results/captions",
+        captions_dir=lambda w, output: os.path.dirname(output.captions[0]),
     threads: 1
     resources:
         mem_mb=1000,
