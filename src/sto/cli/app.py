@@ -83,11 +83,8 @@ def _add_problem_args(s) -> None:
     g.add_argument("--ue-max", default="1", help="elbow torque bound, 0.001 to 100 (default 1)")
 
 
-def build_parser() -> argparse.ArgumentParser:
-    p = argparse.ArgumentParser(
-        prog="sto", description=DESCRIPTION, formatter_class=argparse.RawDescriptionHelpFormatter
-    )
-    sub = p.add_subparsers(dest="command", metavar="COMMAND")
+def _add_solve_parser(sub) -> None:
+    """The ``sto solve`` subcommand."""
     s = sub.add_parser(
         "solve",
         help="solve one minimum-time problem",
@@ -128,6 +125,9 @@ def build_parser() -> argparse.ArgumentParser:
     g.add_argument("--quiet", "-q", action="store_true", help="no progress on stderr")
     g.add_argument("--out", metavar="FILE", help="also write the JSON record to FILE")
 
+
+def _add_seed_parser(sub) -> None:
+    """The ``sto seed`` subcommand."""
     s = sub.add_parser(
         "seed",
         help="run the Seed program (Eqs 31-32) for a first guess",
@@ -155,6 +155,9 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--out", metavar="FILE", help="write the JSON record to FILE")
     s.add_argument("--quiet", "-q", action="store_true", help="no progress on stderr")
 
+
+def _add_case_parser(sub) -> None:
+    """The ``sto case`` subcommand."""
     s = sub.add_parser(
         "case",
         help="solve one printed case of the paper by figure",
@@ -167,6 +170,9 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--out", metavar="FILE", required=True, help="JSON record")
     s.add_argument("--quiet", "-q", action="store_true", help="no progress on stderr")
 
+
+def _add_sweep_parser(sub) -> None:
+    """The ``sto sweep`` subcommand."""
     s = sub.add_parser(
         "sweep",
         help="minimum tf against D (Figs 4, 10, 13)",
@@ -183,6 +189,9 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--out", metavar="FILE", required=True, help="JSON list of records")
     s.add_argument("--quiet", "-q", action="store_true", help="no progress on stderr")
 
+
+def _add_sweep_link_parser(sub) -> None:
+    """The ``sto sweep-link`` subcommand."""
     s = sub.add_parser(
         "sweep-link",
         help="link sweep sets: continuation across parameters, cases, collocation audit",
@@ -197,6 +206,18 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--audit-N", default="0", help="collocation intervals of the audit, 0: none")
     s.add_argument("--summary", metavar="FILE", help="JSON summary of the linking and audit")
     s.add_argument("--quiet", "-q", action="store_true", help="no progress on stderr")
+
+
+def build_parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(
+        prog="sto", description=DESCRIPTION, formatter_class=argparse.RawDescriptionHelpFormatter
+    )
+    sub = p.add_subparsers(dest="command", metavar="COMMAND")
+    _add_solve_parser(sub)
+    _add_seed_parser(sub)
+    _add_case_parser(sub)
+    _add_sweep_parser(sub)
+    _add_sweep_link_parser(sub)
     add_pipeline_parsers(sub)
     add_atlas_parser(sub)
     return p
