@@ -445,6 +445,21 @@ def _unpack(level: dict) -> dict:
     }
 
 
+def _event_times(lay: _Layout, u: dict, nu: int) -> tuple[list, float, float]:
+    """The solved event times: switches per control, the junctions a and b (b = tf where
+    the arc reaches the end)."""
+    switches = [[] for _ in range(nu)]
+    a, b = math.nan, u["tf"]
+    for (kind, j, _), t in zip(lay.events, u["E"], strict=True):
+        if kind == "switch":
+            switches[j].append(float(t))
+        elif kind == "a":
+            a = float(t)
+        else:
+            b = float(t)
+    return switches, a, b
+
+
 def _result(level: dict, levels: list, collapsed: bool = False) -> SingularResult:
     """A :class:`SingularResult` from the finest level solved."""
     lay, i, problem = level["layout"], level["i"], level["problem"]
@@ -455,17 +470,7 @@ def _result(level: dict, levels: list, collapsed: bool = False) -> SingularResul
     t_grid = np.concatenate(
         [u["starts"][inside], [u["starts"][inside[-1]] + u["durs"][inside[-1]]]]
     )
-    switches = [[] for _ in range(problem.nu)]
-    a = b = math.nan
-    for (kind, j, _), t in zip(lay.events, u["E"], strict=True):
-        if kind == "switch":
-            switches[j].append(float(t))
-        elif kind == "a":
-            a = float(t)
-        else:
-            b = float(t)
-    if math.isnan(b):
-        b = u["tf"]
+    switches, a, b = _event_times(lay, u, problem.nu)
     signs0 = tuple(lay.segments[0][3])
     errs = [abs(levels[k][1] - levels[k - 1][1]) for k in range(1, len(levels))]
     order = math.log2(errs[-2] / errs[-1]) if len(errs) >= 2 and errs[-1] > 0 else math.nan
@@ -539,15 +544,7 @@ def _refine_warm(level: dict) -> dict:
     used on both halves of its interval."""
     lay, i = level["layout"], level["i"]
     u = _unpack(level)
-    switches = [[] for _ in range(level["problem"].nu)]
-    a = b = None
-    for (kind, j, _), t in zip(lay.events, u["E"], strict=True):
-        if kind == "switch":
-            switches[j].append(float(t))
-        elif kind == "a":
-            a = float(t)
-        else:
-            b = float(t)
+    switches, a, b = _event_times(lay, u, level["problem"].nu)
     inside = [s for s, f in enumerate(lay.free) if f >= 0]
     ends = u["starts"][inside] + u["durs"][inside]
     vals = u["V"]
@@ -568,7 +565,7 @@ def _refine_warm(level: dict) -> dict:
         "tf": u["tf"],
         "p0": u["p0"],
         "a": a,
-        "b": max(b, a) if b is not None else u["tf"],
+        "b": max(b, a),
         "u_values": values,
         "sign_after": past_b[0] if past_b else (after[-1] if after else None),
     }
