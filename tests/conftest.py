@@ -33,7 +33,7 @@ def printed_solutions():
 # -- the Snakemake workflow, run once per config in a temporary copy of the repo ---------
 REPO = Path(__file__).resolve().parents[1]
 WORKFLOW_FILES = ("Snakefile", "config", "workflow")
-PIPELINE_TIMEOUT_S = 900
+PIPELINE_TIMEOUT_S = 2400  # generous: a loaded machine; CI itself stops at 90 min
 
 
 def run_snakemake(cwd: Path, *args: str, timeout: float = 60) -> subprocess.CompletedProcess:

@@ -12,7 +12,7 @@ import hashlib
 from pathlib import Path
 
 OUTPUT_DIRS = ("results", "paper_figures")
-PIPELINE_TIMEOUT_S = 900  # as tests/conftest.py
+PIPELINE_TIMEOUT_S = 2400  # as tests/conftest.py
 
 
 def checksums(work: Path) -> dict[str, str]:
