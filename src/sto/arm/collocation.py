@@ -24,9 +24,8 @@ the same trajectory type). The dominant error is the control parametrisation: a
 bang-bang switch inside an interval becomes an intermediate control value on that
 interval (the pulse-width average), which costs O(h^2) in the state of that interval;
 singular arcs (D about 2.1 to 2.6) come out as intermediate controls over many intervals.
-Observed at D = 1.4: tf_N - tf_1600 = 1.3e-5, 8.8e-6, 4.0e-6, 1.0e-6 for N = 100, 200,
-400, 800 (pre-asymptotic, roughly first order here; the switches drift slowly with N
-because theta_e0 is only weakly determined). :func:`mesh_error_estimate` offers
+The measured convergence in N is in ``benchmarks/RESULTS.md`` (bench_collocation.py,
+bench_singular.py). :func:`mesh_error_estimate` offers
 ``|tf_N - tf_{N/2}|``, ``|tf_N - tf_{2N}|`` and the defect of a fine re-simulation.
 
 Multi-start (no ``guess``, or a list of ``starts``) runs every start on ``N_COARSE``
