@@ -191,3 +191,16 @@ def test_trajectory_interpolation_is_accurate_and_rest_to_rest():
     np.testing.assert_allclose(x[1][:2], [0, 0], atol=1e-8)
     th0, thf = x[0][2], x[1]
     assert sto.distance(th0, thf[3], thf[2]) == pytest.approx(1.4, abs=1e-9)
+
+
+@pytest.mark.parametrize("d,u_max", [(1.0, 1.0), (3.0, 2.0)])
+def test_generic_core_solves_the_double_integrator_without_a_guess(d, u_max):
+    """The no-guess search through the core alone (issue 14): the default starts of
+    Problem.search_starts (an enumeration of switch counts) reach the analytic optimum
+    tf = 2 sqrt(d / u_max), one switch at tf / 2."""
+    sol = sto.solve(RestToRest(d, u_max))
+    tf = 2.0 * math.sqrt(d / u_max)
+    assert sol.converged
+    assert sol.tf == pytest.approx(tf, abs=1e-9)
+    assert [len(s) for s in sol.switches] == [1]
+    assert sol.switches[0][0] == pytest.approx(tf / 2, abs=1e-9)
