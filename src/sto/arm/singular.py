@@ -43,6 +43,8 @@ from dataclasses import dataclass, field
 import casadi as ca
 import numpy as np
 
+from sto.core.status import SINGULAR_APPROXIMATED, is_extremal
+
 __all__ = [
     "HybridProblem",
     "SingularResult",
@@ -67,7 +69,8 @@ _IPOPT = {
     "ipopt.sb": "yes",
     "print_time": False,
     "expand": False,  # measured: building the expanded SX graph costs more than it saves
-    "ipopt.max_iter": 3000,
+    "ipopt.max_iter": 500,
+    "ipopt.max_cpu_time": 60.0,  # a level that does not converge in a minute is reported
     "ipopt.tol": 1e-12,
     "ipopt.acceptable_tol": 1e-9,
     "ipopt.mu_init": 1e-6,
@@ -667,14 +670,36 @@ def resolve_solution(sol, arc: tuple | None = None, **options) -> SingularResult
     return resolve_singular(arm_hybrid_problem(sol.problem), warm, i, **options)
 
 
+CHATTER = 3  # this many switches of one control inside its candidate: chattering
+
+
+def worth_resolving(status: str, arcs, switches) -> bool:
+    """Whether a bang-bang extremal's singular-arc candidate is worth the direct fallback:
+    its status is "extremal, singular arc approximated" (Eq. (21) violated inside the
+    candidate, :mod:`sto.core.status`), or at least :data:`CHATTER` switches of the
+    candidate's control lie inside it (a chattering approximation, even one whose
+    switch times are a strict local minimum of the switch-time problem)."""
+    if not is_extremal(status) or not arcs:
+        return False
+    if status == SINGULAR_APPROXIMATED:
+        return True
+    names = ("u_s", "u_e")
+    for name, a, b in arcs:
+        sw = switches[names.index(name)] if name in names else []
+        if sum(1 for t in sw if a <= float(t) <= b) >= CHATTER:
+            return True
+    return False
+
+
 def singular_record(sol, **options) -> dict | None:
     """The ``singular`` field of a solution record: :func:`resolve_solution` on the
     solution's longest singular-arc candidate, with the piecewise-constant control on
     the arc (``t_grid`` (M + 1,), ``u_grid`` (M,)) and the bang-bang approximation it
-    replaces (``bang_bang_tf``, ``bang_bang_switches`` per control). None without a
-    candidate, or where the candidate is no arc (:meth:`SingularResult.is_arc`): then the
-    bang-bang record stands."""
-    if not sol.certificate.singular_arcs:
+    replaces (``bang_bang_tf``, ``bang_bang_switches`` per control). Only for a solution
+    whose status is "extremal, singular arc approximated" (:mod:`sto.core.status`: Eq. (21)
+    violated inside a singular-arc candidate); None otherwise, or where the candidate is
+    no arc (:meth:`SingularResult.is_arc`): then the bang-bang record stands."""
+    if not worth_resolving(sol.status, sol.certificate.singular_arcs, sol.switches):
         return None
     r = resolve_solution(sol, **options)
     if r is None or not r.is_arc(float(sol.tf)):
@@ -698,10 +723,10 @@ def singular_from_record(rec: dict, **options) -> dict | None:
     from sto.arm.problems import problem_from_spec
     from sto.core.solution import Guess
     from sto.core.solve import solve
-    from sto.core.status import is_extremal
 
     cert = rec.get("certificate") or {}
-    if not cert.get("singular_arcs") or not is_extremal(str(rec.get("status", ""))):
+    switches = [rec.get("ts") or [], rec.get("te") or []]
+    if not worth_resolving(str(rec.get("status", "")), cert.get("singular_arcs"), switches):
         return None
     if rec.get("problem") not in ("given_distance", "fixed_endpoints"):
         return None
