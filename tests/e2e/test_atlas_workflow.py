@@ -52,7 +52,9 @@ def test_atlas_targets_and_schemas(atlas_run):
         assert tables.table_metadata(path)["table"] == f"atlas_{name}"
         df = tables.read_table(path)
         assert len(df) == 6 and sorted(set(df["D"].round(9))) == [1.4, 2.0, 2.6]
-        assert df["second_order"].isna().all()
+        # the certificate's second-order verdict of each point (issue 13)
+        assert set(df["second_order"].dropna()) <= {"holds", "fails", "undecided"}
+        assert df["second_order"].notna().any()
         bpath = atlas_run / "results" / f"atlas_{name}_boundaries.parquet"
         assert pq.read_schema(bpath).remove_metadata().equals(atlas_tables.BOUNDARY_SCHEMA)
         for ext in ("png", "pdf"):
