@@ -3,7 +3,7 @@
 - ``results/atlas_<name>.parquet`` (:data:`ATLAS_SCHEMA`): one row per grid point, the
   columns of the sweeps table (:data:`sto.io.tables.SWEEPS_SCHEMA`) plus ``atlas``,
   ``axis`` (``mu`` or ``torque_ratio``), ``row_value``, ``torque_ratio`` (us_max/ue_max),
-  ``second_order`` (null: the solutions carry no second-order check yet), ``origin``
+  ``second_order`` (the certificate's SSC verdict: holds, fails or undecided), ``origin``
   (``row``: the row's own sweep; ``from mu = 1.2``: a warm start from that row) and
   ``row_seconds`` (wall time of the row job that solved the row);
 - ``results/atlas_<name>_boundaries.parquet`` (:data:`BOUNDARY_SCHEMA`): one row per regime
