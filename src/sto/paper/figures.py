@@ -315,7 +315,8 @@ def fig06(cases: pd.DataFrame, histories: Mapping[str, pd.DataFrame]):
 
 
 def fig07(cases: pd.DataFrame, histories: Mapping[str, pd.DataFrame]):
-    """Fig. 7: a singular shoulder arc approximated by many switches."""
+    """Fig. 7: a singular shoulder arc: the bang-bang approximation and, where the case
+    record has it, the arc resolved by sto.arm.singular."""
     return _trajectories(cases, histories, ["7"], "Fig. 7  Trajectory and controls, D/L = 2.6")
 
 
