@@ -328,7 +328,7 @@ def cmd_figure(a) -> int:
 
 def cmd_animate(a) -> int:
     """``sto animate CASE``: one printed case as a GIF (arm, tip path, control cursor)."""
-    from sto.paper.animations import case_animation, save_gif
+    from sto.paper.animations import case_gif
 
     out = Path(a.out)
     if out.suffix.lower() != ".gif":
@@ -344,7 +344,7 @@ def cmd_animate(a) -> int:
         raise InputError("case", f"not in {a.cases} (e.g. fig05)", a.case)
     history = _Histories(a.histories_dir)[str(rows[0]["figure"])]
     out.parent.mkdir(parents=True, exist_ok=True)
-    save_gif(case_animation(rows[0], history, int(frames)), out, int(fps), dpi)
+    case_gif(rows[0], history, out, int(frames), int(fps), dpi)
     if not a.quiet:
         print(f"sto animate: {a.case} -> {out}", file=sys.stderr)
     return 0

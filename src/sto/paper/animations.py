@@ -3,7 +3,8 @@
 :func:`case_animation` builds one :class:`matplotlib.animation.FuncAnimation` from a row of
 the cases table and the case's time history (:data:`sto.io.tables.HISTORY_SCHEMA`), so
 re-animating re-runs no optimisation; :func:`save_gif` writes it through matplotlib's
-Pillow writer (Pillow ships with matplotlib). A GIF holds no date or software entry, so the
+Pillow writer, :func:`case_gif` (what ``sto animate`` uses) writes the same frames with one
+draw each (Pillow ships with matplotlib). A GIF holds no date or software entry, so the
 same inputs give the same bytes.
 """
 
@@ -22,7 +23,7 @@ from matplotlib.animation import FuncAnimation, PillowWriter  # noqa: E402
 from sto.arm.draw import CONTROL_COLORS  # noqa: E402
 from sto.arm.model import tip_position  # noqa: E402
 
-__all__ = ["case_animation", "save_gif", "DEFAULT_FRAMES", "DEFAULT_FPS"]
+__all__ = ["case_animation", "case_gif", "save_gif", "DEFAULT_FRAMES", "DEFAULT_FPS"]
 
 DEFAULT_FRAMES = 40  # frames over [0, tf]
 DEFAULT_FPS = 10  # frames per second of the GIF: a maneuver of 2-4 time units in 4 s
@@ -64,6 +65,39 @@ def _control_panels(axes, history: pd.DataFrame, row: Mapping) -> list:
     return cursors
 
 
+def _animated_figure(row: Mapping, history: pd.DataFrame, frames: int):
+    """The figure of :func:`case_animation`, its frame function and the frame count."""
+    t = history["t"].to_numpy(float)
+    ths, the = history["theta_s"].to_numpy(float), history["theta_e"].to_numpy(float)
+    fig = plt.figure(figsize=(8.0, 3.8), layout="constrained")
+    gs = fig.add_gridspec(2, 2, width_ratios=[1.0, 1.35])
+    ax_arm = fig.add_subplot(gs[:, 0])
+    ax_s = fig.add_subplot(gs[0, 1])
+    ax_e = fig.add_subplot(gs[1, 1], sharex=ax_s)
+    traced, links, x_tip, y_tip = _arm_panel(ax_arm, ths, the)
+    cursors = _control_panels((ax_s, ax_e), history, row)
+    fig.suptitle(f"Fig. {row['figure']}: tf = {float(row['tf']):.4f}", fontsize=10)
+    times = np.linspace(0.0, float(t[-1]), int(frames))
+    # lay the figure out once: the frames move lines only, and constrained layout on
+    # every draw was half of the writing time
+    fig.canvas.draw()
+    fig.set_layout_engine("none")
+
+    def update(k: int):
+        tk = times[k]
+        s, e = np.interp(tk, t, ths), np.interp(tk, t, the)
+        x1, y1 = np.cos(s), np.sin(s)
+        xt, yt = tip_position(s, e)
+        links.set_data([0.0, x1, xt], [0.0, y1, yt])
+        n = int(np.searchsorted(t, tk, side="right"))
+        traced.set_data(np.append(x_tip[:n], xt), np.append(y_tip[:n], yt))
+        for c in cursors:
+            c.set_xdata([tk, tk])
+        return [links, traced, *cursors]
+
+    return fig, update, len(times)
+
+
 def case_animation(row: Mapping, history: pd.DataFrame, frames: int = DEFAULT_FRAMES):
     """The arm of one printed case moving along its trajectory.
 
@@ -82,31 +116,8 @@ def case_animation(row: Mapping, history: pd.DataFrame, frames: int = DEFAULT_FR
         Left: the two links and the tip path traced so far (faint: the whole path); right:
         both controls with a cursor at the frame's time.
     """
-    t = history["t"].to_numpy(float)
-    ths, the = history["theta_s"].to_numpy(float), history["theta_e"].to_numpy(float)
-    fig = plt.figure(figsize=(8.0, 3.8), layout="constrained")
-    gs = fig.add_gridspec(2, 2, width_ratios=[1.0, 1.35])
-    ax_arm = fig.add_subplot(gs[:, 0])
-    ax_s = fig.add_subplot(gs[0, 1])
-    ax_e = fig.add_subplot(gs[1, 1], sharex=ax_s)
-    traced, links, x_tip, y_tip = _arm_panel(ax_arm, ths, the)
-    cursors = _control_panels((ax_s, ax_e), history, row)
-    fig.suptitle(f"Fig. {row['figure']}: tf = {float(row['tf']):.4f}", fontsize=10)
-    times = np.linspace(0.0, float(t[-1]), int(frames))
-
-    def update(k: int):
-        tk = times[k]
-        s, e = np.interp(tk, t, ths), np.interp(tk, t, the)
-        x1, y1 = np.cos(s), np.sin(s)
-        xt, yt = tip_position(s, e)
-        links.set_data([0.0, x1, xt], [0.0, y1, yt])
-        n = int(np.searchsorted(t, tk, side="right"))
-        traced.set_data(np.append(x_tip[:n], xt), np.append(y_tip[:n], yt))
-        for c in cursors:
-            c.set_xdata([tk, tk])
-        return [links, traced, *cursors]
-
-    return FuncAnimation(fig, update, frames=len(times), blit=False)
+    fig, update, n = _animated_figure(row, history, frames)
+    return FuncAnimation(fig, update, frames=n, blit=False)
 
 
 def save_gif(anim, path, fps: int = DEFAULT_FPS, dpi: float = 60) -> None:
@@ -124,3 +135,38 @@ def save_gif(anim, path, fps: int = DEFAULT_FPS, dpi: float = 60) -> None:
         Resolution of the frames, dots per inch.
     """
     anim.save(str(path), writer=PillowWriter(fps=int(fps)), dpi=dpi)
+
+
+def case_gif(
+    row: Mapping,
+    history: pd.DataFrame,
+    path,
+    frames: int = DEFAULT_FRAMES,
+    fps: int = DEFAULT_FPS,
+    dpi: float = 60,
+) -> None:
+    """The animation of :func:`case_animation` written as a GIF, one draw per frame.
+
+    ``Animation.save`` draws every frame three times (the update's ``draw_idle``, then
+    the writer's ``savefig``); here the frame function and the Pillow writer are driven
+    directly, so a GIF costs a third of the drawing. Same frames, same writer.
+
+    Parameters
+    ----------
+    row, history, frames : as :func:`case_animation`.
+    path : str or pathlib.Path
+        Output file (.gif).
+    fps : int
+        Frames per second.
+    dpi : float
+        Resolution of the frames, dots per inch.
+    """
+    fig, update, n = _animated_figure(row, history, frames)
+    writer = PillowWriter(fps=int(fps))
+    try:
+        with writer.saving(fig, str(path), dpi):
+            for k in range(n):
+                update(k)
+                writer.grab_frame()
+    finally:
+        plt.close(fig)
