@@ -2,10 +2,11 @@
 
 Each run starts in a fresh copy of the workflow (Snakefile, config, workflow) in a temporary
 directory, so nothing is reused; ``--jobs 2`` alone times the full atlas, ``--jobs 1 2`` the
-scaling (same config, one run each). From the tables of the last run: the per-point solve
-time (``seconds`` of the solve that produced each point: median, max) and the row jobs'
-wall times (``row_seconds``). Prints a Markdown section and writes it to
-``benchmarks/RESULTS.md`` (between its own markers; other sections kept).
+scaling (same config, one run each). From the row jobs' logs of the last run
+(``logs/atlas/<name>/row*.log``; the tables hold no wall time): the per-point solve time
+(the solve that produced each point: median, max) and the row jobs' wall times. Prints
+a Markdown section and writes it to ``benchmarks/RESULTS.md`` (between its own markers;
+other sections kept).
 
     python benchmarks/bench_atlas.py --configfile config/atlas.yaml --jobs 2
     python benchmarks/bench_atlas.py --configfile benchmarks/atlas_scaling.yaml --jobs 1 2
@@ -19,6 +20,7 @@ from __future__ import annotations
 import argparse
 import os
 import platform
+import re
 import shutil
 import subprocess
 import sys
@@ -65,21 +67,32 @@ def run(configfile: str, jobs: int) -> tuple[float, Path, tuple, tuple]:
     return wall, work, load0, os.getloadavg()
 
 
+POINT_LINE = re.compile(r"D = [-\d.e+]+: tf = .* solved in ([\d.]+) s$")
+ROW_LINE = re.compile(r"sweep mu = .*: \d+ points in ([\d.]+) s$")
+
+
 def point_times(work: Path) -> pd.DataFrame:
-    """Per atlas: points, median and max solve seconds per point, median row job seconds."""
+    """Per atlas: points, median and max solve seconds per point, median and max row job
+    seconds, read from the row logs (lines of :func:`sto.arm.sweep.sweep`)."""
     rows = []
-    for path in sorted((work / "results").glob("atlas_*.parquet")):
-        if path.stem.endswith("_boundaries"):
+    for d in sorted((work / "logs" / "atlas").glob("*")):
+        solve_s, row_s = [], []
+        for log in sorted(d.glob("row*.log")):
+            for line in log.read_text().splitlines():
+                if m := POINT_LINE.search(line):
+                    solve_s.append(float(m.group(1)))
+                elif m := ROW_LINE.search(line):
+                    row_s.append(float(m.group(1)))
+        if not solve_s:
             continue
-        df = pd.read_parquet(path)
         rows.append(
             {
-                "atlas": path.stem,
-                "points": len(df),
-                "median solve s": df["seconds"].median(),
-                "max solve s": df["seconds"].max(),
-                "median row job s": df.groupby("row_value")["row_seconds"].first().median(),
-                "max row job s": df.groupby("row_value")["row_seconds"].first().max(),
+                "atlas": d.name,
+                "points": len(solve_s),
+                "median solve s": float(pd.Series(solve_s).median()),
+                "max solve s": max(solve_s),
+                "median row job s": float(pd.Series(row_s).median()) if row_s else float("nan"),
+                "max row job s": max(row_s, default=float("nan")),
             }
         )
     return pd.DataFrame(rows)

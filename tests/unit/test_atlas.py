@@ -169,8 +169,6 @@ def test_atlas_rows_need_the_atlas_keys(fig5_fig6):
 def _frames(fig5_fig6):
     lo, hi = fig5_fig6
     rows = atlas_tables.atlas_rows([lo, hi])
-    for r in rows:
-        r["row_seconds"] = 1.0
     df = pd.DataFrame(rows)
     df2 = df.assign(row_value=1.5, mu=1.5)
     df = pd.concat([df, df2], ignore_index=True)

@@ -148,16 +148,13 @@ def solve_row(
     list of dict, length n
         Sweep records (:func:`sto.arm.sweep.record`) plus ``atlas``, ``axis``,
         ``row_value``, ``torque_ratio``, ``second_order`` (the SSC verdict) and ``origin``
-        (``row``);
-        ``row_seconds`` (wall time of the whole row) on each.
+        (``row``). The wall time of the row goes to ``progress`` (the job log), not
+        into the records.
     """
-    t0 = time.perf_counter()
     arm = row_arm(axis, value, mu, ue_max)
     recs = sweep(arm.mu, arm.us_max, arm.ue_max, Ds, anchor_step=anchor_step, progress=progress)
-    wall = time.perf_counter() - t0
     for rec in recs:
         _atlas_keys(rec, atlas, axis, value)
-        rec["row_seconds"] = wall
     return recs
 
 
@@ -171,7 +168,7 @@ def _resolve(target: dict, source: dict, origin: str) -> dict | None:
     if not sol.converged:
         return None
     rec = record(sol, target["D"], f"{source.get('branch', '')} -> {origin}")
-    for key in ("atlas", "axis", "row_value", "row_seconds"):
+    for key in ("atlas", "axis", "row_value"):
         if key in target:
             rec[key] = target[key]
     rec["origin"] = origin

@@ -184,7 +184,7 @@ def sweep(
         out.append(rec)
         say(
             f"D = {D:g}: tf = {rec['tf']:.5f} {rec['regime']} ({rec['status']}), "
-            f"{len(cands)} candidates"
+            f"{len(cands)} candidates, solved in {sol.seconds:.3f} s"
         )
     say(
         f"sweep mu = {mu:g}, us_max = {us_max:g}, ue_max = {ue_max:g}: {len(Ds)} points in "

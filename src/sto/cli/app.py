@@ -19,6 +19,7 @@ from sto.cli.pipeline import HANDLERS as PIPELINE_HANDLERS
 from sto.cli.pipeline import add_parsers as add_pipeline_parsers
 from sto.core.status import is_extremal
 from sto.errors import InputError, check_number
+from sto.io.records import write_json
 
 EXIT_INPUT = 2
 EXIT_NOT_CONVERGED = 3
@@ -355,52 +356,6 @@ def cmd_solve(a) -> int:
 
 
 #: keys of wall-clock times: printed to stderr (the job logs), never written to a record
-WALL_TIME_KEYS = frozenset({"seconds"})
-
-
-def without_wall_times(obj):
-    """A copy of a JSON-able record with every wall-clock entry removed.
-
-    Parameters
-    ----------
-    obj : dict, list or scalar
-        A record (or list of records) of ``sto solve|seed|case|sweep``.
-
-    Returns
-    -------
-    The same structure without the keys of :data:`WALL_TIME_KEYS`, at any depth, so that
-    two runs on the same inputs write the same bytes.
-    """
-    if isinstance(obj, dict):
-        return {k: without_wall_times(v) for k, v in obj.items() if k not in WALL_TIME_KEYS}
-    if isinstance(obj, list | tuple):
-        return [without_wall_times(v) for v in obj]
-    return obj
-
-
-def write_json(path: str, obj) -> None:
-    """Write a record as JSON atomically (a temporary file renamed), so no half-written
-    result; wall-clock times are left out (:func:`without_wall_times`).
-
-    Parameters
-    ----------
-    path : str
-        Output file; its directory is created.
-    obj : dict or list
-        The record(s).
-    """
-    import os
-    import tempfile
-    from pathlib import Path
-
-    p = Path(path)
-    p.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=p.parent, prefix=f".{p.name}.", suffix=".tmp")
-    with os.fdopen(fd, "w") as fh:
-        json.dump(without_wall_times(obj), fh, indent=1, default=float)
-    os.replace(tmp, p)
-
-
 def cmd_seed(a) -> int:
     import numpy as np
 

@@ -21,6 +21,7 @@ import sys
 from pathlib import Path
 
 from sto.errors import InputError, check_number
+from sto.io.records import write_json
 
 __all__ = ["add_parser", "HANDLERS", "atlas_row_flags", "atlas_row_files"]
 
@@ -66,20 +67,6 @@ def _say(prefix: str):
     return say
 
 
-def _write_json(path: str, obj) -> None:
-    """JSON written atomically (a temporary file renamed), as ``sto sweep`` writes it."""
-    import json
-    import os
-    import tempfile
-
-    p = Path(path)
-    p.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=p.parent, prefix=f".{p.name}.", suffix=".tmp")
-    with os.fdopen(fd, "w") as fh:
-        json.dump(obj, fh, indent=1, default=float)
-    os.replace(tmp, p)
-
-
 def cmd_row(a) -> int:
     """``sto atlas row``: one row of an atlas (:func:`sto.arm.atlas.solve_row`) -> JSON."""
     from sto.arm.atlas import d_grid, solve_row
@@ -94,7 +81,7 @@ def cmd_row(a) -> int:
     anchor = check_number("anchor_step", a.anchor_step, lo=0.0, lo_open=True)
     say = None if a.quiet else _say(f"{a.atlas} {a.axis}={value:g}")
     recs = solve_row(a.atlas, a.axis, value, d_grid(d0, d1, step), mu, ue, anchor, say)
-    _write_json(a.out, recs)
+    write_json(a.out, recs)
     return 0
 
 

@@ -4,8 +4,8 @@
   columns of the sweeps table (:data:`sto.io.tables.SWEEPS_SCHEMA`) plus ``atlas``,
   ``axis`` (``mu`` or ``torque_ratio``), ``row_value``, ``torque_ratio`` (us_max/ue_max),
   ``second_order`` (the certificate's SSC verdict: holds, fails or undecided), ``origin``
-  (``row``: the row's own sweep; ``from mu = 1.2``: a warm start from that row) and
-  ``row_seconds`` (wall time of the row job that solved the row);
+  (``row``: the row's own sweep; ``from mu = 1.2``: a warm start from that row); no wall
+  time (two runs write the same bytes: the row jobs' times are in their logs);
 - ``results/atlas_<name>_boundaries.parquet`` (:data:`BOUNDARY_SCHEMA`): one row per regime
   boundary located by bisection, with both branches' tf on both sides.
 
@@ -30,7 +30,6 @@ _ATLAS_FIELDS = [
     pa.field("torque_ratio", pa.float64(), nullable=False),
     pa.field("second_order", pa.string()),
     pa.field("origin", pa.string(), nullable=False),
-    pa.field("row_seconds", pa.float64()),
 ]
 ATLAS_SCHEMA = pa.schema([*SWEEPS_SCHEMA, *_ATLAS_FIELDS])
 

@@ -1,0 +1,56 @@
+"""JSON records on disk: written atomically, without wall-clock times.
+
+``sto solve|seed|case|sweep|sweep-link|atlas row`` write their records through
+:func:`write_json`, so that no half-written file is left behind and two runs on the same
+inputs write the same bytes (wall times go to the job logs and ``benchmarks/``).
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import tempfile
+from pathlib import Path
+
+__all__ = ["WALL_TIME_KEYS", "without_wall_times", "write_json"]
+
+WALL_TIME_KEYS = frozenset({"seconds", "row_seconds"})  # in the job logs, not the results
+
+
+def without_wall_times(obj):
+    """A copy of a JSON-able record with every wall-clock entry removed.
+
+    Parameters
+    ----------
+    obj : dict, list or scalar
+        A record (or list of records) of ``sto solve|seed|case|sweep``.
+
+    Returns
+    -------
+    The same structure without the keys of :data:`WALL_TIME_KEYS`, at any depth, so that
+    two runs on the same inputs write the same bytes.
+    """
+    if isinstance(obj, dict):
+        return {k: without_wall_times(v) for k, v in obj.items() if k not in WALL_TIME_KEYS}
+    if isinstance(obj, list | tuple):
+        return [without_wall_times(v) for v in obj]
+    return obj
+
+
+def write_json(path: str, obj) -> None:
+    """Write a record as JSON atomically (a temporary file renamed), so no half-written
+    result; wall-clock times are left out (:func:`without_wall_times`).
+
+    Parameters
+    ----------
+    path : str
+        Output file; its directory is created.
+    obj : dict or list
+        The record(s).
+    """
+    p = Path(path)
+    p.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=p.parent, prefix=f".{p.name}.", suffix=".tmp")
+    with os.fdopen(fd, "w") as fh:
+        json.dump(without_wall_times(obj), fh, indent=1, default=float)
+    os.replace(tmp, p)
