@@ -153,3 +153,29 @@ def test_structure_enumeration_is_generic():
     three = next(st for st in starts if len(st.switches[0]) == 3)
     assert three.switches[0] == pytest.approx((1.0, 2.0, 3.0))
     assert all(st.signs == ((-1, 1),) and st.tf == 4.0 for st in starts)
+
+
+def test_cosine_spread_is_generic():
+    """The second placement of the enumeration: the interior Chebyshev-Gauss-Lobatto
+    points of [0, 1] (2 switches: 1/4, 3/4; 1 switch: the middle, as the even spread)."""
+    from sto.core.search import spread_fractions
+
+    assert spread_fractions(1, "cosine") == pytest.approx((0.5,))
+    assert spread_fractions(2, "cosine") == pytest.approx((0.25, 0.75))
+    assert spread_fractions(3, "cosine") == pytest.approx((0.1464466, 0.5, 0.8535534))
+    assert spread_fractions(3, "even") == pytest.approx((0.25, 0.5, 0.75))
+    with pytest.raises(ValueError, match="spread"):
+        spread_fractions(2, "random")
+
+
+@pytest.mark.slow
+def test_no_guess_search_finds_the_mu2_short_elbow_arc_minimum():
+    """mu = 2, D = 2.2 (Fig. 10, a point the paper did not print): the certified minimum
+    3.529216 (one shoulder switch at tf / 2, elbow switches near tf / 4 and 0.8 tf,
+    theta_e0 ~ 0) was reached before only by continuation from the anchor D = 2.5 of the
+    full sweep; the no-guess search stopped at the singular-arc approximation 3.548568
+    (0.55% slower). The cosine spread of the enumeration reaches it from no guess."""
+    sol = sto.solve(sto.GivenDistance(sto.TwoLinkArm(mu=2.0), 2.2))
+    assert sol.status == "strict local minimum"
+    assert sol.tf == pytest.approx(3.529216, abs=2e-6)
+    assert (len(sol.ts), len(sol.te)) == (1, 2)

@@ -18,7 +18,8 @@ stopping rule, :func:`sto.core.search.saturated`, says that more minima may exis
 3. **Structure enumeration** (:func:`enumeration_starts`): every initial sign pattern x
    every switch count 1..3 per control (a rest-to-rest maneuver needs at least one
    switch of each control: the zero-switch structures were never certified and cost
-   seconds each), switches evenly spread over the best tf found so far, theta_e0 =
+   seconds each), the switches evenly spread and at the cosine points
+   (:func:`sto.core.search.spread_fractions`) over the best tf found so far, theta_e0 =
    +-0.3 rad.
 4. **Collocation** (:func:`collocation_starts`, only with ``collocation=True``): a broad
    direct-collocation multistart (:mod:`sto.arm.collocation`, controls not assumed
@@ -41,7 +42,7 @@ import numpy as np
 from sto.arm.seed import default_tf0, lowfreq_u0
 from sto.arm.seed import seed as run_seed
 from sto.core.problem import Problem
-from sto.core.search import Start, structure_starts
+from sto.core.search import SPREADS, Start, structure_starts
 
 __all__ = [
     "arm_starts",
@@ -123,18 +124,26 @@ def branch_starts(problem: Problem, progress=None) -> Iterator[Start]:
 ENUM_THETA_E0 = (0.3, -0.3)  # enumeration: theta_e0 starts (rad), off the stretched arm
 
 
-def enumeration_starts(problem: Problem, found, theta_e0: float | None = None) -> list[Start]:
+def enumeration_starts(
+    problem: Problem, found, theta_e0: float | None = None, spreads=SPREADS
+) -> list[Start]:
     """Generator 3: :func:`sto.core.search.structure_starts` with 1..3 switches per
-    control and every sign pattern up to the mirror, spread over the best certified tf
-    of ``found`` (else :func:`rough_tf`), at ``theta_e0`` (given distance; rad): off the
-    stretched arm theta_e0 = 0, from which the SQP stalls at long D (mu = 2, D = 3.8: no
-    certified result from theta_e0 = 0)."""
+    control and every sign pattern up to the mirror, placed by ``spreads`` (even and
+    cosine) over the best certified tf of ``found`` (else :func:`rough_tf`), at
+    ``theta_e0`` (given distance; rad): off the stretched arm theta_e0 = 0, from which
+    the SQP stalls at long D (mu = 2, D = 3.8: no certified result from theta_e0 = 0)."""
     tfs = [r.tf for r in found]
     tf = min(tfs) if tfs else rough_tf(problem)
     signs = _mirror_signs(problem, ((-1, 1), (-1, -1), (1, 1), (1, -1)))
     free0 = (theta_e0,) if problem.k1 and theta_e0 is not None else None
     return structure_starts(
-        problem, max_switches=ENUM_MAX_SWITCHES, min_switches=1, tf=tf, free0=free0, signs=signs
+        problem,
+        max_switches=ENUM_MAX_SWITCHES,
+        min_switches=1,
+        tf=tf,
+        free0=free0,
+        signs=signs,
+        spreads=spreads,
     )
 
 

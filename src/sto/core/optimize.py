@@ -240,12 +240,16 @@ def restore(
     tol: float = 1e-6,
     maxiter: int = 50,
     max_step: float = 0.25,
+    max_halvings: int = 12,
 ):
     """Damped minimum-norm Newton steps on Psi(z) = 0 (the restoration part of Eq. 24).
 
     Brings a poor guess near the constraint surface before the SQP iteration, whose
     quasi-Newton model is only trusted near it. Steps are limited to ``max_step`` tf and
-    halved until |Psi| decreases. Returns (z, iterations, evaluations).
+    halved, at most ``max_halvings`` times (a step of 2^-12 of the Newton step that
+    still does not lower |Psi| means the start is stuck; the old limit of 30 halvings
+    spent up to 1000 evaluations on such starts in the search), until |Psi| decreases.
+    Returns (z, iterations, evaluations).
     """
     G = ordering_matrix(structure)
     z = np.array(z0, float)
@@ -258,7 +262,7 @@ def restore(
         dz = -np.linalg.lstsq(ev.A, ev.psi, rcond=None)[0]
         size = np.max(np.abs(dz)) / (max_step * z[-1])
         lam = min(1.0, 1.0 / size if size > 0 else 1.0, _fraction_to_boundary(G, z, dz))
-        for _ in range(30):
+        for _ in range(max_halvings):
             ev1 = evaluate(problem, structure, z + lam * dz, n_grid)
             nev += 1
             if np.linalg.norm(ev1.psi) < (1.0 - 1e-4 * lam) * r0:
@@ -277,8 +281,12 @@ def newton_method(
     n_grid: int,
     maxiter: int = 150,
     tol: float = 1e-13,
+    restored: tuple | None = None,
 ) -> StepResult:
-    """SQP (SLSQP) on min tf s.t. Psi(z) = 0, G z >= 0, with exact Jacobians."""
+    """SQP (SLSQP) on min tf s.t. Psi(z) = 0, G z >= 0, with exact Jacobians.
+
+    ``restored``: the result (z, iterations, evaluations) of :func:`restore` from ``z0``,
+    if already computed (:func:`newton_with_fallback` shares it with Newton-KKT)."""
     cache: dict = {}
 
     def ev(z):
@@ -290,7 +298,7 @@ def newton_method(
         return cache[key]
 
     counter = [0]
-    z0, it0, nev0 = restore(problem, structure, z0, n_grid)
+    z0, it0, nev0 = restored or restore(problem, structure, z0, n_grid)
     G = ordering_matrix(structure)
     g = np.zeros(structure.nz)
     g[-1] = 1.0
@@ -398,6 +406,7 @@ def newton_kkt_method(
     tol_psi: float = 1e-12,
     tol_kkt: float = 1e-9,
     max_step: float = 0.1,
+    restored: tuple | None = None,
 ) -> StepResult:
     """Newton's method on the KKT conditions of min tf s.t. Psi(z) = 0, exact Hessian.
 
@@ -411,10 +420,11 @@ def newton_kkt_method(
     inf-norm), the switch ordering (at most half way to a coalescence, as in
     :func:`gradient_method`) and backtracking until tf decreases. A message other than
     "converged" (including "switch ordering reached": a pair of switches about to
-    coalesce) makes :func:`newton_with_fallback` fall back to SLSQP.
+    coalesce) makes :func:`newton_with_fallback` fall back to SLSQP. ``restored``: as in
+    :func:`newton_method`.
     """
     G = ordering_matrix(structure)
-    z, _, nev = restore(problem, structure, z0, n_grid)  # damped, keeps the ordering
+    z, _, nev = restored or restore(problem, structure, z0, n_grid)  # damped, keeps the ordering
     z, k, _ = _restore_exactly(problem, structure, z, n_grid, tol_psi)
     nev += k
     if z is None:
@@ -601,13 +611,14 @@ def newton_with_fallback(
 ) -> StepResult:
     """:func:`newton_kkt_method`; where it does not converge, SLSQP
     (:func:`newton_method`) from the same start, so it fails only where SLSQP fails."""
+    restored = restore(problem, structure, z0, n_grid)  # both methods start from it
     try:
-        r = newton_kkt_method(problem, structure, z0, n_grid, **options)
+        r = newton_kkt_method(problem, structure, z0, n_grid, restored=restored, **options)
     except NotImplementedError as exc:  # no symbolic model: no exact Hessian
         r = StepResult(np.array(z0, float), 0, 0, f"no second derivatives ({exc})")
     if r.message == "converged":
         return r
-    r2 = newton_method(problem, structure, z0, n_grid)
+    r2 = newton_method(problem, structure, z0, n_grid, restored=restored)
     r2.iterations += r.iterations
     r2.evaluations += r.evaluations
     r2.note = f"Newton-KKT: {r.message}; SLSQP fallback"

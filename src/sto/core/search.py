@@ -31,6 +31,7 @@ the starts reach.
 from __future__ import annotations
 
 import itertools
+import math
 import sys
 import time
 from dataclasses import dataclass
@@ -53,6 +54,8 @@ from sto.core.solution import Solution, status_of
 __all__ = [
     "global_search",
     "structure_starts",
+    "spread_fractions",
+    "SPREADS",
     "saturated",
     "Start",
     "best_result",
@@ -80,8 +83,27 @@ class Start:
 
 MAX_ENUM_SWITCHES = 3  # structure_starts: switches per control, at most
 ENUM_TF_SCALES = (1.0,)  # ... tried at these multiples of the time scale
+SPREADS = ("even", "cosine")  # ... and these placements of the switches (see spread_fractions)
 PHASE1_MAXITER = 80  # SLSQP iterations of a phase-1 solve: the certified solves of the
 # enumeration take 15-60 from evenly spread switches, the ones that run to 150 fail
+
+
+def spread_fractions(c: int, spread: str) -> tuple[float, ...]:
+    """Where the c switches of one control sit, as fractions of tf.
+
+    ``"even"``: (k + 1) / (c + 1), k = 0..c-1. ``"cosine"``: the interior
+    Chebyshev-Gauss-Lobatto points (1 - cos(pi (k + 1) / (c + 1))) / 2 of [0, 1], denser
+    near both ends (for c = 2: 1/4 and 3/4). A rest-to-rest motion starts and stops with
+    short arcs of the control that brakes the other link, and the SQP does not always
+    walk there from the even spread (mu = 2, D = 2.2: the (1, 2) minimum 3.52922 is
+    reached from the cosine spread, not from the even one). Neither spread is taken from
+    any solution.
+    """
+    if spread == "even":
+        return tuple((k + 1) / (c + 1) for k in range(c))
+    if spread == "cosine":
+        return tuple(0.5 * (1.0 - math.cos(math.pi * (k + 1) / (c + 1))) for k in range(c))
+    raise ValueError(f"spread: must be 'even' or 'cosine' (got {spread!r})")
 
 
 def structure_starts(
@@ -92,13 +114,14 @@ def structure_starts(
     tf: float | None = None,
     free0=None,
     signs=None,
+    spreads=("even",),
 ) -> list[Start]:
     """Systematic enumeration of bang-bang structures.
 
     Every switch count per control from ``min_switches`` to ``max_switches`` (not all
-    zero), fewest switches first; the switches of a control with c switches at
-    tf (k + 1) / (c + 1), k = 0..c-1 (evenly spread, no fractions taken from any
-    solution); at ``tf_scales`` times the time scale ``tf`` (default
+    zero), fewest switches first; the c switches of a control placed by each of
+    ``spreads`` (:func:`spread_fractions`: evenly, or at the cosine points; no fractions taken
+    from any solution); at ``tf_scales`` times the time scale ``tf`` (default
     ``problem.rough_tf()``).
 
     Parameters
@@ -109,6 +132,7 @@ def structure_starts(
     tf : time scale, time units (default ``problem.rough_tf()``).
     free0 : (k1,) free initial states of every start (default ``problem.default_free()``).
     signs : initial sign patterns (tuples of +-1 per control), default every pattern.
+    spreads : placements of the switches, ``"even"`` and/or ``"cosine"``.
 
     Returns
     -------
@@ -124,10 +148,13 @@ def structure_starts(
     out = []
     for scale in tf_scales:
         t = scale * tf
-        for counts in counts_all:
-            sw = tuple(tuple(t * (k + 1) / (c + 1) for k in range(c)) for c in counts)
-            name = f"structure {counts} at tf {t:.3g}"
-            out.append(Start(name, sw, t, free, tuple(signs) if signs else None))
+        for spread in spreads:
+            for counts in counts_all:
+                if spread != "even" and max(counts) < 2:
+                    continue  # one switch: every spread puts it at tf / 2
+                sw = tuple(tuple(t * f for f in spread_fractions(c, spread)) for c in counts)
+                name = f"structure {counts} {spread} at tf {t:.3g}"
+                out.append(Start(name, sw, t, free, tuple(signs) if signs else None))
     return out
 
 
