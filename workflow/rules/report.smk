@@ -8,6 +8,7 @@ rule report:
         sweeps="results/sweeps.parquet",
         crosscheck="results/crosscheck.parquet",
         sweep_link="results/sweep_link.json",
+        sweep_audit=expand("results/sweep_audit/{sweep}.json", sweep=SWEEPS),
         figures=expand("paper_figures/{name}.png", name=FIGURE_NAMES),
         crosscheck_figure="paper_figures/crosscheck.png",
     output:
@@ -25,5 +26,5 @@ rule report:
         runtime=5,
     shell:
         "sto report --cases {input.cases} --sweeps {input.sweeps}"
-        " --crosscheck {input.crosscheck} --sweep-link {input.sweep_link}"
+        " --crosscheck {input.crosscheck} --sweep-link {input.sweep_link} {input.sweep_audit}"
         " --out {output.md} --captions-dir {params.captions_dir} 2> {log}"

@@ -1,5 +1,6 @@
-# Minimum tf against the given distance D (Figs 4, 10, 13): one job per sweep set, then
-# one job linking the sets (continuation across parameters, cases, collocation audit).
+# Minimum tf against the given distance D (Figs 4, 10, 13): one job per sweep set, one job
+# linking the sets (continuation across parameters, cases), then one job per set for the
+# collocation audit and the singular forms.
 
 
 rule sweep:
@@ -24,10 +25,29 @@ rule sweep_link:
         sweeps=expand("results/sweeps_own/{sweep}.json", sweep=SWEEPS),
         cases=expand("results/cases/{case}.json", case=CASES),
     output:
-        sweeps=expand("results/sweeps/{sweep}.json", sweep=SWEEPS),
+        sweeps=expand("results/sweeps_linked/{sweep}.json", sweep=SWEEPS),
         summary="results/sweep_link.json",
     log:
         "logs/sweep_link.log",
+    threads: 1
+    resources:
+        mem_mb=2000,
+        runtime=30,
+    shell:
+        "sto sweep-link --link-only --in {input.sweeps} --cases {input.cases}"
+        " --out {output.sweeps} --summary {output.summary} 2> {log}"
+
+
+# The per-set steps, one job per set (they are independent): the every-point collocation
+# audit (config sweep_link.audit_N; 0: none) and the singular forms.
+rule sweep_audit:
+    input:
+        "results/sweeps_linked/{sweep}.json",
+    output:
+        sweep="results/sweeps/{sweep}.json",
+        summary="results/sweep_audit/{sweep}.json",
+    log:
+        "logs/sweep_audit/{sweep}.log",
     params:
         audit_N=config["sweep_link"]["audit_N"],
     threads: 1
@@ -35,5 +55,5 @@ rule sweep_link:
         mem_mb=2000,
         runtime=60,
     shell:
-        "sto sweep-link --in {input.sweeps} --cases {input.cases} --out {output.sweeps}"
-        " --audit-N {params.audit_N} --summary {output.summary} 2> {log}"
+        "sto sweep-audit --in {input} --audit-N {params.audit_N} --out {output.sweep}"
+        " --summary {output.summary} 2> {log}"

@@ -227,14 +227,19 @@ class _Layout:
 
 
 @lru_cache(maxsize=32)
-def _build_solver(kind: str, N: int, substeps: int, warm: bool = False) -> ca.Function:
+def _build_solver(
+    kind: str, N: int, substeps: int, warm: bool = False, expand: bool = False
+) -> ca.Function:
     """IPOPT solver for ``kind`` in {"distance", "endpoints"}; parameters p = (mu, D).
 
     ``warm``: the options for a near-optimal initial point (``_IPOPT_WARM_OPTIONS``).
 
     The interval integrator is an SX function mapped over the N intervals inside an MX
-    graph: the solver is built in a fraction of a second (a fully inlined SX graph takes
-    about 1 s at N = 100 and evaluates only about twice as fast per iteration).
+    graph: the solver is built in a fraction of a second. ``expand``: CasADi's
+    ``expand`` option inlines it into one SX graph, which takes 1-2 s more to build and
+    then solves faster (measured: a 16-start multistart at N = 50, 2.9 s -> 1.6 s per
+    problem; N = 200 warm, 0.9 s -> 0.7 s per solve): worth it only where one solver is
+    reused for many solves (:func:`broad_multistart`: the sweep audit, the random check).
     """
     tf = ca.MX.sym("tf")
     X = ca.MX.sym("X", NX, N + 1)  # column j = state at node j
@@ -250,8 +255,8 @@ def _build_solver(kind: str, N: int, substeps: int, warm: bool = False) -> ca.Fu
     # column-major reshape: the layout of _Layout.pack (rows of X.T and U.T)
     w = ca.vertcat(tf, ca.reshape(X, -1, 1), ca.reshape(U, -1, 1))
     nlp = {"x": w, "f": tf, "g": ca.vertcat(*g), "p": p}
-    options = _IPOPT_WARM_OPTIONS if warm else _IPOPT_OPTIONS
-    return ca.nlpsol(f"sto_{kind}_{N}", "ipopt", nlp, dict(options))
+    options = dict(_IPOPT_WARM_OPTIONS if warm else _IPOPT_OPTIONS, expand=bool(expand))
+    return ca.nlpsol(f"sto_{kind}_{N}", "ipopt", nlp, options)
 
 
 # -- results -------------------------------------------------------------------------------
@@ -448,18 +453,19 @@ def broad_multistart(problem, N: int = DEFAULT_N, n: int = BROAD_STARTS) -> list
     """The best result of a broad collocation multistart (:func:`broad_starts`, coarse
     then refined on ``N`` intervals) for an STO problem object; ``[]`` if none succeeded.
     The same :func:`solve_given_distance` / :func:`solve_fixed_endpoints` as the
-    cross-check, only with more and random starts."""
+    cross-check, only with more and random starts, and with the expanded (SX) solver:
+    one solver serves every start."""
     kind, args = _problem_args(problem)
     factor = math.sqrt((4.0 / 3.0 + args["mu"]) / (7.0 / 3.0) / max(args["us_max"], args["ue_max"]))
     if kind == "distance":
         if args["D"] >= 4.0:
             return []
         starts = [_scaled(s, factor) for s in broad_starts(kind, D=args["D"], n=n)]
-        r = solve_given_distance(N=N, starts=starts, **args)
+        r = solve_given_distance(N=N, starts=starts, expand=True, **args)
     else:
         kw = {"theta0": args["theta0"], "thetaf": args["thetaf"]}
         starts = [_scaled(s, factor) for s in broad_starts(kind, n=n, **kw)]
-        r = solve_fixed_endpoints(N=N, starts=starts, **args)
+        r = solve_fixed_endpoints(N=N, starts=starts, expand=True, **args)
     return [r] if r.success else []
 
 
@@ -556,7 +562,7 @@ def _solve_start(
     tf = min(max(tf, TF_BOUNDS[0]), TF_BOUNDS[1])
     lbx, ubx = _bounds(problem, N)
     w0 = np.clip(lay.pack(tf, X, U), lbx, ubx)
-    solver = _build_solver(kind, N, problem["substeps"], warm)
+    solver = _build_solver(kind, N, problem["substeps"], warm, problem.get("expand", False))
     ng = solver.size1_out("g")
     p = [problem["mu"], problem.get("D", 0.0)]
     sol = solver(x0=w0, lbx=lbx, ubx=ubx, lbg=np.zeros(ng), ubg=np.zeros(ng), p=p)
@@ -687,6 +693,7 @@ def solve_given_distance(
     starts: Sequence[dict[str, Any]] | None = None,
     *,
     substeps: int = DEFAULT_SUBSTEPS,
+    expand: bool = False,
 ) -> CollocationResult:
     """Minimum time for the tip to travel the distance ``D``, rest to rest.
 
@@ -706,6 +713,8 @@ def solve_given_distance(
         only this start (plus ``starts``) is solved.
     starts : list of guess dicts to try; the best successful result is returned.
     substeps : RK4 steps per mesh interval.
+    expand : build the solver as one SX graph (:func:`_build_solver`): slower to build,
+        faster to solve; for many solves of one size.
 
     Returns
     -------
@@ -727,6 +736,7 @@ def solve_given_distance(
         "us_max": float(us_max),
         "ue_max": float(ue_max),
         "substeps": int(substeps),
+        "expand": bool(expand),
     }
     return _solve(problem, int(N), guess, starts)
 
@@ -742,6 +752,7 @@ def solve_fixed_endpoints(
     starts: Sequence[dict[str, Any]] | None = None,
     *,
     substeps: int = DEFAULT_SUBSTEPS,
+    expand: bool = False,
 ) -> CollocationResult:
     """Minimum time between given joint angles, rest to rest.
 
@@ -749,7 +760,8 @@ def solve_fixed_endpoints(
     ----------
     theta0, thetaf : (theta_s, theta_e) in radians at t = 0 and t = tf (the paper's
         Eq. (36) is ``theta0 = (0, 0)``, ``thetaf = (radians(135), radians(-360))``).
-    mu, us_max, ue_max, N, guess, starts, substeps : as in :func:`solve_given_distance`
+    mu, us_max, ue_max, N, guess, starts, substeps, expand : as in
+        :func:`solve_given_distance`
         (``theta_e0`` of a guess is ignored: it is given by ``theta0``).
 
     Returns
@@ -770,6 +782,7 @@ def solve_fixed_endpoints(
         "us_max": float(us_max),
         "ue_max": float(ue_max),
         "substeps": int(substeps),
+        "expand": bool(expand),
     }
     return _solve(problem, int(N), guess, starts)
 

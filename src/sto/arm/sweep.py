@@ -36,7 +36,15 @@ from sto.core.search import global_search
 from sto.core.solution import Guess, Solution
 from sto.core.solve import solve
 
-__all__ = ["sweep", "grid", "record"]
+__all__ = [
+    "sweep",
+    "grid",
+    "record",
+    "link",
+    "link_sets",
+    "finish_set",
+    "merge_summaries",
+]
 
 ANCHOR_STEP = 0.5
 POLISH_PASSES = 3
@@ -301,12 +309,29 @@ def link(
       lower than the point by more than its mesh error (|tf_N - tf_N/2|) + 1e-3, STO is
       restarted from its switching structure and the better certified result kept.
 
+    The first three steps are :func:`link_sets` (all sets at once), the last two
+    :func:`finish_set` (one set at a time: a workflow runs them as parallel jobs);
+    :func:`merge_summaries` joins their summaries.
+
     Returns the new sets (same order of points) and a summary (counts of points
     improved by each step; the audit's flagged, improved and unexplained points).
     """
+    out, summary = link_sets(sets, cases, progress)
+    parts = [summary]
+    for name in out:
+        out[name], part = finish_set(name, out[name], audit, audit_N, progress)
+        parts.append(part)
+    return out, merge_summaries(parts)
+
+
+def link_sets(
+    sets: dict[str, list[dict]],
+    cases: list[dict] = (),
+    progress: Callable[[str], None] | None = None,
+) -> tuple[dict[str, list[dict]], dict]:
+    """The linking steps of :func:`link` (continuation across sets, cases, polish)."""
     say = progress or (lambda msg: None)
     out = {name: list(recs) for name, recs in sets.items()}
-    sets_in = {name: list(recs) for name, recs in sets.items()}
     summary = {"homotopy_improved": 0, "case_improved": 0, "polish_improved": 0}
     for name, recs in out.items():
         params = _params(recs[0])
@@ -325,77 +350,120 @@ def link(
                     say(f"{name} D = {D:g}: {recs[k]['tf']:.6f} -> {sol.tf:.6f} from {other}")
                     recs[k] = _replace(recs[k], sol, f"continuation from {other}")
                     summary["homotopy_improved"] += 1
-            for case in cases:
-                if case.get("problem") != "given_distance" or case.get("D") is None:
-                    continue
-                if _params(case) != params or abs(float(case["D"]) - D) > 1e-9:
-                    continue
-                for m in [case, *(case.get("local_minima") or [])]:
-                    sol = _solve_rec(params, D, Guess.from_record(m))
-                    if _better(sol, recs[k]):
-                        say(f"{name} D = {D:g}: {recs[k]['tf']:.6f} -> {sol.tf:.6f} from case")
-                        recs[k] = _replace(recs[k], sol, f"case {case.get('figure')}")
-                        summary["case_improved"] += 1
-        if any(r is not s0 for r, s0 in zip(recs, sets_in[name], strict=True)):
+            summary["case_improved"] += _from_cases(recs, k, params, cases, name, say)
+        if any(r is not s0 for r, s0 in zip(recs, sets[name], strict=True)):
             # a point changed: its neighbours may follow (the sweep's own polish
             # already made the unchanged set consistent along D)
             summary["polish_improved"] += _polish_set(recs, say)
-    if audit:
-        summary["audit"] = _audit(out, audit_N, say)
-    summary["singular_resolved"] = _singular_forms(out, say)
     return out, summary
 
 
-def _singular_forms(sets: dict[str, list[dict]], say) -> int:
+def _from_cases(recs: list[dict], k: int, params, cases, name: str, say) -> int:
+    """Point ``k`` re-solved from every case (and its local minima) at its parameters and
+    D; the record replaced where better. Returns the number of improvements."""
+    D = float(recs[k]["D"])
+    n = 0
+    for case in cases:
+        if case.get("problem") != "given_distance" or case.get("D") is None:
+            continue
+        if _params(case) != params or abs(float(case["D"]) - D) > 1e-9:
+            continue
+        for m in [case, *(case.get("local_minima") or [])]:
+            sol = _solve_rec(params, D, Guess.from_record(m))
+            if _better(sol, recs[k]):
+                say(f"{name} D = {D:g}: {recs[k]['tf']:.6f} -> {sol.tf:.6f} from case")
+                recs[k] = _replace(recs[k], sol, f"case {case.get('figure')}")
+                n += 1
+    return n
+
+
+def finish_set(
+    name: str,
+    recs: list[dict],
+    audit: bool = False,
+    audit_N: int = 50,
+    progress: Callable[[str], None] | None = None,
+) -> tuple[list[dict], dict]:
+    """The per-set steps of :func:`link`: with ``audit`` the every-point collocation audit
+    (and a polish where it improved a point), then the singular forms. Returns the new
+    records and the set's summary (``audit``, ``singular_resolved``)."""
+    say = progress or (lambda msg: None)
+    recs = list(recs)
+    summary: dict = {}
+    if audit:
+        summary["audit"] = _audit(name, recs, audit_N, say)
+    summary["singular_resolved"] = _singular_forms(name, recs, say)
+    return recs, summary
+
+
+def merge_summaries(parts: list[dict]) -> dict:
+    """One summary of :func:`link` from the parts of :func:`link_sets` and of
+    :func:`finish_set` (counts added, the audit's point lists joined)."""
+    out: dict = {}
+    for part in parts:
+        for key, value in part.items():
+            if key == "audit":
+                acc = out.setdefault(
+                    "audit", {"points": 0, "flagged": [], "improved": [], "unexplained": []}
+                )
+                acc["points"] += int(value["points"])
+                for k in ("flagged", "improved", "unexplained"):
+                    acc[k] += list(value[k])
+            else:
+                out[key] = out.get(key, 0) + int(value)
+    return out
+
+
+def _singular_forms(name: str, recs: list[dict], say) -> int:
     """The singular form (:func:`sto.arm.singular.singular_from_record`) of every point
     with a singular-arc candidate, as its ``singular`` field; the number resolved."""
     from sto.arm.singular import singular_from_record
 
     n = 0
-    for name, recs in sets.items():
-        for rec in recs:
-            s = singular_from_record(rec)
-            rec["singular"] = s
-            if s is not None:
-                n += 1
-                D, tf = float(rec["D"]), float(rec["tf"])
-                say(f"{name} D = {D:g}: singular arc, tf {tf:.6f} -> {s['tf']:.6f}")
+    for rec in recs:
+        s = singular_from_record(rec)
+        rec["singular"] = s
+        if s is not None:
+            n += 1
+            D, tf = float(rec["D"]), float(rec["tf"])
+            say(f"{name} D = {D:g}: singular arc, tf {tf:.6f} -> {s['tf']:.6f}")
     return n
 
 
-def _audit(sets: dict[str, list[dict]], N: int, say) -> dict:
-    """The every-point collocation audit of :func:`link` (records replaced in place)."""
+def _audit(name: str, recs: list[dict], N: int, say) -> dict:
+    """The every-point collocation audit of :func:`link` on one set (records replaced in
+    place)."""
     from sto.arm.collocation import broad_multistart, mesh_error_estimate, switching_structure
     from sto.core.search import Start
 
     flagged, improved, unexplained, n = [], [], [], 0
-    for name, recs in sets.items():
-        params = _params(recs[0])
-        for k, rec in enumerate(recs):
-            D = float(rec["D"])
-            if D >= 4.0:
-                continue
-            n += 1
-            problem = GivenDistance(TwoLinkArm(*params), D)
-            col = broad_multistart(problem, N=N, n=0)
-            if not col:
-                continue
-            err = mesh_error_estimate(col[0], "halving")
-            err = 0.0 if not np.isfinite(err) else float(err)
-            if col[0].tf >= float(rec["tf"]) - err - AUDIT_SLACK:
-                continue
-            point = {"set": name, "D": D, "tf": float(rec["tf"]), "tf_colloc": col[0].tf}
-            flagged.append(point)
-            sw, signs = switching_structure(col[0])
-            start = Start("collocation audit", sw, col[0].tf, (col[0].theta_e0,), (signs,))
-            sol = global_search(problem, starts=[start])
-            if _better(sol if sol.converged else None, rec):
-                recs[k] = _replace(rec, sol, "collocation audit")
-                improved.append({**point, "tf_new": sol.tf})
-                say(f"audit {name} D = {D:g}: {rec['tf']:.6f} -> {sol.tf:.6f}")
-            else:
-                unexplained.append(point)
-                say(f"audit {name} D = {D:g}: collocation {col[0].tf:.6f} < {rec['tf']:.6f}")
-        if improved:
-            _polish_set(recs, say)
+    params = _params(recs[0])
+    for k, rec in enumerate(recs):
+        D = float(rec["D"])
+        if D >= 4.0:
+            continue
+        n += 1
+        problem = GivenDistance(TwoLinkArm(*params), D)
+        col = broad_multistart(problem, N=N, n=0)
+        if not col or col[0].tf >= float(rec["tf"]) - AUDIT_SLACK:
+            continue  # the mesh error only widens the margin: not needed here
+        err = mesh_error_estimate(col[0], "halving")
+        err = 0.0 if not np.isfinite(err) else float(err)
+        if col[0].tf >= float(rec["tf"]) - err - AUDIT_SLACK:
+            continue
+        point = {"set": name, "D": D, "tf": float(rec["tf"]), "tf_colloc": col[0].tf}
+        flagged.append(point)
+        sw, signs = switching_structure(col[0])
+        start = Start("collocation audit", sw, col[0].tf, (col[0].theta_e0,), (signs,))
+        sol = global_search(problem, starts=[start])
+        if _better(sol if sol.converged else None, rec):
+            recs[k] = _replace(rec, sol, "collocation audit")
+            improved.append({**point, "tf_new": sol.tf})
+            say(f"audit {name} D = {D:g}: {rec['tf']:.6f} -> {sol.tf:.6f}")
+        else:
+            unexplained.append(point)
+            say(f"audit {name} D = {D:g}: collocation {col[0].tf:.6f} < {rec['tf']:.6f}")
+    if improved:
+        _polish_set(recs, say)
+    say(f"audit {name}: {n} points, {len(flagged)} flagged, {len(improved)} improved")
     return {"points": n, "flagged": flagged, "improved": improved, "unexplained": unexplained}

@@ -192,20 +192,37 @@ def _add_sweep_parser(sub) -> None:
 
 
 def _add_sweep_link_parser(sub) -> None:
-    """The ``sto sweep-link`` subcommand."""
+    """The ``sto sweep-link`` and ``sto sweep-audit`` subcommands."""
     s = sub.add_parser(
         "sweep-link",
         help="link sweep sets: continuation across parameters, cases, collocation audit",
         description="Each point becomes the best of its own sweep, the continuation from "
         "every other set at the same D (a homotopy in mu, us_max, ue_max), the case records "
         "at its parameters, polish passes along D, and (--audit-N > 0) a collocation "
-        "multistart at every point (sto.arm.sweep.link).",
+        "multistart at every point (sto.arm.sweep.link). With --link-only the audit and "
+        "the singular forms are left to `sto sweep-audit`, one set per job.",
     )
     s.add_argument("--in", dest="inputs", nargs="+", required=True, help="sweep JSONs")
     s.add_argument("--cases", nargs="*", default=[], help="case JSONs (sto case)")
     s.add_argument("--out", nargs="+", required=True, help="linked JSONs, one per --in")
     s.add_argument("--audit-N", default="0", help="collocation intervals of the audit, 0: none")
+    s.add_argument(
+        "--link-only", action="store_true", help="no audit, no singular forms (sto sweep-audit)"
+    )
     s.add_argument("--summary", metavar="FILE", help="JSON summary of the linking and audit")
+    s.add_argument("--quiet", "-q", action="store_true", help="no progress on stderr")
+    s = sub.add_parser(
+        "sweep-audit",
+        help="one linked sweep set: collocation audit of every point, singular forms",
+        description="The per-set steps of `sto sweep-link` (sto.arm.sweep.finish_set): "
+        "with --audit-N > 0 a broad collocation multistart at every point (where it is "
+        "lower than the point by more than its mesh error + 1e-3, STO restarts from its "
+        "structure), then the singular form of every point with a singular-arc candidate.",
+    )
+    s.add_argument("--in", dest="input", required=True, help="linked sweep JSON")
+    s.add_argument("--out", required=True, help="audited sweep JSON")
+    s.add_argument("--audit-N", default="0", help="collocation intervals of the audit, 0: none")
+    s.add_argument("--summary", metavar="FILE", help="JSON summary of this set's audit")
     s.add_argument("--quiet", "-q", action="store_true", help="no progress on stderr")
 
 
@@ -452,30 +469,49 @@ def cmd_sweep(a) -> int:
     return 0
 
 
+def _load_json(field: str, path: str):
+    try:
+        with open(path) as fh:
+            return json.load(fh)
+    except (OSError, ValueError) as err:
+        raise InputError(field, f"cannot read a JSON file ({err})", path) from None
+
+
+def _load_sweep(field: str, path: str) -> list:
+    recs = _load_json(field, path)
+    if not isinstance(recs, list) or not recs:
+        raise InputError(field, "must be a non-empty JSON list of sweep records", path)
+    return recs
+
+
 def cmd_sweep_link(a) -> int:
-    from sto.arm.sweep import link, stderr_progress
+    from sto.arm.sweep import link, link_sets, stderr_progress
 
     if len(a.inputs) != len(a.out):
         raise InputError("out", f"needs one file per --in ({len(a.inputs)})", len(a.out))
     N = int(check_number("audit_N", a.audit_N, lo=0, hi=2000))
-
-    def load(field: str, path: str):
-        try:
-            with open(path) as fh:
-                return json.load(fh)
-        except (OSError, ValueError) as err:
-            raise InputError(field, f"cannot read a JSON file ({err})", path) from None
-
-    sets = {path: load("in", path) for path in a.inputs}
-    for path, recs in sets.items():
-        if not isinstance(recs, list) or not recs:
-            raise InputError("in", "must be a non-empty JSON list of sweep records", path)
-    cases = [load("cases", path) for path in a.cases]
-    linked, summary = link(
-        sets, cases, audit=N > 0, audit_N=max(N, 2), progress=None if a.quiet else stderr_progress()
-    )
+    sets = {path: _load_sweep("in", path) for path in a.inputs}
+    cases = [_load_json("cases", path) for path in a.cases]
+    say = None if a.quiet else stderr_progress()
+    if a.link_only:
+        linked, summary = link_sets(sets, cases, progress=say)
+    else:
+        linked, summary = link(sets, cases, audit=N > 0, audit_N=max(N, 2), progress=say)
     for path, out in zip(a.inputs, a.out, strict=True):
         write_json(out, linked[path])
+    if a.summary:
+        write_json(a.summary, summary)
+    return 0
+
+
+def cmd_sweep_audit(a) -> int:
+    from sto.arm.sweep import finish_set, stderr_progress
+
+    N = int(check_number("audit_N", a.audit_N, lo=0, hi=2000))
+    recs = _load_sweep("in", a.input)
+    say = None if a.quiet else stderr_progress()
+    out, summary = finish_set(a.input, recs, audit=N > 0, audit_N=max(N, 2), progress=say)
+    write_json(a.out, out)
     if a.summary:
         write_json(a.summary, summary)
     return 0
@@ -494,6 +530,7 @@ def main(argv=None) -> int:
             "case": cmd_case,
             "sweep": cmd_sweep,
             "sweep-link": cmd_sweep_link,
+            "sweep-audit": cmd_sweep_audit,
         }
         return {**handlers, **PIPELINE_HANDLERS, **ATLAS_HANDLERS}[a.command](a)
     except InputError as err:

@@ -372,14 +372,18 @@ def cmd_report(a) -> int:
         claims=claims,
     )
     if getattr(a, "sweep_link", None):
+        from sto.arm.sweep import merge_summaries
         from sto.paper.report import sweep_link_section
 
-        try:
-            summary = json.loads(Path(a.sweep_link).read_text())
-        except (OSError, ValueError) as err:
-            raise InputError(
-                "--sweep-link", f"cannot read a JSON file ({err})", a.sweep_link
-            ) from None
+        parts = []
+        for path in a.sweep_link:
+            try:
+                parts.append(json.loads(Path(path).read_text()))
+            except (OSError, ValueError) as err:
+                raise InputError("--sweep-link", f"cannot read a JSON file ({err})", path) from None
+            if not isinstance(parts[-1], dict):
+                raise InputError("--sweep-link", "must be a JSON object (a summary)", path)
+        summary = merge_summaries(parts)
         text = text.rstrip("\n") + "\n\n" + "\n".join(sweep_link_section(summary)) + "\n"
     out = Path(a.out)
     out.parent.mkdir(parents=True, exist_ok=True)
@@ -515,7 +519,11 @@ def _add_report(sub, fmt) -> None:
         "--crosscheck", metavar="PARQUET", help="`sto crosscheck` table: adds its section"
     )
     p.add_argument(
-        "--sweep-link", metavar="JSON", help="`sto sweep-link` summary: adds its section"
+        "--sweep-link",
+        metavar="JSON",
+        nargs="+",
+        help="summaries of `sto sweep-link` (and of `sto sweep-audit`, one per set): adds "
+        "their section",
     )
     p.add_argument("--out", required=True, metavar="MD")
     p.add_argument(
