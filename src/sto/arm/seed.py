@@ -823,15 +823,32 @@ def seed(
     crossings land within about one interval of the STO switch times.
     """
     t_start = time.perf_counter()
+    B, N = _check_options(method, B, N)
+    tf0, p0, V0 = _start(problem, N, tf0, free0, u0)
+    Bs = _penalty_schedule(B, schedule)
+    lo, hi, w = _box_and_metric(N, problem.system.m, problem.k1, tf0)
+    z = np.concatenate([V0.ravel(), [tf0], p0])
+    d, st, iterations, stages = _run_stages(problem, N, Bs, z, lo, hi, w, maxiter, tol, method)
+    return _result(d, st, iterations, stages, method, tol, t_start)
+
+
+# -- the steps of the driver ------------------------------------------------------------------
+def _check_options(method: str, B: float, N: int) -> tuple[float, int]:
+    """Check ``method`` and return the validated penalty weight ``B`` and interval count ``N``."""
     if method not in METHODS:
         raise InputError("method", f"must be one of {', '.join(METHODS)}", method)
     B = check_number("B", B, lo=0.0)
     if isinstance(N, bool) or int(N) != N or N < 4:
         raise InputError("N", "must be an integer >= 4", N)
-    N = int(N)
-    system = problem.system
-    m, k1 = system.m, problem.k1
-    bounds = np.asarray(system.bounds, float)
+    return B, int(N)
+
+
+def _start(
+    problem: Problem, N: int, tf0: float | None, free0, u0: np.ndarray | None
+) -> tuple[float, np.ndarray, np.ndarray]:
+    """The validated start: tf0, free initial states p0 (k1,), normalised controls V0 (N, m)."""
+    m, k1 = problem.system.m, problem.k1
+    bounds = np.asarray(problem.system.bounds, float)
     tf0 = default_tf0(problem) if tf0 is None else check_number("tf0", tf0, lo=0.0, lo_open=True)
     if free0 is None:
         p0 = np.asarray(problem.default_free(), float)
@@ -849,6 +866,11 @@ def seed(
         V0 = np.clip(U0 / bounds, -1.0, 1.0)
         if not np.any(V0):
             V0 = default_u0(N, m)
+    return tf0, p0, V0
+
+
+def _penalty_schedule(B: float, schedule: list[float] | None) -> list[float]:
+    """The validated penalty weights of the continuation, default :func:`continuation` (B)."""
     Bs = (
         continuation(B)
         if schedule is None
@@ -856,7 +878,13 @@ def seed(
     )
     if not Bs:
         raise InputError("schedule", "needs at least one penalty weight")
+    return Bs
 
+
+def _box_and_metric(
+    N: int, m: int, k1: int, tf0: float
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Bounds lo, hi (nz,) on z = (v, tf, x0^(k1)) and the weights w (nz,) of the metric."""
     h = 1.0 / N
     lo = np.concatenate([-np.ones(N * m), [1e-3 * tf0], np.full(k1, -np.inf)])
     hi = np.concatenate([np.ones(N * m), [np.inf], np.full(k1, np.inf)])
@@ -864,7 +892,22 @@ def seed(
     # interval, so that W^-1 dJ/dv is the function gradient H_u), unit weights on tf and
     # on the free initial states
     w = np.concatenate([np.full(N * m, h), [1.0], np.ones(k1)])
-    z = np.concatenate([V0.ravel(), [tf0], p0])
+    return lo, hi, w
+
+
+def _run_stages(
+    problem: Problem,
+    N: int,
+    Bs: list[float],
+    z: np.ndarray,
+    lo: np.ndarray,
+    hi: np.ndarray,
+    w: np.ndarray,
+    maxiter: int,
+    tol: float,
+    method: str,
+) -> tuple[_Discrete, _Stage, int, list[dict]]:
+    """Restoration, then one descent per weight of ``Bs``: (last d, last stage, iterations, log)."""
     k = 1e-3
     st = _restore(_Discrete(problem, N, Bs[0]), z, lo, hi, w, maxiter, STAGE_TOL_PSI)
     z = st.z
@@ -890,13 +933,26 @@ def seed(
         iterations += st.iterations
         z, k = st.z, st.k
         stages.append({"B": Bj, "iterations": st.iterations, "message": st.message, "kkt": st.kkt})
-    V, tf, p0 = d.split(z)
+    return d, st, iterations, stages
+
+
+def _result(
+    d: _Discrete,
+    st: _Stage,
+    iterations: int,
+    stages: list[dict],
+    method: str,
+    tol: float,
+    t_start: float,
+) -> SeedResult:
+    """The :class:`SeedResult` of the last stage ``st`` of the last discrete problem ``d``."""
+    V, tf, p0 = d.split(st.z)
     err = float(np.max(np.abs(st.ev.psi), initial=0.0))
     converged = st.message == "converged" or (err < 1e-6 and st.kkt < 10 * tol)
     return SeedResult(
-        problem=problem,
-        t=np.linspace(0.0, tf, N + 1),
-        u=V * bounds,
+        problem=d.problem,
+        t=np.linspace(0.0, tf, d.N + 1),
+        u=V * d.bounds,
         x=st.ev.X,
         tf=tf,
         free0=np.array(p0, float),
@@ -907,6 +963,6 @@ def seed(
         converged=bool(converged),
         message=st.message,
         method=method,
-        B=float(Bs[-1]),
+        B=d.B,
         stages=stages,
     )

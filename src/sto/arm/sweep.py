@@ -79,118 +79,165 @@ def sweep(
     """Best certified solution at every D of ``Ds`` (ascending), as JSON records."""
     t0 = time.perf_counter()
     Ds = [float(d) for d in Ds]
-    arm = TwoLinkArm(mu, us_max, ue_max)
-    say = progress or (lambda msg: None)
+    run = _Sweep(TwoLinkArm(mu, us_max, ue_max), Ds, method, progress or (lambda msg: None), t0)
     anchors = sorted(
         {Ds[0], Ds[-1]} | {d for d in Ds if abs(d / anchor_step - round(d / anchor_step)) < 1e-9}
     )
-    results: dict[float, list[tuple[Solution, str]]] = {d: [] for d in Ds}
-
-    def known(D: float, sol: Solution) -> bool:
-        return any(abs(s.tf - sol.tf) < SAME_TF * sol.tf and s.converged for s, _ in results[D])
-
     for ia, Da in enumerate(anchors):
-        found = global_search(GivenDistance(arm, Da), method=method)
-        say(
-            f"anchor {ia + 1}/{len(anchors)} D = {Da:g}: {len(found.local_minima)} minima, "
-            f"best tf = {found.tf:.5f} ({time.perf_counter() - t0:.1f} s)"
-        )
-        guesses = [Guess.from_record(m) for m in found.local_minima] or [_guess(found)]
-        ka = Ds.index(Da)
-        for j, g in enumerate(guesses):
-            name = f"anchor D={Da:g} #{j + 1}"
-            start = solve(GivenDistance(arm, Da), g, method=method)
-            if not start.converged or known(Da, start):
-                if not known(Da, start):
-                    results[Da].append((start, name))
-                continue
-            results[Da].append((start, name))
-            for direction in (+1, -1):
-                prev = start
-                k = ka + direction
-                while 0 <= k < len(Ds):
-                    D = Ds[k]
-                    sol = solve(GivenDistance(arm, D), _guess(prev), method=method)
-                    if not sol.converged:
-                        results[D].append((sol, name))
-                        break
-                    if known(D, sol):
-                        break
-                    results[D].append((sol, name))
-                    prev = sol
-                    k += direction
-
-    # Polish: sweep up and down, warm-starting each point from its neighbour's best, until
-    # no point improves (catches minima that no anchor's branch reached).
-    def best(D):
-        ok = [c for c in results[D] if c[0].converged]
-        return min(ok, key=lambda c: c[0].tf) if ok else None
-
-    def polish() -> None:
-        for sweep_pass in range(POLISH_PASSES):
-            improved = 0
-            for order in (range(1, len(Ds)), range(len(Ds) - 2, -1, -1)):
-                for k in order:
-                    nb = best(Ds[k - 1] if order.step > 0 else Ds[k + 1])
-                    cur = best(Ds[k])
-                    if nb is None:
-                        continue
-                    sol = solve(GivenDistance(arm, Ds[k]), _guess(nb[0]), method=method)
-                    if sol.converged and (cur is None or sol.tf < cur[0].tf - SAME_TF * sol.tf):
-                        results[Ds[k]].append((sol, f"{nb[1]} (polish {sweep_pass + 1})"))
-                        improved += 1
-            say(f"polish pass {sweep_pass + 1}: {improved} points improved")
-            if not improved:
-                break
-
-    polish()
-    # Bumps: a point whose tf lies above the mean of its neighbours by more than BUMP tf
-    # gets a no-guess search of its own, then the polish runs again.
-    bumps = []
-    for k in range(1, len(Ds) - 1):
-        b0, b1, b2 = best(Ds[k - 1]), best(Ds[k]), best(Ds[k + 1])
-        if not (b0 and b1 and b2):
-            continue
-        d1, d2 = b1[0].tf - b0[0].tf, b2[0].tf - b1[0].tf
-        kink = d1 > 2.0 * d2 if d2 > 0 else True  # not just the concavity of tf ~ sqrt(D)
-        if kink and b1[0].tf > 0.5 * (b0[0].tf + b2[0].tf) + BUMP * b1[0].tf:
-            bumps.append(Ds[k])
-    missing = [D for D in Ds if best(D) is None]  # no certified solution yet: search there
-    for D in missing:
-        found = global_search(GivenDistance(arm, D), method=method)
-        say(f"no certified solution at D = {D:g}: search tf = {found.tf:.5f} ({found.status})")
-        results[D].append((found, f"search at D={D:g}"))
-    for D in bumps[:MAX_BUMP_SEARCHES]:
-        found = global_search(GivenDistance(arm, D), method=method)
-        say(f"bump at D = {D:g}: search tf = {found.tf:.5f} (was {best(D)[0].tf:.5f})")
-        if found.converged:
-            results[D].append((found, f"search at D={D:g}"))
-    if bumps or missing:
-        polish()
-
-    out = []
-    for D in Ds:
-        cands = results[D]
-        ok = [c for c in cands if c[0].converged]
-        if ok:
-            sol, name = min(ok, key=lambda c: c[0].tf)
-        elif cands:
-            sol, name = min(cands, key=lambda c: c[0].certificate.terminal_residual)
-        else:  # pragma: no cover - every point is reached from an anchor
-            sol = global_search(GivenDistance(arm, D), method=method, seed=False)
-            name = "search"
-        rec = record(sol, D, name)
-        rec["n_candidates"] = len(cands)
-        out.append(rec)
-        say(
-            f"D = {D:g}: tf = {rec['tf']:.5f} {rec['regime']} ({rec['status']}), "
-            f"{len(cands)} candidates, solved in {sol.seconds:.3f} s"
-        )
-    say(
+        run.anchor(Da, f"anchor {ia + 1}/{len(anchors)}")
+    run.polish()
+    if run.search_gaps():
+        run.polish()
+    out = run.records()
+    run.say(
         f"sweep mu = {mu:g}, us_max = {us_max:g}, ue_max = {ue_max:g}: {len(Ds)} points in "
         f"{time.perf_counter() - t0:.1f} s"
     )
     return out
+
+
+class _Sweep:
+    """The state of one :func:`sweep`: the arm, the D grid and every candidate per point."""
+
+    def __init__(self, arm: TwoLinkArm, Ds: list[float], method: str, say, t0: float):
+        self.arm = arm
+        self.Ds = Ds
+        self.method = method
+        self.say = say
+        self.t0 = t0
+        self.results: dict[float, list[tuple[Solution, str]]] = {d: [] for d in Ds}
+
+    def solve_at(self, D: float, guess: Guess) -> Solution:
+        """The STO solution at D from ``guess``."""
+        return solve(GivenDistance(self.arm, D), guess, method=self.method)
+
+    def search_at(self, D: float) -> Solution:
+        """The no-guess search of :func:`sto.core.search.global_search` at D."""
+        return global_search(GivenDistance(self.arm, D), method=self.method)
+
+    def known(self, D: float, sol: Solution) -> bool:
+        """Whether a certified candidate at D already has the tf of ``sol``."""
+        return any(
+            abs(s.tf - sol.tf) < SAME_TF * sol.tf and s.converged for s, _ in self.results[D]
+        )
+
+    def best(self, D: float) -> tuple[Solution, str] | None:
+        """The certified candidate with the lowest tf at D (None if there is none)."""
+        ok = [c for c in self.results[D] if c[0].converged]
+        return min(ok, key=lambda c: c[0].tf) if ok else None
+
+    def anchor(self, Da: float, label: str) -> None:
+        """Search at the anchor Da, then follow every minimum found along the grid."""
+        found = self.search_at(Da)
+        self.say(
+            f"{label} D = {Da:g}: {len(found.local_minima)} minima, "
+            f"best tf = {found.tf:.5f} ({time.perf_counter() - self.t0:.1f} s)"
+        )
+        guesses = [Guess.from_record(m) for m in found.local_minima] or [_guess(found)]
+        ka = self.Ds.index(Da)
+        for j, g in enumerate(guesses):
+            name = f"anchor D={Da:g} #{j + 1}"
+            start = self.solve_at(Da, g)
+            if not start.converged or self.known(Da, start):
+                if not self.known(Da, start):
+                    self.results[Da].append((start, name))
+                continue
+            self.results[Da].append((start, name))
+            for direction in (+1, -1):
+                self.follow(start, ka, direction, name)
+
+    def follow(self, start: Solution, ka: int, direction: int, name: str) -> None:
+        """Continuation of branch ``name`` from grid index ka, until it fails or is known."""
+        prev = start
+        k = ka + direction
+        while 0 <= k < len(self.Ds):
+            D = self.Ds[k]
+            sol = self.solve_at(D, _guess(prev))
+            if not sol.converged:
+                self.results[D].append((sol, name))
+                break
+            if self.known(D, sol):
+                break
+            self.results[D].append((sol, name))
+            prev = sol
+            k += direction
+
+    def polish(self) -> None:
+        """Passes up and down the grid from the neighbours' best until no point improves."""
+        # Polish: sweep up and down, warm-starting each point from its neighbour's best, until
+        # no point improves (catches minima that no anchor's branch reached).
+        Ds = self.Ds
+        for sweep_pass in range(POLISH_PASSES):
+            improved = 0
+            for order in (range(1, len(Ds)), range(len(Ds) - 2, -1, -1)):
+                for k in order:
+                    nb = self.best(Ds[k - 1] if order.step > 0 else Ds[k + 1])
+                    cur = self.best(Ds[k])
+                    if nb is None:
+                        continue
+                    sol = self.solve_at(Ds[k], _guess(nb[0]))
+                    if sol.converged and (cur is None or sol.tf < cur[0].tf - SAME_TF * sol.tf):
+                        self.results[Ds[k]].append((sol, f"{nb[1]} (polish {sweep_pass + 1})"))
+                        improved += 1
+            self.say(f"polish pass {sweep_pass + 1}: {improved} points improved")
+            if not improved:
+                break
+
+    def bumps(self) -> list[float]:
+        """The D whose best tf is a bump above the mean of its neighbours' (see BUMP)."""
+        # Bumps: a point whose tf lies above the mean of its neighbours by more than BUMP tf
+        # gets a no-guess search of its own, then the polish runs again.
+        out = []
+        for k in range(1, len(self.Ds) - 1):
+            b0, b1, b2 = self.best(self.Ds[k - 1]), self.best(self.Ds[k]), self.best(self.Ds[k + 1])
+            if not (b0 and b1 and b2):
+                continue
+            d1, d2 = b1[0].tf - b0[0].tf, b2[0].tf - b1[0].tf
+            kink = d1 > 2.0 * d2 if d2 > 0 else True  # not just the concavity of tf ~ sqrt(D)
+            if kink and b1[0].tf > 0.5 * (b0[0].tf + b2[0].tf) + BUMP * b1[0].tf:
+                out.append(self.Ds[k])
+        return out
+
+    def search_gaps(self) -> bool:
+        """Search at the points with no certified solution and at the bumps; whether any."""
+        bumps = self.bumps()
+        missing = [D for D in self.Ds if self.best(D) is None]  # no certified solution yet
+        for D in missing:
+            found = self.search_at(D)
+            self.say(
+                f"no certified solution at D = {D:g}: search tf = {found.tf:.5f} ({found.status})"
+            )
+            self.results[D].append((found, f"search at D={D:g}"))
+        for D in bumps[:MAX_BUMP_SEARCHES]:
+            found = self.search_at(D)
+            self.say(
+                f"bump at D = {D:g}: search tf = {found.tf:.5f} (was {self.best(D)[0].tf:.5f})"
+            )
+            if found.converged:
+                self.results[D].append((found, f"search at D={D:g}"))
+        return bool(bumps or missing)
+
+    def records(self) -> list[dict]:
+        """The JSON record of the best candidate at every D (the best attempt if none certified)."""
+        out = []
+        for D in self.Ds:
+            cands = self.results[D]
+            ok = [c for c in cands if c[0].converged]
+            if ok:
+                sol, name = min(ok, key=lambda c: c[0].tf)
+            elif cands:
+                sol, name = min(cands, key=lambda c: c[0].certificate.terminal_residual)
+            else:  # pragma: no cover - every point is reached from an anchor
+                sol = global_search(GivenDistance(self.arm, D), method=self.method, seed=False)
+                name = "search"
+            rec = record(sol, D, name)
+            rec["n_candidates"] = len(cands)
+            out.append(rec)
+            self.say(
+                f"D = {D:g}: tf = {rec['tf']:.5f} {rec['regime']} ({rec['status']}), "
+                f"{len(cands)} candidates, solved in {sol.seconds:.3f} s"
+            )
+        return out
 
 
 def stderr_progress(prefix: str = "[sto sweep]") -> Callable[[str], None]:
