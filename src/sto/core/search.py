@@ -262,57 +262,114 @@ def global_search(
     fastest first.
     """
     t0 = time.perf_counter()
-
-    def say(msg: str) -> None:
-        if progress:
-            print(f"[sto search] {msg}", file=sys.stderr, flush=True)
-
     equivalents = problem.equivalents()
     if equivalents:
-        sols = [
-            global_search(p, method, tol, h_max, starts, progress, **start_options)
-            for p in equivalents
-        ]
-        best = min((s for s in sols if s.converged), key=lambda s: s.tf, default=sols[0])
-        best.local_minima = sorted([m for s in sols for m in s.local_minima], key=lambda m: m["tf"])
-        best.message += "; D = 4 solved as the equivalent fixed-end-point problems"
-        best.seconds = time.perf_counter() - t0
-        return best
+        return _search_equivalents(
+            equivalents, t0, method, tol, h_max, starts, progress, start_options
+        )
+    search = _Search(problem, method, tol, h_max, progress)
+    first, tiers = search.starts(starts, start_options)
+    search.phase1(first, tiers)
+    search.phase2()
+    search.phase3()
+    return search.solution(t0)
 
-    if starts is None:
-        items = problem.search_starts(progress=say if progress else None, **start_options)
-        if items is None:
-            items = structure_starts(problem)
-    else:
-        items = list(starts)
-    first = [s for s in items if isinstance(s, Start)]
-    tiers = [s for s in items if not isinstance(s, Start)]
-    say(f"{problem!r}: {len(first)} starts and {len(tiers)} tiers")
-    minima: list[tuple] = []  # (key, result, start name)
-    tried = []
-    candidates = []  # bang-bang optimal but for Eq. (21): switch pairs may be missing
-    n_ok = [0]  # phase-1 solves that certified (the n of the stopping rule)
-    all_starts: list[Start] = []
 
-    def record(r: StructureResult, name: str) -> None:
-        tried.append(r)
+def _search_equivalents(
+    equivalents: list[Problem], t0: float, method, tol, h_max, starts, progress, start_options
+) -> Solution:
+    """:func:`global_search` on each equivalent problem; the fastest converged solution,
+    with the local minima of all of them."""
+    sols = [
+        global_search(p, method, tol, h_max, starts, progress, **start_options) for p in equivalents
+    ]
+    best = min((s for s in sols if s.converged), key=lambda s: s.tf, default=sols[0])
+    best.local_minima = sorted([m for s in sols for m in s.local_minima], key=lambda m: m["tf"])
+    best.message += "; D = 4 solved as the equivalent fixed-end-point problems"
+    best.seconds = time.perf_counter() - t0
+    return best
+
+
+class _Search:
+    """The state of one :func:`global_search`: the distinct minima, every solve, the
+    phase-2 candidates and the counts of the stopping rule."""
+
+    def __init__(self, problem: Problem, method: str, tol: Tolerances, h_max, progress):
+        self.problem, self.method, self.tol, self.h_max = problem, method, tol, h_max
+        self.progress = progress
+        self.minima: list[tuple] = []  # (key, result, start name)
+        self.tried: list[StructureResult] = []
+        # bang-bang optimal but for Eq. (21): switch pairs may be missing
+        self.candidates: list[tuple] = []
+        self.n_ok = 0  # phase-1 solves that certified (the n of the stopping rule)
+        self.all_starts: list[Start] = []
+        self.options = {"maxiter": PHASE1_MAXITER} if method == "newton" else None
+
+    def say(self, msg: str) -> None:
+        """A progress line on stderr, if asked for."""
+        if self.progress:
+            print(f"[sto search] {msg}", file=sys.stderr, flush=True)
+
+    def starts(self, starts: list[Start] | None, start_options: dict) -> tuple[list, list]:
+        """The cheap first-tier starts and the tiers (module docstring, item 1)."""
+        problem = self.problem
+        if starts is None:
+            say = self.say if self.progress else None
+            items = problem.search_starts(progress=say, **start_options)
+            if items is None:
+                items = structure_starts(problem)
+        else:
+            items = list(starts)
+        first = [s for s in items if isinstance(s, Start)]
+        tiers = [s for s in items if not isinstance(s, Start)]
+        self.say(f"{problem!r}: {len(first)} starts and {len(tiers)} tiers")
+        return first, tiers
+
+    def record(self, r: StructureResult, name: str) -> None:
+        """Count a solve; a certified one is a new minimum or merged with an equal one."""
+        self.tried.append(r)
         if not r.certificate.passed:
             return
         k = _key(r)
+        minima = self.minima
         for i, m in enumerate(minima):
             if _same(k, m[0]):
                 if r.tf < m[1].tf - SAME_TF * m[1].tf:
                     # one minimum (e.g. two approximations of a singular arc): keep the faster
                     minima[i] = (k, r, name)
-                    say(f"{name}: minimum improved to tf = {r.tf:.6f} {r.structure.counts}")
+                    self.say(f"{name}: minimum improved to tf = {r.tf:.6f} {r.structure.counts}")
                 return
         minima.append((k, r, name))
-        say(f"{name}: new minimum tf = {r.tf:.5f} {r.structure.counts}")
+        self.say(f"{name}: new minimum tf = {r.tf:.5f} {r.structure.counts}")
 
-    options = {"maxiter": PHASE1_MAXITER} if method == "newton" else None
+    def saturated(self) -> bool:
+        """The stopping rule (:func:`saturated`) on the phase-1 results so far."""
+        return saturated(self.n_ok, len(self.minima))
 
-    def phase1(s: Start) -> None:
-        all_starts.append(s)
+    def phase1(self, first: list[Start], tiers: list) -> None:
+        """Phase 1 on every start and the tiers, with the stopping rule."""
+        # Phase 1: the cheap starts, then the tiers while more minima may exist.
+        for s in first:
+            self.solve_start(s)
+        for tier in tiers:
+            required = getattr(tier, "required", False)
+            if not required and self.saturated():
+                continue
+            it = iter(tier([m[1] for m in self.minima]))  # lazy: a start costs only when drawn
+            while required or not self.saturated():
+                s = next(it, None)
+                if s is None:
+                    break
+                self.solve_start(s)
+        self.say(
+            f"phase 1: {len(self.all_starts)} starts, {self.n_ok} certified, "
+            f"{len(self.minima)} minima"
+        )
+
+    def solve_start(self, s: Start) -> None:
+        """STO on one start from each of its initial sign patterns, no switch insertion."""
+        problem = self.problem
+        self.all_starts.append(s)
         for sg in s.signs or sign_patterns(problem.system.m):
             st = Structure(sg, tuple(len(v) for v in s.switches), problem.k1)
             z0 = Structure.pack(s.switches, s.free0 or problem.default_free(), s.tf)
@@ -321,80 +378,91 @@ def global_search(
                     problem,
                     st,
                     z0,
-                    method=method,
-                    tol=tol,
-                    h_max=h_max,
+                    method=self.method,
+                    tol=self.tol,
+                    h_max=self.h_max,
                     insert=False,
-                    options=options,
+                    options=self.options,
                 )
             except (np.linalg.LinAlgError, ValueError, FloatingPointError):
                 continue
-            record(r, s.name)
-            n_ok[0] += r.certificate.passed
+            self.record(r, s.name)
+            self.n_ok += r.certificate.passed
             if r.certificate.failed == ["switching"]:
-                candidates.append((r, s.name))
+                self.candidates.append((r, s.name))
 
-    # Phase 1: the cheap starts, then the tiers while more minima may exist.
-    for s in first:
-        phase1(s)
-    for tier in tiers:
-        required = getattr(tier, "required", False)
-        if not required and saturated(n_ok[0], len(minima)):
-            continue
-        it = iter(tier([m[1] for m in minima]))  # lazy: a start costs only when drawn
-        while required or not saturated(n_ok[0], len(minima)):
-            s = next(it, None)
-            if s is None:
+    def phase2(self) -> None:
+        """Phase 2: switch insertion on the chosen candidates."""
+        # Phase 2: the fastest candidates get switch pairs inserted where H_ui has the wrong
+        # sign (this is how the singular arcs of Fig. 7 are approximated).
+        for r, name in self.chosen_candidates():
+            try:
+                r2 = solve_structure(
+                    self.problem,
+                    r.structure,
+                    r.z,
+                    method=self.method,
+                    tol=self.tol,
+                    h_max=self.h_max,
+                    insert=True,
+                )
+            except (np.linalg.LinAlgError, ValueError, FloatingPointError):
+                continue
+            self.record(r2, f"{name} + inserted switches")
+
+    def chosen_candidates(self) -> list:
+        """At most REFINE candidates of distinct tf, the fastest, within REFINE_MARGIN of
+        the best certified tf."""
+        best_tf = min((m[1].tf for m in self.minima), default=np.inf)
+        chosen: list = []
+        for r, name in sorted(self.candidates, key=lambda c: c[0].tf):
+            if len(chosen) == REFINE or r.tf > (1.0 + REFINE_MARGIN) * best_tf:
                 break
-            phase1(s)
-    say(f"phase 1: {len(all_starts)} starts, {n_ok[0]} certified, {len(minima)} minima")
-    # Phase 2: the fastest candidates get switch pairs inserted where H_ui has the wrong
-    # sign (this is how the singular arcs of Fig. 7 are approximated).
-    best_tf = min((m[1].tf for m in minima), default=np.inf)
-    chosen: list = []
-    for r, name in sorted(candidates, key=lambda c: c[0].tf):
-        if len(chosen) == REFINE or r.tf > (1.0 + REFINE_MARGIN) * best_tf:
-            break
-        if all(abs(r.tf - c[0].tf) > SAME_TF * r.tf for c in chosen):
-            chosen.append((r, name))
-    for r, name in chosen:
-        try:
-            r2 = solve_structure(
-                problem, r.structure, r.z, method=method, tol=tol, h_max=h_max, insert=True
+            if all(abs(r.tf - c[0].tf) > SAME_TF * r.tf for c in chosen):
+                chosen.append((r, name))
+        return chosen
+
+    def phase3(self) -> None:
+        """Phase 3: switch pairs inserted in the best minimum's singular-arc candidate."""
+        # Phase 3: where the best minimum has a singular-arc candidate (|H_ui| ~ 0 on a long
+        # interval, excluded from the Eq. (21) check), a switch pair inside it may still
+        # lower tf (Fig. 12: three shoulder switches -> five, 3.567775 -> 3.567549).
+        for _ in range(SINGULAR_REFINE):
+            if not self.minima:
+                break
+            r = min((m[1] for m in self.minima), key=lambda r: r.tf)
+            if not r.certificate.singular_arcs:
+                break
+            tried_here = _singular_pairs(
+                self.problem, r, self.method, self.tol, self.h_max, self.say
             )
-        except (np.linalg.LinAlgError, ValueError, FloatingPointError):
-            continue
-        record(r2, f"{name} + inserted switches")
-    # Phase 3: where the best minimum has a singular-arc candidate (|H_ui| ~ 0 on a long
-    # interval, excluded from the Eq. (21) check), a switch pair inside it may still
-    # lower tf (Fig. 12: three shoulder switches -> five, 3.567775 -> 3.567549).
-    for _ in range(SINGULAR_REFINE):
-        if not minima:
-            break
-        r = min((m[1] for m in minima), key=lambda r: r.tf)
-        if not r.certificate.singular_arcs:
-            break
-        tried_here = _singular_pairs(problem, r, method, tol, h_max, say)
-        better = [r2 for r2 in tried_here if r2.tf < r.tf - SAME_TF * r.tf]
-        if not better:
-            break
-        record(min(better, key=lambda x: x.tf), "switch pair inserted in a singular-arc candidate")
-    if minima:
-        best = min((m[1] for m in minima), key=lambda r: r.tf)
-    else:
-        best = best_result(tried)
-    sol = to_solution(best, time.perf_counter() - t0, tol, h_max)
-    sol.local_minima = [
-        _minimum_record(st, sw, tf, r, name)
-        for (st, sw, tf, _), r, name in sorted(minima, key=lambda m: m[0][2])
-    ]
-    sol.message = (
-        f"global search: {len(all_starts)} starts, {len(tried)} solves, "
-        f"{len(minima)} distinct extremals"
-    )
-    sol.seconds = time.perf_counter() - t0
-    say(f"done in {sol.seconds:.2f} s: tf = {sol.tf:.5f} ({sol.status})")
-    return sol
+            better = [r2 for r2 in tried_here if r2.tf < r.tf - SAME_TF * r.tf]
+            if not better:
+                break
+            self.record(
+                min(better, key=lambda x: x.tf), "switch pair inserted in a singular-arc candidate"
+            )
+
+    def solution(self, t0: float) -> Solution:
+        """The fastest minimum (or the least failed solve) as a :class:`Solution`, with
+        the distinct local minima, fastest first."""
+        minima = self.minima
+        if minima:
+            best = min((m[1] for m in minima), key=lambda r: r.tf)
+        else:
+            best = best_result(self.tried)
+        sol = to_solution(best, time.perf_counter() - t0, self.tol, self.h_max)
+        sol.local_minima = [
+            _minimum_record(st, sw, tf, r, name)
+            for (st, sw, tf, _), r, name in sorted(minima, key=lambda m: m[0][2])
+        ]
+        sol.message = (
+            f"global search: {len(self.all_starts)} starts, {len(self.tried)} solves, "
+            f"{len(minima)} distinct extremals"
+        )
+        sol.seconds = time.perf_counter() - t0
+        self.say(f"done in {sol.seconds:.2f} s: tf = {sol.tf:.5f} ({sol.status})")
+        return sol
 
 
 def _singular_pairs(problem, r: StructureResult, method, tol, h_max, say) -> list:
