@@ -8,6 +8,11 @@
 #   snakemake -j2 atlas --configfile config/atlas.yaml  # the regime atlas (own target)
 #
 # All logic lives in the package; every rule calls the `sto` command line.
+#
+# Scheduling on 2 cores: the chain seed -> case -> sweep -> sweep_link -> sweep_audit ->
+# crosscheck_part is the critical path (the audit and the cross-check need every case and
+# sweep), so its rules carry `priority: 10`; the animations, the figures and the histories
+# fill the cores that the chain leaves free.
 import os
 
 from snakemake.utils import min_version, validate

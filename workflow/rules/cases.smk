@@ -8,6 +8,7 @@ rule seed:
         "logs/seed/{case}.log",
     params:
         flags=lambda w: seed_flags(config["cases"][w.case]),
+    priority: 10  # the critical path (see the Snakefile)
     threads: 1
     resources:
         mem_mb=1000,
@@ -25,6 +26,7 @@ rule case:
         "logs/case/{case}.log",
     params:
         figure=lambda w: config["cases"][w.case]["figure"],
+    priority: 10  # the critical path (see the Snakefile)
     threads: 1
     resources:
         mem_mb=1000,

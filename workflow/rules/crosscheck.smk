@@ -1,11 +1,41 @@
 # Independent cross-check: every case and every K-th sweep point solved again by direct
-# collocation (CasADi + IPOPT, sto.arm.collocation), and the figure comparing it with STO.
+# collocation (CasADi + IPOPT, sto.arm.collocation), in two jobs (cases, sweeps) joined into
+# one table, and the figure comparing it with STO.
 
 
+rule crosscheck_part:
+    input:
+        lambda w: (
+            expand("results/cases/{case}.json", case=CASES)
+            if w.part == "cases"
+            else expand("results/sweeps/{sweep}.json", sweep=SWEEPS)
+        ),
+    output:
+        "results/crosscheck/{part}.parquet",
+    log:
+        "logs/crosscheck/{part}.log",
+    wildcard_constraints:
+        part="cases|sweeps",
+    params:
+        N=config["crosscheck"]["N"],
+        sweep_every=config["crosscheck"]["sweep_every"],
+        config_hash=CONFIG_HASH,
+        flag=lambda w: "--cases" if w.part == "cases" else "--sweeps",
+    priority: 10  # the critical path (see the Snakefile)
+    threads: 1
+    resources:
+        mem_mb=2000,
+        runtime=30,
+    shell:
+        "sto crosscheck {params.flag} {input}"
+        " --sweep-every {params.sweep_every} --N {params.N}"
+        " --config-hash {params.config_hash} --out {output} 2> {log}"
+
+
+# The two parts run as separate jobs (the cases' part needs no sweep), joined here.
 rule crosscheck:
     input:
-        cases=expand("results/cases/{case}.json", case=CASES),
-        sweeps=expand("results/sweeps/{sweep}.json", sweep=SWEEPS),
+        expand("results/crosscheck/{part}.parquet", part=("cases", "sweeps")),
     output:
         report(
             "results/crosscheck.parquet",
@@ -13,19 +43,15 @@ rule crosscheck:
             category="tables",
         ),
     log:
-        "logs/crosscheck.log",
+        "logs/crosscheck/merge.log",
     params:
-        N=config["crosscheck"]["N"],
-        sweep_every=config["crosscheck"]["sweep_every"],
         config_hash=CONFIG_HASH,
     threads: 1
     resources:
-        mem_mb=2000,
-        runtime=30,
+        mem_mb=1000,
+        runtime=5,
     shell:
-        "sto crosscheck --cases {input.cases} --sweeps {input.sweeps}"
-        " --sweep-every {params.sweep_every} --N {params.N}"
-        " --config-hash {params.config_hash} --out {output} 2> {log}"
+        "sto crosscheck --merge {input} --config-hash {params.config_hash} --out {output} 2> {log}"
 
 
 # STO's bang-bang controls of Figs 7 and 9 with the collocation controls overlaid; tf of

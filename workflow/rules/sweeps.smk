@@ -10,6 +10,7 @@ rule sweep:
         "logs/sweep/{sweep}.log",
     params:
         s=lambda w: config["sweeps"][w.sweep],
+    priority: 10  # the critical path (see the Snakefile)
     threads: 1
     resources:
         mem_mb=1000,
@@ -29,6 +30,7 @@ rule sweep_link:
         summary="results/sweep_link.json",
     log:
         "logs/sweep_link.log",
+    priority: 10  # the critical path (see the Snakefile)
     threads: 1
     resources:
         mem_mb=2000,
@@ -50,6 +52,7 @@ rule sweep_audit:
         "logs/sweep_audit/{sweep}.log",
     params:
         audit_N=config["sweep_link"]["audit_N"],
+    priority: 10  # the critical path (see the Snakefile)
     threads: 1
     resources:
         mem_mb=2000,

@@ -225,7 +225,11 @@ def cmd_crosscheck(a) -> int:
         raise InputError("--N", "must be an integer >= 2", a.N)
     if every != int(every):
         raise InputError("--sweep-every", "must be an integer >= 1", a.sweep_every)
-    records = tables.read_records(a.cases)
+    if a.merge:
+        return _merge_crosscheck(a)
+    if not a.cases and not a.sweeps:
+        raise InputError("--cases", "give case records, sweep records (--sweeps) or --merge")
+    records = tables.read_records(a.cases) if a.cases else []
     tables.case_rows(records)  # validated as `sto table` does: bad input stops here
     for path in a.sweeps or []:
         sweep = tables.read_records([path])
@@ -256,6 +260,31 @@ def cmd_crosscheck(a) -> int:
             f"{n_fail} failed) -> {a.out}",
             file=sys.stderr,
         )
+    return 0
+
+
+def _merge_crosscheck(a) -> int:
+    """``sto crosscheck --merge``: cross-check tables joined, rows in the given order; the
+    parts must agree on N and sweep_every; their skipped records are joined."""
+    import pyarrow.parquet as pq
+
+    from sto.io import tables
+
+    rows, extra = [], {}
+    for path in a.merge:
+        tables.read_table(path, tables.CROSSCHECK_SCHEMA)  # readable, the right columns
+        t = pq.read_table(path)
+        meta = {k.decode(): v.decode() for k, v in (t.schema.metadata or {}).items()}
+        for key in ("N", "sweep_every", "mesh_error_method", "flag_tol"):
+            if key in extra and meta.get(key) != extra[key]:
+                raise InputError("--merge", f"parts differ in {key}", path)
+            extra[key] = meta.get(key)
+        skipped = meta.get("skipped", "")
+        extra["skipped"] = "; ".join(x for x in (extra.get("skipped", ""), skipped) if x)
+        rows += t.to_pylist()
+    tables.write_table(tables.crosscheck_table(rows, a.config_hash, extra), a.out)
+    if not a.quiet:
+        print(f"sto crosscheck: {len(rows)} rows merged -> {a.out}", file=sys.stderr)
     return 0
 
 
@@ -460,8 +489,15 @@ def _add_crosscheck(sub, fmt) -> None:
         "results/sweeps/*.json --sweep-every 5 --N 200 --out results/crosscheck.parquet",
         formatter_class=fmt,
     )
-    p.add_argument("--cases", nargs="+", required=True, metavar="JSON", help="`sto case` records")
+    p.add_argument("--cases", nargs="*", default=[], metavar="JSON", help="`sto case` records")
     p.add_argument("--sweeps", nargs="*", default=[], metavar="JSON", help="`sto sweep` records")
+    p.add_argument(
+        "--merge",
+        nargs="+",
+        metavar="PARQUET",
+        help="instead of solving: join cross-check tables (e.g. a cases part and a sweeps "
+        "part run as two jobs) into one, rows in the given order",
+    )
     p.add_argument(
         "--sweep-every",
         default=str(DEFAULT_SWEEP_EVERY),
@@ -536,7 +572,8 @@ def _add_report(sub, fmt) -> None:
 
 def _add_animate(sub, fmt) -> None:
     """The ``sto animate`` parser."""
-    from sto.paper.animations import DEFAULT_FPS, DEFAULT_FRAMES
+    from sto.paper.catalog import ANIMATION_FPS as DEFAULT_FPS
+    from sto.paper.catalog import ANIMATION_FRAMES as DEFAULT_FRAMES
 
     p = sub.add_parser(
         "animate",

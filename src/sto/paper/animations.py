@@ -22,11 +22,12 @@ from matplotlib.animation import FuncAnimation, PillowWriter  # noqa: E402
 
 from sto.arm.draw import CONTROL_COLORS  # noqa: E402
 from sto.arm.model import tip_position  # noqa: E402
+from sto.paper.catalog import ANIMATION_FPS, ANIMATION_FRAMES  # noqa: E402
 
 __all__ = ["case_animation", "case_gif", "save_gif", "DEFAULT_FRAMES", "DEFAULT_FPS"]
 
-DEFAULT_FRAMES = 40  # frames over [0, tf]
-DEFAULT_FPS = 10  # frames per second of the GIF: a maneuver of 2-4 time units in 4 s
+DEFAULT_FRAMES = ANIMATION_FRAMES  # frames over [0, tf]
+DEFAULT_FPS = ANIMATION_FPS  # frames per second of the GIF
 _REACH = 2.15  # axis half-width of the arm panel, link lengths (the arm reaches 2)
 
 

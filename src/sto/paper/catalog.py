@@ -6,7 +6,22 @@ from dataclasses import dataclass
 
 from sto.errors import InputError
 
-__all__ = ["Figure", "FIGURES", "FIGURE_NAMES", "CROSSCHECK_FIGURE", "BEST_FOUND", "case_id"]
+__all__ = [
+    "Figure",
+    "FIGURES",
+    "FIGURE_NAMES",
+    "CROSSCHECK_FIGURE",
+    "BEST_FOUND",
+    "ANIMATION_FRAMES",
+    "ANIMATION_FPS",
+    "case_id",
+]
+
+#: the animations of the printed cases (:mod:`sto.paper.animations`): frames over [0, tf]
+#: and frames per second (a maneuver of 2-4 time units in 4 s). Here, not there, so that
+#: the CLI's parsers do not import matplotlib for their defaults.
+ANIMATION_FRAMES = 40
+ANIMATION_FPS = 10
 
 
 @dataclass(frozen=True)
