@@ -449,6 +449,14 @@ def _regime_sketch(ax, row: Mapping) -> None:
             color=color,
             lw=1.3,
         )
+    if _present(row.get("singular_u")) and row.get("singular_control") in ("u_s", "u_e"):
+        # issue 11: the singular form beside the bang-bang approximation (black: the
+        # control of the direct fallback on the arc, bang-bang outside)
+        i = 0 if row["singular_control"] == "u_s" else 1
+        bound = float(row["us_max"] if i == 0 else row["ue_max"])
+        t_grid = np.asarray(row["singular_t"], float) / float(row["tf_singular"])
+        u = np.asarray(row["singular_u"], float) / bound
+        ax.stairs((0.6, -0.6)[i] + 0.4 * u, t_grid, baseline=None, color="k", lw=0.8)
     ax.set_xlim(0, 1)
     ax.set_ylim(-1.15, 1.15)
     ax.set_xticks([0, 0.5, 1], ["0", "", "$t_f$"], fontsize=6)
@@ -490,8 +498,10 @@ def fig04(sweeps: pd.DataFrame, cases: pd.DataFrame):
         for spine in ins.spines.values():
             spine.set_edgecolor(REGIME_COLORS[reg])
             spine.set_linewidth(1.6)
+        resolved = _present(rep.get("singular_u"))
         ins.set_title(
-            f"{REGIME_LABELS[reg]}, D/L = {rep['D']:.1f}",
+            f"{REGIME_LABELS[reg]}, D/L = {rep['D']:.1f}"
+            + (" (black: arc resolved)" if resolved else ""),
             fontsize=7,
             pad=2,
             color=REGIME_COLORS[reg],
