@@ -1,6 +1,10 @@
 # Independent cross-check: every case and every K-th sweep point solved again by direct
-# collocation (CasADi + IPOPT, sto.arm.collocation), in two jobs (cases, sweeps) joined into
-# one table, and the figure comparing it with STO.
+# collocation (CasADi + IPOPT, sto.arm.collocation), in one job for the cases and one per
+# sweep set (each starts when its own set is audited), joined into one table, and the
+# figure comparing it with STO.
+
+
+CROSSCHECK_PARTS = ["cases", *SWEEPS]  # one job for the cases, one per sweep set
 
 
 rule crosscheck_part:
@@ -8,14 +12,14 @@ rule crosscheck_part:
         lambda w: (
             expand("results/cases/{case}.json", case=CASES)
             if w.part == "cases"
-            else expand("results/sweeps/{sweep}.json", sweep=SWEEPS)
+            else f"results/sweeps/{w.part}.json"
         ),
     output:
         "results/crosscheck/{part}.parquet",
     log:
         "logs/crosscheck/{part}.log",
     wildcard_constraints:
-        part="cases|sweeps",
+        part="|".join(CROSSCHECK_PARTS),
     params:
         N=config["crosscheck"]["N"],
         sweep_every=config["crosscheck"]["sweep_every"],
@@ -32,10 +36,10 @@ rule crosscheck_part:
         " --config-hash {params.config_hash} --out {output} 2> {log}"
 
 
-# The two parts run as separate jobs (the cases' part needs no sweep), joined here.
+# The parts, joined in the order cases, then the sweep sets (sorted): the table of one job.
 rule crosscheck:
     input:
-        expand("results/crosscheck/{part}.parquet", part=("cases", "sweeps")),
+        expand("results/crosscheck/{part}.parquet", part=CROSSCHECK_PARTS),
     output:
         report(
             "results/crosscheck.parquet",
