@@ -85,7 +85,7 @@ BAD = [
     (["--distance", "4.5"], "D"),
     (["--distance", "abc"], "D"),
     (["--distance", "nan"], "D"),
-    (["--mu", "0"], "mu"),
+    (["--mu", "101"], "mu"),
     (["--mu", "-2"], "mu"),
     (["--us-max", "0"], "us_max"),
     (["--ue-max", "-1"], "ue_max"),

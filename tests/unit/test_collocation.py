@@ -207,7 +207,7 @@ def test_bad_distance(D):
 @pytest.mark.parametrize(
     ("kw", "field"),
     [
-        ({"mu": 0.0}, "mu"),
+        ({"mu": -0.1}, "mu"),
         ({"us_max": -1.0}, "us_max"),
         ({"N": 1}, "N"),
         ({"substeps": 0}, "substeps"),

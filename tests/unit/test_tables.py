@@ -199,7 +199,7 @@ def test_duplicate_and_missing_figure_are_input_errors():
         ({"D": -1.0}, "D"),
         ({"D": 4.5}, "D"),
         ({"mu": 1e300}, "mu"),
-        ({"mu": 0.0}, "mu"),
+        ({"mu": -0.5}, "mu"),
         ({"us_max": 1e6}, "us_max"),
         ({"ue_max": -1.0}, "ue_max"),
         ({"tf": 1e300}, "tf"),
@@ -356,7 +356,7 @@ def test_problem_from_record_fixed_endpoints_and_errors():
     with pytest.raises(InputError, match="problem"):
         tables.problem_from_record(record(problem="unstated"))
     with pytest.raises(InputError, match="mu"):
-        tables.problem_from_record(record(mu=0.0))
+        tables.problem_from_record(record(mu=-1.0))
 
 
 def test_strict_local_minimum_needs_the_ssc_in_its_certificate():
@@ -365,3 +365,10 @@ def test_strict_local_minimum_needs_the_ssc_in_its_certificate():
     cert = dict(record()["certificate"], ssc="fails")
     with pytest.raises(InputError, match="status"):
         tables.validate_record(record(certificate=cert))
+
+
+def test_a_record_without_tip_mass_is_valid():
+    """mu = 0 (no tip mass) is the first row of the payload atlas (issue 10: mu in
+    [0, 3]); the records of that row pass the re-validation of `sto atlas merge`."""
+    p = tables.problem_from_record(record(mu=0.0))
+    assert p.arm.mu == 0.0

@@ -674,7 +674,7 @@ def _warm_from(result: CollocationResult) -> dict[str, Any]:
 
 def _check_common(mu: float, us_max: float, ue_max: float, N: int, substeps: int) -> None:
     """Validate the common inputs (:class:`sto.errors.InputError`, a ValueError)."""
-    check_number("mu", mu, lo=0.0, lo_open=True)
+    check_number("mu", mu, lo=0.0)  # mu = 0: no tip mass (the atlas's first row)
     check_number("us_max", us_max, lo=0.0, lo_open=True)
     check_number("ue_max", ue_max, lo=0.0, lo_open=True)
     if isinstance(N, bool) or int(N) != N or N < 2:
@@ -725,7 +725,7 @@ def solve_given_distance(
     Raises
     ------
     sto.errors.InputError
-        (a ValueError) for D outside (0, 4], non-positive mu or bounds, bad N.
+        (a ValueError) for D outside (0, 4], negative mu, non-positive bounds, bad N.
     """
     D = check_number("D", D, lo=0.0, hi=D_MAX, lo_open=True)
     _check_common(mu, us_max, ue_max, N, substeps)

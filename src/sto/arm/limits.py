@@ -36,7 +36,8 @@ ANGLE_MAX_DEG = 720.0  # |joint angle| of a fixed end point, degrees
 
 
 def check_mu(field: str, value) -> float:
-    """``value`` as mu = M/m in (0, :data:`MU_MAX`], or :class:`~sto.errors.InputError`.
+    """``value`` as mu = M/m in [0, :data:`MU_MAX`] (0: no tip mass, the atlas's first
+    row; the arm of Eqs 1-2 has link masses), or :class:`~sto.errors.InputError`.
 
     Parameters
     ----------
@@ -49,7 +50,7 @@ def check_mu(field: str, value) -> float:
     -------
     float
     """
-    return check_number(field, value, lo=0.0, hi=MU_MAX, lo_open=True)
+    return check_number(field, value, lo=0.0, hi=MU_MAX)
 
 
 def check_bound(field: str, value) -> float:

@@ -79,7 +79,7 @@ def _add_problem_args(s) -> None:
     g.add_argument("--theta-e0-deg", default="0", metavar="DEG", help="elbow angle at t0")
     g.add_argument("--theta-s-f-deg", metavar="DEG", help="shoulder angle at tf")
     g.add_argument("--theta-e-f-deg", metavar="DEG", help="elbow angle at tf")
-    g.add_argument("--mu", default="1", help="tip mass / link mass, 0 < mu <= 100 (default 1)")
+    g.add_argument("--mu", default="1", help="tip mass / link mass, 0 <= mu <= 100 (default 1)")
     g.add_argument("--us-max", default="1", help="shoulder torque bound, 0.001 to 100 (default 1)")
     g.add_argument("--ue-max", default="1", help="elbow torque bound, 0.001 to 100 (default 1)")
 
