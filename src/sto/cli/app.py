@@ -19,7 +19,7 @@ from sto.cli.pipeline import HANDLERS as PIPELINE_HANDLERS
 from sto.cli.pipeline import add_parsers as add_pipeline_parsers
 from sto.core.status import is_extremal
 from sto.errors import InputError, check_number
-from sto.io.records import write_json
+from sto.io.records import read_json, write_json
 
 EXIT_INPUT = 2
 EXIT_NOT_CONVERGED = 3
@@ -469,16 +469,8 @@ def cmd_sweep(a) -> int:
     return 0
 
 
-def _load_json(field: str, path: str):
-    try:
-        with open(path) as fh:
-            return json.load(fh)
-    except (OSError, ValueError) as err:
-        raise InputError(field, f"cannot read a JSON file ({err})", path) from None
-
-
 def _load_sweep(field: str, path: str) -> list:
-    recs = _load_json(field, path)
+    recs = read_json(field, path)
     if not isinstance(recs, list) or not recs:
         raise InputError(field, "must be a non-empty JSON list of sweep records", path)
     return recs
@@ -491,7 +483,7 @@ def cmd_sweep_link(a) -> int:
         raise InputError("out", f"needs one file per --in ({len(a.inputs)})", len(a.out))
     N = int(check_number("audit_N", a.audit_N, lo=0, hi=2000))
     sets = {path: _load_sweep("in", path) for path in a.inputs}
-    cases = [_load_json("cases", path) for path in a.cases]
+    cases = [read_json("cases", path) for path in a.cases]
     say = None if a.quiet else stderr_progress()
     if a.link_only:
         linked, summary = link_sets(sets, cases, progress=say)

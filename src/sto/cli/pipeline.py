@@ -34,7 +34,6 @@ Every command re-validates what it reads (:func:`sto.io.tables.validate_record`,
 from __future__ import annotations
 
 import argparse
-import json
 import sys
 from collections.abc import Callable, Iterator, Mapping
 from pathlib import Path
@@ -273,15 +272,14 @@ def _merge_crosscheck(a) -> int:
     rows, extra = [], {}
     for path in a.merge:
         tables.read_table(path, tables.CROSSCHECK_SCHEMA)  # readable, the right columns
-        t = pq.read_table(path)
-        meta = {k.decode(): v.decode() for k, v in (t.schema.metadata or {}).items()}
+        meta = tables.table_metadata(path)
         for key in ("N", "sweep_every", "mesh_error_method", "flag_tol"):
             if key in extra and meta.get(key) != extra[key]:
                 raise InputError("--merge", f"parts differ in {key}", path)
             extra[key] = meta.get(key)
         skipped = meta.get("skipped", "")
         extra["skipped"] = "; ".join(x for x in (extra.get("skipped", ""), skipped) if x)
-        rows += t.to_pylist()
+        rows += pq.read_table(path).to_pylist()
     tables.write_table(tables.crosscheck_table(rows, a.config_hash, extra), a.out)
     if not a.quiet:
         print(f"sto crosscheck: {len(rows)} rows merged -> {a.out}", file=sys.stderr)
@@ -402,14 +400,12 @@ def cmd_report(a) -> int:
     )
     if getattr(a, "sweep_link", None):
         from sto.arm.sweep import merge_summaries
+        from sto.io.records import read_json
         from sto.paper.report import sweep_link_section
 
         parts = []
         for path in a.sweep_link:
-            try:
-                parts.append(json.loads(Path(path).read_text()))
-            except (OSError, ValueError) as err:
-                raise InputError("--sweep-link", f"cannot read a JSON file ({err})", path) from None
+            parts.append(read_json("--sweep-link", path))
             if not isinstance(parts[-1], dict):
                 raise InputError("--sweep-link", "must be a JSON object (a summary)", path)
         summary = merge_summaries(parts)

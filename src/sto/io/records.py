@@ -12,7 +12,9 @@ import os
 import tempfile
 from pathlib import Path
 
-__all__ = ["WALL_TIME_KEYS", "without_wall_times", "write_json"]
+from sto.errors import InputError
+
+__all__ = ["WALL_TIME_KEYS", "read_json", "without_wall_times", "write_json"]
 
 WALL_TIME_KEYS = frozenset({"seconds", "row_seconds"})  # in the job logs, not the results
 
@@ -54,3 +56,13 @@ def write_json(path: str, obj) -> None:
     with os.fdopen(fd, "w") as fh:
         json.dump(without_wall_times(obj), fh, indent=1, default=float)
     os.replace(tmp, p)
+
+
+def read_json(field: str, path: str):
+    """The JSON content of ``path``; :class:`~sto.errors.InputError` naming ``field`` and
+    the file if it cannot be read or is not JSON."""
+    try:
+        with open(path) as fh:
+            return json.load(fh)
+    except (OSError, ValueError) as err:
+        raise InputError(field, f"cannot read a JSON file ({err})", path) from None

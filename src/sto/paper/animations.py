@@ -2,10 +2,10 @@
 
 :func:`case_animation` builds one :class:`matplotlib.animation.FuncAnimation` from a row of
 the cases table and the case's time history (:data:`sto.io.tables.HISTORY_SCHEMA`), so
-re-animating re-runs no optimisation; :func:`save_gif` writes it through matplotlib's
-Pillow writer, :func:`case_gif` (what ``sto animate`` uses) writes the same frames with one
-draw each (Pillow ships with matplotlib). A GIF holds no date or software entry, so the
-same inputs give the same bytes.
+re-animating re-runs no optimisation; :func:`case_gif` (what ``sto animate`` uses) writes
+the same frames as a GIF through matplotlib's Pillow writer (Pillow ships with
+matplotlib), one draw each. A GIF holds no date or software entry, so the same inputs
+give the same bytes.
 """
 
 from __future__ import annotations
@@ -24,7 +24,7 @@ from sto.arm.draw import CONTROL_COLORS  # noqa: E402
 from sto.arm.model import tip_position  # noqa: E402
 from sto.paper.catalog import ANIMATION_FPS, ANIMATION_FRAMES  # noqa: E402
 
-__all__ = ["case_animation", "case_gif", "save_gif", "DEFAULT_FRAMES", "DEFAULT_FPS"]
+__all__ = ["case_animation", "case_gif", "DEFAULT_FRAMES", "DEFAULT_FPS"]
 
 DEFAULT_FRAMES = ANIMATION_FRAMES  # frames over [0, tf]
 DEFAULT_FPS = ANIMATION_FPS  # frames per second of the GIF
@@ -119,23 +119,6 @@ def case_animation(row: Mapping, history: pd.DataFrame, frames: int = DEFAULT_FR
     """
     fig, update, n = _animated_figure(row, history, frames)
     return FuncAnimation(fig, update, frames=n, blit=False)
-
-
-def save_gif(anim, path, fps: int = DEFAULT_FPS, dpi: float = 60) -> None:
-    """Write an animation as a GIF through matplotlib's Pillow writer.
-
-    Parameters
-    ----------
-    anim : matplotlib.animation.FuncAnimation
-        From :func:`case_animation`.
-    path : str or pathlib.Path
-        Output file (.gif).
-    fps : int
-        Frames per second.
-    dpi : float
-        Resolution of the frames, dots per inch.
-    """
-    anim.save(str(path), writer=PillowWriter(fps=int(fps)), dpi=dpi)
 
 
 def case_gif(
