@@ -9,7 +9,9 @@ The search "reaches" the collocation minimum when tf_sto <= tf_colloc + mesh err
 1e-3 (a collocation tf is an upper bound of its minimum up to the O(1/N) control
 parametrisation error, estimated by |tf_N - tf_2N|).
 
-    python benchmarks/bench_random.py [--points 12] [--N 100]
+    python benchmarks/bench_random.py [--points 12] [--skip 0] [--N 100]
+
+``--skip K``: start at the K-th draw of the sample (the first K points already checked).
 """
 
 from __future__ import annotations
@@ -71,11 +73,12 @@ def check_point(mu, us, ue, D, N=100) -> dict:
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--points", type=int, default=12)
+    ap.add_argument("--skip", type=int, default=0, help="start at this draw of the sample")
     ap.add_argument("--N", type=int, default=100)
     a = ap.parse_args()
     print(
         f"# {platform.node()} {platform.machine()}, python {platform.python_version()}, "
-        f"{time.strftime('%Y-%m-%d')}, seed {SEED}"
+        f"{time.strftime('%Y-%m-%d')}, seed {SEED}, draws {a.skip}..{a.skip + a.points - 1}"
     )
     print(
         "| mu | us_max | D | tf STO (no guess) | switches | tf colloc | mesh err | reached | "
@@ -83,7 +86,7 @@ def main() -> None:
     )
     print("|---|---|---|---|---|---|---|---|---|---|")
     n_ok = 0
-    for mu, us, ue, D in sample(a.points):
+    for mu, us, ue, D in sample(a.skip + a.points)[a.skip :]:
         r = check_point(mu, us, ue, D, a.N)
         n_ok += r["reached"]
         print(

@@ -179,3 +179,18 @@ def test_no_guess_search_finds_the_mu2_short_elbow_arc_minimum():
     assert sol.status == "strict local minimum"
     assert sol.tf == pytest.approx(3.529216, abs=2e-6)
     assert (len(sol.ts), len(sol.te)) == (1, 2)
+
+
+@pytest.mark.slow
+def test_no_guess_search_finds_a_narrow_end_pulse_minimum():
+    """mu = 2.412, us_max = 1.04, D = 2.467 (a point of the random check of
+    benchmarks/bench_random.py that the search missed): the broad collocation multistart
+    (N = 100) finds 3.987962; the search stopped at 4.036919. Its (1, 2) candidate fails
+    Eq. (21) on the last 20% of tf, a run the switch insertion skipped because it reaches
+    tf; a pulse on the run's middle half leads to a strict local minimum with a shoulder
+    pulse of 0.5% of tf near 0.97 tf. Reached: at or below the collocation value."""
+    sol = sto.solve(sto.GivenDistance(sto.TwoLinkArm(mu=2.412, us_max=1.04), 2.467))
+    assert sol.status == "strict local minimum"
+    assert sol.tf <= 3.987962
+    assert (len(sol.ts), len(sol.te)) == (3, 2)
+    assert sol.ts[2] - sol.ts[1] < 0.01 * sol.tf  # the narrow shoulder pulse

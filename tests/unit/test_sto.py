@@ -9,7 +9,7 @@ import pytest
 
 import sto
 from sto.arm.problems import GivenDistance
-from sto.core.optimize import gradient_method, newton_method, prune
+from sto.core.optimize import gradient_method, insert_pairs, newton_method, prune
 from sto.core.pontryagin import certify, costates, multipliers
 from sto.core.simulate import Structure, evaluate, grid_count
 from sto.examples.double_integrator import RestToRest
@@ -142,6 +142,30 @@ def test_missing_switch_pair_is_inserted():
     assert sol.tf == pytest.approx(2.91389, abs=1e-4)
 
 
+@pytest.mark.parametrize(
+    ("bad", "pulse"),
+    [
+        ((2.0, 3.0), (2.0, 3.0)),  # an interior run of Eq. (21) violation: the pulse itself
+        ((6.0, 10.0), (7.0, 9.0)),  # a run reaching tf: its middle half
+        ((0.0, 0.8), (0.2, 0.6)),  # ... or t = 0
+    ],
+)
+def test_insert_pairs_places_the_pulse_inside_the_violation(bad, pulse):
+    """One control, one switch at t = 5 of tf = 10, u = -1 then +1; H_u has the wrong
+    sign (sign(u) H_u > 0) on ``bad``: a pair is inserted, at ``pulse``."""
+    st = Structure((-1,), (1,), 0)
+    z = np.array([5.0, 10.0])
+    t = np.linspace(0.0, 10.0, 1001)
+    u = np.where(t < 5.0, -1.0, 1.0)
+    hu = -np.sign(u)  # the minimum principle's sign everywhere ...
+    inside = (t >= bad[0]) & (t <= bad[1])
+    hu[inside] *= -1.0  # ... but on the violation run
+    hist = {"t": t, "H_u": hu[:, None], "u": u[:, None]}
+    st2, z2, added = insert_pairs(st, z, hist, 1e-3)
+    assert added == 1 and st2.counts == (3,)
+    assert sorted(set(np.round(z2[:3], 6)) - {5.0}) == pytest.approx(pulse, abs=1e-9)
+
+
 def test_one_switch_local_minimum_at_d15_is_certified():
     """D = 1.5 with Fig. 5's structure is a genuine (certified) local minimum, slower than
     the two-shoulder-switch optimum of Fig. 6 (2.2371): a reason for the global search."""
@@ -157,10 +181,15 @@ def test_stationary_point_violating_the_minimum_principle_is_not_certified():
     the elbow control has the sign that maximises H all along (Eq. 18 violated)."""
     problem = GivenDistance(sto.TwoLinkArm(1.0, 0.5), 3.8)
     g = sto.Guess(ts=[1.59], te=[1.57], tf=3.18, theta_e0=0.03, us0=-1, ue0=1)
-    sol = sto.solve(problem, g)
+    sol = sto.solve(problem, g, insert=False)
     assert sol.status == "not converged: switching"
     assert sol.certificate.switching_violation > 0.5
     assert sol.certificate.terminal_residual < 1e-10
+    # With switch insertion (the default) the violation, which reaches both ends, gets a
+    # pulse on its middle half and the solve goes on to the minimum of the sweep there.
+    sol = sto.solve(problem, g)
+    assert sol.status == "strict local minimum"
+    assert sol.tf < 3.2343 and (len(sol.ts), len(sol.te)) == (1, 3)
 
 
 def test_certificate_rejects_a_non_optimal_point():

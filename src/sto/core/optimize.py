@@ -57,6 +57,7 @@ __all__ = [
 METHODS = ("newton", "slsqp", "gradient")
 DEFAULT_METHOD = "newton"  # Newton-KKT, SLSQP fallback: fastest on every printed case
 MERGE_TOL = 1e-6  # switches closer than this (time units) coalesce
+POLISH_PSI = 1e-6  # newton_with_fallback polishes an unconverged SLSQP end point this feasible
 MAX_ROUNDS = 25  # rounds of solve -> remove/insert switches -> solve
 STALL_ITERATIONS = 100  # gradient method: give up when |Psi| has not halved for this long
 NEWTON_CURVATURE = 1e-6  # Newton-KKT: smallest |reduced curvature| kept, relative to max
@@ -517,8 +518,13 @@ def insert_pairs(
     For each control, the longest run of nodes with sign(u_i) H_ui > tol max|H_ui| that
     lies inside one of its arcs, and lasts at least ``min_length`` tf, becomes a pulse of
     the opposite sign (one pair per control and round: the solve that follows moves it).
-    Shorter runs are left to the certificate: in a singular region they would only add
-    ever narrower pulses. Returns (structure, z, number of pairs inserted).
+    An interior run becomes the pulse itself. A run that reaches t = 0 or t = tf becomes
+    a pulse on its middle half: a pulse reaching the end would change the initial or
+    final sign, a different structure, and the optimal pulse can be much narrower than
+    the run (mu = 2.412, us_max = 1.04, D = 2.467: Eq. (21) fails on the last 20% of tf,
+    the minimum has a shoulder pulse of 0.5% of tf at 0.97 tf). Shorter runs are left
+    to the certificate: in a singular region they would only add ever narrower pulses.
+    Returns (structure, z, number of pairs inserted).
     """
     switches, p0, tf = structure.split(z)
     T, Hu, U = history["t"], history["H_u"], history["u"]
@@ -532,16 +538,16 @@ def insert_pairs(
         for i0, i1 in runs(bad):
             ta, tb = T[i0], T[i1]
             inside = not any(ta - 1e-9 <= t <= tb + 1e-9 for t in s)
-            if (
-                inside
-                and tb - ta >= min_length * tf
-                and ta > MERGE_TOL
-                and tb < tf - MERGE_TOL
-                and (best is None or tb - ta > best[1] - best[0])
-            ):
-                best = (ta, tb)
+            if not inside or tb - ta < min_length * tf:
+                continue
+            if ta <= MERGE_TOL or tb >= tf - MERGE_TOL:  # the run reaches an end
+                pulse = (ta + 0.25 * (tb - ta), tb - 0.25 * (tb - ta))
+            else:
+                pulse = (ta, tb)
+            if best is None or tb - ta > best[2]:
+                best = (*pulse, tb - ta)
         if best is not None:
-            s += list(best)
+            s += list(best[:2])
             added += 1
         new.append(sorted(s))
     st = Structure(structure.signs0, tuple(len(s) for s in new), structure.k1)
@@ -607,21 +613,44 @@ def solve_structure(
 
 
 def newton_with_fallback(
-    problem: Problem, structure: Structure, z0: np.ndarray, n_grid: int, **options
+    problem: Problem,
+    structure: Structure,
+    z0: np.ndarray,
+    n_grid: int,
+    maxiter: int | None = None,
+    polish: bool = True,
 ) -> StepResult:
     """:func:`newton_kkt_method`; where it does not converge, SLSQP
-    (:func:`newton_method`) from the same start, so it fails only where SLSQP fails."""
+    (:func:`newton_method`, at most ``maxiter`` iterations, default its own) from the same
+    start, so it fails only where SLSQP fails; where SLSQP stops unconverged and
+    ``polish``, Newton-KKT once more from where SLSQP stopped."""
     restored = restore(problem, structure, z0, n_grid)  # both methods start from it
     try:
-        r = newton_kkt_method(problem, structure, z0, n_grid, restored=restored, **options)
+        r = newton_kkt_method(problem, structure, z0, n_grid, restored=restored)
     except NotImplementedError as exc:  # no symbolic model: no exact Hessian
         r = StepResult(np.array(z0, float), 0, 0, f"no second derivatives ({exc})")
     if r.message == "converged":
         return r
-    r2 = newton_method(problem, structure, z0, n_grid, restored=restored)
+    kw = {} if maxiter is None else {"maxiter": maxiter}
+    r2 = newton_method(problem, structure, z0, n_grid, restored=restored, **kw)
     r2.iterations += r.iterations
     r2.evaluations += r.evaluations
     r2.note = f"Newton-KKT: {r.message}; SLSQP fallback"
+    if (
+        r2.message != "converged"
+        and polish
+        and not r.message.startswith("no second")
+        and np.max(np.abs(evaluate(problem, structure, r2.z, n_grid, jacobian=False).psi))
+        < POLISH_PSI
+    ):
+        # SLSQP stopped on Psi = 0 but unconverged, often beside the minimum after a long
+        # path (a pulse narrowing from 10% to 0.5% of tf): Newton-KKT from there, once
+        r3 = newton_kkt_method(problem, structure, r2.z, n_grid)
+        if r3.message == "converged":
+            r3.iterations += r2.iterations
+            r3.evaluations += r2.evaluations
+            r3.note = f"{r2.note}: {r2.message}; Newton-KKT polish"
+            return r3
     return r2
 
 
