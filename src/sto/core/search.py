@@ -84,8 +84,11 @@ class Start:
 MAX_ENUM_SWITCHES = 3  # structure_starts: switches per control, at most
 ENUM_TF_SCALES = (1.0,)  # ... tried at these multiples of the time scale
 SPREADS = ("even", "cosine")  # ... and these placements of the switches (see spread_fractions)
-PHASE1_MAXITER = 80  # SLSQP iterations of a phase-1 solve: the certified solves of the
-# enumeration take 15-60 from evenly spread switches, the ones that run to 150 fail
+PHASE1_MAXITER = 50  # SLSQP iterations of a phase-1 fallback (Newton-KKT keeps its own 30):
+# most failing fallbacks ran to the default 150 (mu = 2, D = 3.8: 47 of 83 failed, 85% of
+# the SLSQP time); one that stops beside a minimum is polished by Newton-KKT
+# (:func:`sto.core.optimize.newton_with_fallback`), so the cap loses none of the 120
+# sweep points' minima (benchmarks/RESULTS.md)
 
 
 def spread_fractions(c: int, spread: str) -> tuple[float, ...]:

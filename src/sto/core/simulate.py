@@ -94,29 +94,23 @@ class Schedule:
 
 def schedule(structure: Structure, z: np.ndarray) -> Schedule:
     """The arcs of constant control of ``structure`` at the unknowns ``z`` (nz,)."""
-    switches, _, tf = structure.split(z)
-    ev_t, ev_i, ev_z = [], [], []
-    iz = 0
-    for i, s in enumerate(switches):
-        for t in s:
-            ev_t.append(min(max(float(t), 0.0), tf))
-            ev_i.append(i)
-            ev_z.append(iz)
-            iz += 1
-    order = np.lexsort((np.array(ev_i, dtype=int), np.array(ev_t))) if ev_t else np.array([], int)
-    ev_t = np.asarray(ev_t, float)[order]
-    ev_i = np.asarray(ev_i, int)[order]
-    ev_z = np.asarray(ev_z, int)[order]
-    K = len(ev_t) + 1
-    signs = np.empty((K, len(switches)))
-    cur = np.array(structure.signs0, float)
-    signs[0] = cur
-    for k, i in enumerate(ev_i):
-        cur = cur.copy()
-        cur[i] = -cur[i]
-        signs[k + 1] = cur
-    times = np.concatenate([[0.0], ev_t, [tf]])
-    return Schedule(times, signs, ev_i, ev_z)
+    nsw = structure.n_switch
+    tf = float(z[-1])
+    m = len(structure.counts)
+    ev_c = _event_controls(structure.counts)  # the control of each switch, in z order
+    ev_t = np.clip(np.asarray(z[:nsw], float), 0.0, tf)
+    order = np.lexsort((ev_c, ev_t))  # by time; simultaneous switches by control
+    ev_t, ev_i = ev_t[order], ev_c[order]
+    flips = np.ones((nsw + 1, m))
+    flips[np.arange(1, nsw + 1), ev_i] = -1.0
+    signs = np.cumprod(flips, axis=0) * np.asarray(structure.signs0, float)
+    times = np.concatenate(([0.0], ev_t, [tf]))
+    return Schedule(times, signs, ev_i, order)
+
+
+def _event_controls(counts: tuple[int, ...]) -> np.ndarray:
+    """0..0 1..1 ...: the control index of each switch time of z."""
+    return np.repeat(np.arange(len(counts)), counts)
 
 
 @dataclass
@@ -168,12 +162,12 @@ def evaluate(
         return Evaluation(z, psi, None, X, sched, p0, {"n_grid": n_grid})
     n, K = system.n, len(sched.taus)
     dxf = np.zeros((n, structure.nz))
+    # Eqs (26)-(27): delaying the switch at t_k keeps u^- on [t_k, t_k + dt].
+    dF = system.rhs_many(X[1:K], U[: K - 1]) - system.rhs_many(X[1:K], U[1:K])
     P = np.eye(n)
     for k in range(K - 1, 0, -1):
         P = P @ PHI[k]  # Phi(tf, t_k)
-        # Eqs (26)-(27): delaying the switch at t_k keeps u^- on [t_k, t_k + dt].
-        dfk = system.rhs(X[k], U[k - 1]) - system.rhs(X[k], U[k])
-        dxf[:, sched.event_z[k - 1]] = P @ dfk
+        dxf[:, sched.event_z[k - 1]] = P @ dF[k - 1]
     P = P @ PHI[0]  # Phi(tf, t0)
     nsw = structure.n_switch
     dxf[:, nsw : nsw + structure.k1] = P @ dx0
