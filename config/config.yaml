@@ -51,6 +51,7 @@ figures:
 
 sweep_link:  # continuation across the sweep sets and the cases; collocation audit of every point
   audit_N: 40
+  compiled: true  # the audit's IPOPT solver compiled once by CasADi's JIT (needs gcc)
 
 crosscheck:  # every case and every 5th sweep point by direct collocation (sto crosscheck)
   N: 200

@@ -235,3 +235,38 @@ def test_fixed_endpoints_fig3b():
     assert ts[1] == pytest.approx(res.tf / 2, abs=0.01)
     assert ts[0] + ts[2] == pytest.approx(res.tf, abs=0.01)
     assert te[0] == pytest.approx(res.tf / 2, abs=0.01)
+
+
+def test_compiled_solver_is_the_same_solver_and_is_built_once(tmp_path, monkeypatch):
+    """The audit's compiled solver (CasADi JIT, kept in a directory): the same tf and
+    controls as the uncompiled one, loaded (not compiled again) by a later process, and
+    rebuilt when its key no longer matches (another model or CasADi version)."""
+    import casadi as ca
+
+    from sto.arm.problems import GivenDistance
+
+    monkeypatch.setitem(col.JIT_OPTIONS, "jit_options", {"flags": ["-O0"], "verbose": False})
+    problem = GivenDistance(TwoLinkArm(), 1.4)
+    plain = col.broad_multistart(problem, N=4, n=0)[0]
+    fast = col.broad_multistart(problem, N=4, n=0, compiled=tmp_path)[0]
+    assert fast.tf == plain.tf and np.array_equal(fast.u, plain.u)
+    files = sorted(p.name for p in tmp_path.iterdir())
+    assert files == ["sto_distance_4_s2.casadi", "sto_distance_4_s2.json"]
+
+    col._build_solver.cache_clear()  # as a new process
+    real = ca.nlpsol
+    compiled_again = []
+
+    def spy(name, plugin, nlp, opts):
+        compiled_again.append(opts.get("jit", False))
+        return real(name, plugin, nlp, opts)
+
+    monkeypatch.setattr(col.ca, "nlpsol", spy)
+    again = col.broad_multistart(problem, N=4, n=0, compiled=tmp_path)[0]
+    assert again.tf == plain.tf and not compiled_again  # loaded from the file
+
+    col._build_solver.cache_clear()
+    (tmp_path / "sto_distance_4_s2.json").write_text('{"key": "stale"}\n')
+    col.broad_multistart(problem, N=4, n=0, compiled=tmp_path)
+    assert compiled_again == [True]  # rebuilt
+    col._build_solver.cache_clear()

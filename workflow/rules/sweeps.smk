@@ -40,23 +40,49 @@ rule sweep_link:
         " --out {output.sweeps} --summary {output.summary} 2> {log}"
 
 
+# The audit's IPOPT solver compiled once to machine code (CasADi JIT; same results, about
+# 3x faster solves), loaded by the three audit jobs: off the critical path, it runs beside
+# the seeds and sweeps. Config sweep_link.compiled: false (or audit_N: 0) skips it.
+AUDIT_N = config["sweep_link"]["audit_N"]
+AUDIT_COMPILED = AUDIT_N > 0 and config["sweep_link"].get("compiled", True)
+
+
+rule audit_solver:
+    output:
+        "results/solvers/audit.json",
+    log:
+        "logs/audit_solver.log",
+    params:
+        audit_N=AUDIT_N,
+    priority: 10  # the audit jobs wait for it
+    threads: 1
+    resources:
+        mem_mb=2000,
+        runtime=20,
+    shell:
+        "sto compile-solvers --audit-N {params.audit_N} --dir results/solvers --out {output}"
+        " 2> {log}"
+
+
 # The per-set steps, one job per set (they are independent): the every-point collocation
 # audit (config sweep_link.audit_N; 0: none) and the singular forms.
 rule sweep_audit:
     input:
-        "results/sweeps_linked/{sweep}.json",
+        sweep="results/sweeps_linked/{sweep}.json",
+        solvers="results/solvers/audit.json" if AUDIT_COMPILED else [],
     output:
         sweep="results/sweeps/{sweep}.json",
         summary="results/sweep_audit/{sweep}.json",
     log:
         "logs/sweep_audit/{sweep}.log",
     params:
-        audit_N=config["sweep_link"]["audit_N"],
+        audit_N=AUDIT_N,
+        compiled="--compiled-solvers results/solvers" if AUDIT_COMPILED else "",
     priority: 10  # the critical path (see the Snakefile)
     threads: 1
     resources:
         mem_mb=2000,
         runtime=60,
     shell:
-        "sto sweep-audit --in {input} --audit-N {params.audit_N} --out {output.sweep}"
-        " --summary {output.summary} 2> {log}"
+        "sto sweep-audit --in {input.sweep} --audit-N {params.audit_N} {params.compiled}"
+        " --out {output.sweep} --summary {output.summary} 2> {log}"

@@ -163,6 +163,14 @@ properties:
           Mesh intervals of the every-point collocation audit (sto.arm.collocation,
           broad_multistart); 0 skips the audit. Where collocation is lower than the point by
           more than its mesh error |tf_N - tf_N/2| + 1e-3, STO restarts from its structure.
+      compiled:
+        type: boolean
+        default: true
+        description: >
+          Compile the audit's IPOPT solver to machine code once (rule audit_solver, sto
+          compile-solvers: CasADi's JIT with the system C compiler, about 80 s of gcc for
+          audit_N = 40), loaded by every audit job: the same tf, about 3x faster solves.
+          false: the uncompiled solver (no C compiler needed).
   crosscheck:
     type: object
     additionalProperties: false

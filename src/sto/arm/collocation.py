@@ -57,11 +57,17 @@ depends on the start; the returned theta_e0 is shifted into [-pi, pi).
 
 from __future__ import annotations
 
+import hashlib
+import json
 import math
+import os
 import time
+import warnings
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from functools import lru_cache
+from pathlib import Path
+from types import SimpleNamespace
 from typing import Any
 
 import casadi as ca
@@ -228,7 +234,12 @@ class _Layout:
 
 @lru_cache(maxsize=32)
 def _build_solver(
-    kind: str, N: int, substeps: int, warm: bool = False, expand: bool = False
+    kind: str,
+    N: int,
+    substeps: int,
+    warm: bool = False,
+    expand: bool = False,
+    compiled: str | None = None,
 ) -> ca.Function:
     """IPOPT solver for ``kind`` in {"distance", "endpoints"}; parameters p = (mu, D).
 
@@ -240,6 +251,8 @@ def _build_solver(
     then solves faster (measured: a 16-start multistart at N = 50, 2.9 s -> 1.6 s per
     problem; N = 200 warm, 0.9 s -> 0.7 s per solve): worth it only where one solver is
     reused for many solves (:func:`broad_multistart`: the sweep audit, the random check).
+    ``compiled``: a directory; the expanded solver compiled to machine code and kept
+    there (:func:`_compiled_solver`).
     """
     tf = ca.MX.sym("tf")
     X = ca.MX.sym("X", NX, N + 1)  # column j = state at node j
@@ -256,7 +269,49 @@ def _build_solver(
     w = ca.vertcat(tf, ca.reshape(X, -1, 1), ca.reshape(U, -1, 1))
     nlp = {"x": w, "f": tf, "g": ca.vertcat(*g), "p": p}
     options = dict(_IPOPT_WARM_OPTIONS if warm else _IPOPT_OPTIONS, expand=bool(expand))
+    if compiled is not None:
+        name = f"sto_{kind}_{N}_s{substeps}{'_warm' if warm else ''}"
+        return _compiled_solver(name, nlp, options, Path(compiled))
     return ca.nlpsol(f"sto_{kind}_{N}", "ipopt", nlp, options)
+
+
+JIT_OPTIONS: dict[str, Any] = {  # CasADi's just-in-time compilation of the NLP functions
+    "jit": True,
+    "compiler": "shell",  # the system C compiler (gcc)
+    "jit_options": {"flags": ["-O1"], "verbose": False},
+    "jit_serialize": "embed",  # Function.save keeps the binary: loading needs no compiler
+}
+
+
+def _compiled_solver(name: str, nlp: dict, options: dict, cache: Path) -> ca.Function:
+    """The expanded IPOPT solver with its NLP functions compiled to machine code by
+    CasADi's JIT (``JIT_OPTIONS``), kept in the directory ``cache``.
+
+    Measured (N = 40, 16 starts at three points): 2.8x faster solves, the same tf to all
+    digits, for about 80 s of gcc -O1 once. So the solver is compiled once, saved with
+    the binary embedded (``Function.save``) as ``<name>.casadi`` and loaded by every
+    later process (milliseconds). A sidecar ``<name>.json`` holds a key (sha256 of the
+    serialized NLP graph, the options and the CasADi version): a stale file is rebuilt.
+    Without a working C compiler the uncompiled solver is used, with a warning."""
+    opts = dict(options, expand=True)
+    graph = ca.Function("nlp", [nlp["x"], nlp["p"]], [nlp["f"], nlp["g"]]).serialize()
+    key = hashlib.sha256(
+        "|".join((graph, repr(sorted(opts.items())), repr(JIT_OPTIONS), ca.__version__)).encode()
+    ).hexdigest()
+    path, meta = cache / f"{name}.casadi", cache / f"{name}.json"
+    if path.exists() and meta.exists() and json.loads(meta.read_text()).get("key") == key:
+        return ca.Function.load(str(path))
+    try:
+        solver = ca.nlpsol(name, "ipopt", nlp, {**opts, **JIT_OPTIONS})
+    except RuntimeError as exc:  # no compiler, or it failed
+        warnings.warn(f"{name}: JIT compilation failed, solving uncompiled ({exc})", stacklevel=2)
+        return ca.nlpsol(name, "ipopt", nlp, opts)
+    cache.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_suffix(f".tmp{os.getpid()}")
+    solver.save(str(tmp))
+    os.replace(tmp, path)  # atomic: a parallel job sees the old file or the whole new one
+    meta.write_text(json.dumps({"key": key, "casadi": ca.__version__}) + "\n")
+    return solver
 
 
 # -- results -------------------------------------------------------------------------------
@@ -449,24 +504,44 @@ def _problem_args(problem) -> tuple[str, dict[str, Any]]:
     return "endpoints", {"theta0": problem.theta0, "thetaf": problem.thetaf, **common}
 
 
-def broad_multistart(problem, N: int = DEFAULT_N, n: int = BROAD_STARTS) -> list:
+def broad_multistart(
+    problem, N: int = DEFAULT_N, n: int = BROAD_STARTS, compiled: str | None = None
+) -> list:
     """The best result of a broad collocation multistart (:func:`broad_starts`, coarse
     then refined on ``N`` intervals) for an STO problem object; ``[]`` if none succeeded.
     The same :func:`solve_given_distance` / :func:`solve_fixed_endpoints` as the
     cross-check, only with more and random starts, and with the expanded (SX) solver:
-    one solver serves every start."""
+    one solver serves every start; ``compiled``: a directory of compiled solvers
+    (:func:`_compiled_solver`)."""
     kind, args = _problem_args(problem)
     factor = math.sqrt((4.0 / 3.0 + args["mu"]) / (7.0 / 3.0) / max(args["us_max"], args["ue_max"]))
     if kind == "distance":
         if args["D"] >= 4.0:
             return []
         starts = [_scaled(s, factor) for s in broad_starts(kind, D=args["D"], n=n)]
-        r = solve_given_distance(N=N, starts=starts, expand=True, **args)
+        r = solve_given_distance(N=N, starts=starts, expand=True, compiled=compiled, **args)
     else:
         kw = {"theta0": args["theta0"], "thetaf": args["thetaf"]}
         starts = [_scaled(s, factor) for s in broad_starts(kind, n=n, **kw)]
-        r = solve_fixed_endpoints(N=N, starts=starts, expand=True, **args)
+        r = solve_fixed_endpoints(N=N, starts=starts, expand=True, compiled=compiled, **args)
     return [r] if r.success else []
+
+
+def compile_multistart_solvers(N: int, directory: str) -> dict:
+    """Build, compiled into ``directory``, the solvers that :func:`broad_multistart` on
+    ``N`` intervals uses for a given distance, by using them once (mu = 1, D = 1: the
+    solver takes mu and D as parameters). Returns a record of the files and the seconds
+    it took (a wall time, dropped by :func:`sto.io.records.write_json`)."""
+    t0 = time.perf_counter()
+    probe = SimpleNamespace(system=SimpleNamespace(mu=1.0, us_max=1.0, ue_max=1.0), k1=1, D=1.0)
+    broad_multistart(probe, N=N, n=0, compiled=directory)
+    files = sorted(p.name for p in Path(directory).glob("*.casadi"))
+    return {
+        "N": int(N),
+        "directory": str(directory),
+        "solvers": files,
+        "seconds": time.perf_counter() - t0,
+    }
 
 
 def switching_structure(result) -> tuple[tuple[tuple[float, ...], ...], tuple[int, int]]:
@@ -562,7 +637,9 @@ def _solve_start(
     tf = min(max(tf, TF_BOUNDS[0]), TF_BOUNDS[1])
     lbx, ubx = _bounds(problem, N)
     w0 = np.clip(lay.pack(tf, X, U), lbx, ubx)
-    solver = _build_solver(kind, N, problem["substeps"], warm, problem.get("expand", False))
+    solver = _build_solver(
+        kind, N, problem["substeps"], warm, problem.get("expand", False), problem.get("compiled")
+    )
     ng = solver.size1_out("g")
     p = [problem["mu"], problem.get("D", 0.0)]
     sol = solver(x0=w0, lbx=lbx, ubx=ubx, lbg=np.zeros(ng), ubg=np.zeros(ng), p=p)
@@ -694,6 +771,7 @@ def solve_given_distance(
     *,
     substeps: int = DEFAULT_SUBSTEPS,
     expand: bool = False,
+    compiled: str | os.PathLike | None = None,
 ) -> CollocationResult:
     """Minimum time for the tip to travel the distance ``D``, rest to rest.
 
@@ -715,6 +793,9 @@ def solve_given_distance(
     substeps : RK4 steps per mesh interval.
     expand : build the solver as one SX graph (:func:`_build_solver`): slower to build,
         faster to solve; for many solves of one size.
+    compiled : a directory: the expanded solver compiled to machine code, built once
+        and kept there (:func:`_compiled_solver`); for many solves of one size across
+        processes (the sweep audit).
 
     Returns
     -------
@@ -737,6 +818,7 @@ def solve_given_distance(
         "ue_max": float(ue_max),
         "substeps": int(substeps),
         "expand": bool(expand),
+        "compiled": None if compiled is None else str(compiled),
     }
     return _solve(problem, int(N), guess, starts)
 
@@ -753,6 +835,7 @@ def solve_fixed_endpoints(
     *,
     substeps: int = DEFAULT_SUBSTEPS,
     expand: bool = False,
+    compiled: str | os.PathLike | None = None,
 ) -> CollocationResult:
     """Minimum time between given joint angles, rest to rest.
 
@@ -783,6 +866,7 @@ def solve_fixed_endpoints(
         "ue_max": float(ue_max),
         "substeps": int(substeps),
         "expand": bool(expand),
+        "compiled": None if compiled is None else str(compiled),
     }
     return _solve(problem, int(N), guess, starts)
 

@@ -430,15 +430,18 @@ def finish_set(
     audit: bool = False,
     audit_N: int = 50,
     progress: Callable[[str], None] | None = None,
+    compiled: str | None = None,
 ) -> tuple[list[dict], dict]:
     """The per-set steps of :func:`link`: with ``audit`` the every-point collocation audit
     (and a polish where it improved a point), then the singular forms. Returns the new
-    records and the set's summary (``audit``, ``singular_resolved``)."""
+    records and the set's summary (``audit``, ``singular_resolved``). ``compiled``: a
+    directory of compiled collocation solvers for the audit
+    (:func:`sto.arm.collocation.broad_multistart`; same results, ~3x faster)."""
     say = progress or (lambda msg: None)
     recs = list(recs)
     summary: dict = {}
     if audit:
-        summary["audit"] = _audit(name, recs, audit_N, say)
+        summary["audit"] = _audit(name, recs, audit_N, say, compiled)
     summary["singular_resolved"] = _singular_forms(name, recs, say)
     return recs, summary
 
@@ -477,7 +480,7 @@ def _singular_forms(name: str, recs: list[dict], say) -> int:
     return n
 
 
-def _audit(name: str, recs: list[dict], N: int, say) -> dict:
+def _audit(name: str, recs: list[dict], N: int, say, compiled: str | None = None) -> dict:
     """The every-point collocation audit of :func:`link` on one set (records replaced in
     place)."""
     from sto.arm.collocation import broad_multistart, mesh_error_estimate, switching_structure
@@ -491,7 +494,7 @@ def _audit(name: str, recs: list[dict], N: int, say) -> dict:
             continue
         n += 1
         problem = GivenDistance(TwoLinkArm(*params), D)
-        col = broad_multistart(problem, N=N, n=0)
+        col = broad_multistart(problem, N=N, n=0, compiled=compiled)
         if not col or col[0].tf >= float(rec["tf"]) - AUDIT_SLACK:
             continue  # the mesh error only widens the margin: not needed here
         err = mesh_error_estimate(col[0], "halving")

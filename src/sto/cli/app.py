@@ -223,7 +223,26 @@ def _add_sweep_link_parser(sub) -> None:
     s.add_argument("--out", required=True, help="audited sweep JSON")
     s.add_argument("--audit-N", default="0", help="collocation intervals of the audit, 0: none")
     s.add_argument("--summary", metavar="FILE", help="JSON summary of this set's audit")
+    s.add_argument(
+        "--compiled-solvers",
+        metavar="DIR",
+        help="compile the audit's IPOPT solver to machine code (CasADi JIT, the system C "
+        "compiler) once and keep it in DIR: same results, about 3x faster solves; see "
+        "`sto compile-solvers`",
+    )
     s.add_argument("--quiet", "-q", action="store_true", help="no progress on stderr")
+    s = sub.add_parser(
+        "compile-solvers",
+        help="compile the collocation audit's IPOPT solver once, for `sto sweep-audit`",
+        description="Build the solver that `sto sweep-audit --audit-N N --compiled-solvers "
+        "DIR` uses (the broad collocation multistart on N intervals), compiled to machine "
+        "code by CasADi's JIT and saved in DIR with the binary embedded, so that parallel "
+        "audit jobs load it instead of each compiling it (about 80 s of gcc for N = 40). "
+        "A stale solver (another model or CasADi version) is rebuilt.",
+    )
+    s.add_argument("--audit-N", required=True, help="collocation intervals of the audit")
+    s.add_argument("--dir", required=True, help="directory of the compiled solvers")
+    s.add_argument("--out", required=True, help="JSON record of what was built")
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -502,10 +521,25 @@ def cmd_sweep_audit(a) -> int:
     N = int(check_number("audit_N", a.audit_N, lo=0, hi=2000))
     recs = _load_sweep("in", a.input)
     say = None if a.quiet else stderr_progress()
-    out, summary = finish_set(a.input, recs, audit=N > 0, audit_N=max(N, 2), progress=say)
+    out, summary = finish_set(
+        a.input, recs, audit=N > 0, audit_N=max(N, 2), progress=say, compiled=a.compiled_solvers
+    )
     write_json(a.out, out)
     if a.summary:
         write_json(a.summary, summary)
+    return 0
+
+
+def cmd_compile_solvers(a) -> int:
+    from sto.arm.collocation import compile_multistart_solvers
+
+    N = int(check_number("audit_N", a.audit_N, lo=2, hi=2000))
+    rec = compile_multistart_solvers(N, a.dir)
+    print(
+        f"[sto compile-solvers] {rec['solvers']} in {a.dir}: {rec['seconds']:.1f} s",
+        file=sys.stderr,
+    )
+    write_json(a.out, rec)
     return 0
 
 
@@ -523,6 +557,7 @@ def main(argv=None) -> int:
             "sweep": cmd_sweep,
             "sweep-link": cmd_sweep_link,
             "sweep-audit": cmd_sweep_audit,
+            "compile-solvers": cmd_compile_solvers,
         }
         return {**handlers, **PIPELINE_HANDLERS, **ATLAS_HANDLERS}[a.command](a)
     except InputError as err:
