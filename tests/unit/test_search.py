@@ -194,3 +194,45 @@ def test_no_guess_search_finds_a_narrow_end_pulse_minimum():
     assert sol.tf <= 3.987962
     assert (len(sol.ts), len(sol.te)) == (3, 2)
     assert sol.ts[2] - sol.ts[1] < 0.01 * sol.tf  # the narrow shoulder pulse
+
+
+@pytest.mark.parametrize(
+    ("thetaf_deg", "expected"),
+    [
+        ((180, 0), True),
+        ((180, -360), True),
+        ((135, -360), True),
+        ((135, 0), True),
+        ((180, -90), False),
+    ],
+)
+def test_reversal_mirror_maps_fixed_end_points_onto_themselves(thetaf_deg, expected):
+    """theta(t) -> theta0 + thetaf - theta(tf - t) maps (0, 0) -> thetaf onto itself where
+    theta_e0 + theta_ef is a multiple of 2 pi (theta_e only through sin and cos)."""
+    from sto.arm.symmetry import reversible
+
+    assert reversible((0.0, 0.0), tuple(math.radians(v) for v in thetaf_deg)) is expected
+
+
+def test_search_skips_the_images_of_solved_starts(monkeypatch):
+    """Fixed end points (0, 0) -> (pi, 0) (D = 4): the enumeration's starts come in image
+    pairs; skipping the images gives the same minimum with fewer solves."""
+    import numpy as np
+
+    from sto.arm.problems import FixedEndpoints
+    from sto.core.simulate import Structure, evaluate
+
+    p = sto.FixedEndpoints(sto.TwoLinkArm(), (0.0, 0.0), (math.pi, 0.0))
+    with_images = sto.solve(p)
+    assert with_images.status == "strict local minimum"
+    # the image of the minimum is a feasible trajectory with the same tf
+    st = Structure(with_images.structure.signs0, with_images.structure.counts, 0)
+    ((st2, z2),) = p.start_images(st, with_images.z)
+    assert z2[-1] == with_images.tf
+    assert np.max(np.abs(evaluate(p, st2, z2).psi)) < 1e-6
+    monkeypatch.setattr(FixedEndpoints, "start_images", lambda self, st, z: [])
+    without = sto.solve(p)
+    assert with_images.tf == pytest.approx(without.tf, abs=1e-9)
+    n_with = int(with_images.message.split(" solves")[0].split()[-1])
+    n_without = int(without.message.split(" solves")[0].split()[-1])
+    assert n_with < 0.85 * n_without

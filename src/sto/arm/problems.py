@@ -15,7 +15,12 @@ from sto.arm.geometry import D_MAX, distance, tip_offset
 from sto.arm.limits import ANGLE_MAX_DEG, check_bound, check_distance, check_mu
 from sto.arm.model import THETA_E, THETA_S, TwoLinkArm
 from sto.arm.search import arm_starts, rough_tf
-from sto.arm.symmetry import canonical_fixed_endpoints, canonical_given_distance
+from sto.arm.symmetry import (
+    canonical_fixed_endpoints,
+    canonical_given_distance,
+    reversed_mirror,
+    reversible,
+)
 from sto.core.problem import Problem
 from sto.errors import InputError, check_number
 
@@ -186,6 +191,14 @@ class FixedEndpoints(_ArmProblem):
     def canonical(self, structure, z, xf):
         """Reversal + mirror where it maps the end points onto themselves."""
         return canonical_fixed_endpoints(self.theta0, self.thetaf, structure, z)
+
+    def start_images(self, structure, z):
+        """Reversal + mirror (:func:`sto.arm.symmetry.reversed_mirror`) where it maps the
+        end points onto themselves (:func:`sto.arm.symmetry.reversible`): at D = 4 both
+        equivalent problems; the search then skips about a quarter of its enumeration."""
+        if reversible(self.theta0, self.thetaf):
+            return [reversed_mirror(structure, z)]
+        return []
 
 
 def stretched_equivalents(problem: GivenDistance) -> list[FixedEndpoints]:

@@ -23,7 +23,14 @@ import numpy as np
 
 from sto.core.simulate import Structure
 
-__all__ = ["variants", "canonical", "canonical_given_distance", "canonical_fixed_endpoints"]
+__all__ = [
+    "variants",
+    "canonical",
+    "canonical_given_distance",
+    "canonical_fixed_endpoints",
+    "reversed_mirror",
+    "reversible",
+]
 
 
 def _wrap(a: float) -> float:
@@ -64,15 +71,25 @@ def canonical_given_distance(structure: Structure, z: np.ndarray, xf: np.ndarray
     return min(variants(structure, z, xf), key=_key)
 
 
+def reversible(theta0, thetaf) -> bool:
+    """Whether reversal + mirror, theta(t) -> theta0 + thetaf - theta(tf - t), maps the
+    fixed end points (theta_s0, theta_e0) -> (theta_sf, theta_ef) onto themselves: it
+    does for any theta_s (Eqs 1-4 do not contain theta_s) and where theta_e0 + theta_ef
+    is a multiple of 2 pi (theta_e enters only through sin and cos): theta_e0 = -theta_ef
+    (Fig. 3a, Fig. 15's "conventional" problem), Fig. 3b (0 -> -360 deg) and both
+    problems equivalent to D = 4 (0 -> 0 and 0 -> -360 deg)."""
+    k = (theta0[1] + thetaf[1]) / (2.0 * math.pi)
+    return abs(k - round(k)) < 1e-12
+
+
 def canonical_fixed_endpoints(theta0, thetaf, structure: Structure, z: np.ndarray):
     """(name, structure, z) of the canonical image of a fixed-end-point solution.
 
-    Fixed end points (theta_s0, theta_e0) -> (theta_sf, theta_ef) are mapped onto
-    themselves by reversal + mirror when theta_e0 = -theta_ef (Fig. 3a, Fig. 15's
-    "conventional" problem): both images are then candidates, and the one whose first
-    elbow switch comes first is reported. Otherwise the identity.
+    Where reversal + mirror maps the end points onto themselves (:func:`reversible`)
+    both images are candidates, and the one whose first elbow switch comes first is
+    reported. Otherwise the identity.
     """
-    if abs(theta0[1] + thetaf[1]) < 1e-12:
+    if reversible(theta0, thetaf):
         st2, z2 = reversed_mirror(structure, z)
         cands = [("identity", structure, z), ("reversal+mirror", st2, z2)]
         return min(cands, key=lambda v: _key(v)[2:])  # the end points fix the signs

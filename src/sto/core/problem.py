@@ -75,6 +75,12 @@ class Problem:
         symmetries override it (the arm: mirror and time reversal). Default: identity."""
         return "identity", structure, z
 
+    def start_images(self, structure, z: np.ndarray) -> list:
+        """Images (structure, z) of a start under exact symmetries of the problem that map
+        z to z (no free initial state is changed): a search that has solved a start
+        skips its images, which lead to the images of the same minima. Default: none."""
+        return []
+
     def equivalents(self) -> list[Problem] | None:
         """Problems to solve instead of this one, where its own conditions are degenerate
         (the arm at D = 4); the best of their solutions answers it. Default: None."""

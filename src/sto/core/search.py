@@ -8,7 +8,10 @@ The generic part of the no-guess search, for any bang-bang system:
    :class:`Start` objects (the cheap first tier, all run) and *tiers*: callables
    ``tier(found) -> iterable of Start`` (``found``: the certified results so far), run in
    order, each only while :func:`saturated` says more minima may exist.
-2. **Phase 1**: STO on every start and initial sign pattern, no switch insertion.
+2. **Phase 1**: STO on every start and initial sign pattern, no switch insertion;
+   a start that is an image of one already solved under an exact symmetry of the
+   problem (``problem.start_images``; the arm: reversal + mirror of symmetric fixed end
+   points) is skipped, as is an exact repeat.
 3. **Phase 2**: the fastest results that fail only Eq. (21) get switch pairs inserted
    where H_ui has the wrong sign (how singular arcs are approximated).
 4. **Phase 3**: where the best minimum has a singular-arc candidate, a switch pair inside
@@ -307,6 +310,7 @@ class _Search:
         self.n_ok = 0  # phase-1 solves that certified (the n of the stopping rule)
         self.all_starts: list[Start] = []
         self.options = {"maxiter": PHASE1_MAXITER} if method == "newton" else None
+        self.solved: set = set()  # starts solved and their images (problem.start_images)
 
     def say(self, msg: str) -> None:
         """A progress line on stderr, if asked for."""
@@ -376,6 +380,10 @@ class _Search:
         for sg in s.signs or sign_patterns(problem.system.m):
             st = Structure(sg, tuple(len(v) for v in s.switches), problem.k1)
             z0 = Structure.pack(s.switches, s.free0 or problem.default_free(), s.tf)
+            if _start_key(st, z0) in self.solved:
+                continue  # an image of a start already solved: the image of its minimum
+            self.solved.add(_start_key(st, z0))
+            self.solved.update(_start_key(*im) for im in problem.start_images(st, z0))
             try:
                 r = solve_structure(
                     problem,
@@ -466,6 +474,11 @@ class _Search:
         sol.seconds = time.perf_counter() - t0
         self.say(f"done in {sol.seconds:.2f} s: tf = {sol.tf:.5f} ({sol.status})")
         return sol
+
+
+def _start_key(structure: Structure, z0: np.ndarray) -> tuple:
+    """A start (structure, z0) as a set key (z0 rounded: images are computed)."""
+    return structure.signs0, structure.counts, tuple(np.round(np.asarray(z0, float), 9))
 
 
 def _singular_pairs(problem, r: StructureResult, method, tol, h_max, say) -> list:
