@@ -68,7 +68,7 @@ def reversed_mirror(structure: Structure, z: np.ndarray):
 
 def canonical_given_distance(structure: Structure, z: np.ndarray, xf: np.ndarray):
     """(name, structure, z) of the canonical image of a given-distance solution."""
-    return min(variants(structure, z, xf), key=_key)
+    return _first_min(variants(structure, z, xf), _key)
 
 
 def reversible(theta0, thetaf) -> bool:
@@ -92,7 +92,7 @@ def canonical_fixed_endpoints(theta0, thetaf, structure: Structure, z: np.ndarra
     if reversible(theta0, thetaf):
         st2, z2 = reversed_mirror(structure, z)
         cands = [("identity", structure, z), ("reversal+mirror", st2, z2)]
-        return min(cands, key=lambda v: _key(v)[2:])  # the end points fix the signs
+        return _first_min(cands, lambda v: _key(v)[2:])  # the end points fix the signs
     return "identity", structure, z
 
 
@@ -102,6 +102,27 @@ def canonical(problem, structure: Structure, z: np.ndarray, xf: np.ndarray):
     return problem.canonical(structure, z, xf)
 
 
+def _first_min(cands, key):
+    """The first candidate whose key is smallest, switch times compared to within
+    TIE_TIME: a time-symmetric solution and its image differ only by rounding, and a
+    rounded comparison would let the last digits pick the image (Fig. 3b flipped to its
+    reversal + mirror between two runs whose tf agreed to 1e-15)."""
+    best, kb = cands[0], key(cands[0])
+    for c in cands[1:]:
+        kc = key(c)
+        for a, b in zip(kc, kb, strict=True):
+            if isinstance(a, float) and abs(a - b) <= TIE_TIME:
+                continue
+            if a < b:
+                best, kb = c, kc
+            if a != b:
+                break
+    return best
+
+
+TIE_TIME = 1e-6  # switch times this close (time units) are equal in the canonical choice
+
+
 def _key(v):
     """Prefer u_s(0) = -1, then u_e(0) = +1, then the earlier first elbow switch; ties
     (time-symmetric solutions) keep the first variant, the identity."""
@@ -109,4 +130,4 @@ def _key(v):
     sw, _, tf = st.split(zz)
     te1 = sw[1][0] if len(sw[1]) else tf
     ts1 = sw[0][0] if len(sw[0]) else tf
-    return (st.signs0[0] != -1, st.signs0[1] != 1, round(te1, 6), round(ts1, 6))
+    return (st.signs0[0] != -1, st.signs0[1] != 1, float(te1), float(ts1))
