@@ -246,6 +246,10 @@ def test_compiled_solver_is_the_same_solver_and_is_built_once(tmp_path, monkeypa
     from sto.arm.problems import GivenDistance
 
     monkeypatch.setitem(col.JIT_OPTIONS, "jit_options", {"flags": ["-O0"], "verbose": False})
+    work = tmp_path / "work"
+    work.mkdir()
+    monkeypatch.chdir(work)  # CasADi's JIT litters the working directory unless told
+    tmp_path = tmp_path / "solvers"
     problem = GivenDistance(TwoLinkArm(), 1.4)
     plain = col.broad_multistart(problem, N=4, n=0)[0]
     fast = col.broad_multistart(problem, N=4, n=0, compiled=tmp_path)[0]
@@ -270,3 +274,4 @@ def test_compiled_solver_is_the_same_solver_and_is_built_once(tmp_path, monkeypa
     col.broad_multistart(problem, N=4, n=0, compiled=tmp_path)
     assert compiled_again == [True]  # rebuilt
     col._build_solver.cache_clear()
+    assert list(work.iterdir()) == []  # no JIT sources or objects left behind

@@ -57,10 +57,12 @@ depends on the start; the returned theta_e0 is shifted into [-pi, pi).
 
 from __future__ import annotations
 
+import contextlib
 import hashlib
 import json
 import math
 import os
+import tempfile
 import time
 import warnings
 from collections.abc import Sequence
@@ -298,20 +300,25 @@ def _compiled_solver(name: str, nlp: dict, options: dict, cache: Path) -> ca.Fun
     key = hashlib.sha256(
         "|".join((graph, repr(sorted(opts.items())), repr(JIT_OPTIONS), ca.__version__)).encode()
     ).hexdigest()
-    path, meta = cache / f"{name}.casadi", cache / f"{name}.json"
-    if path.exists() and meta.exists() and json.loads(meta.read_text()).get("key") == key:
+    path, meta = (cache / f"{name}.casadi").resolve(), (cache / f"{name}.json").resolve()
+    # CasADi's JIT writes its C source and objects to the working directory and removes
+    # them when the function is destroyed (not always at interpreter exit): compile and
+    # load inside a temporary directory, destroy the compiled object there, keep the loaded
+    with tempfile.TemporaryDirectory(prefix="sto-jit-") as tmpdir, contextlib.chdir(tmpdir):
+        if not (path.exists() and meta.exists() and json.loads(meta.read_text()).get("key") == key):
+            try:
+                solver = ca.nlpsol(name, "ipopt", nlp, {**opts, **JIT_OPTIONS})
+            except RuntimeError as exc:  # no compiler, or it failed
+                msg = f"{name}: JIT compilation failed, solving uncompiled ({exc})"
+                warnings.warn(msg, stacklevel=2)
+                return ca.nlpsol(name, "ipopt", nlp, opts)
+            cache.mkdir(parents=True, exist_ok=True)
+            tmp = path.with_suffix(f".tmp{os.getpid()}")
+            solver.save(str(tmp))
+            del solver
+            os.replace(tmp, path)  # atomic: a parallel job sees the old or the whole new file
+            meta.write_text(json.dumps({"key": key, "casadi": ca.__version__}) + "\n")
         return ca.Function.load(str(path))
-    try:
-        solver = ca.nlpsol(name, "ipopt", nlp, {**opts, **JIT_OPTIONS})
-    except RuntimeError as exc:  # no compiler, or it failed
-        warnings.warn(f"{name}: JIT compilation failed, solving uncompiled ({exc})", stacklevel=2)
-        return ca.nlpsol(name, "ipopt", nlp, opts)
-    cache.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_suffix(f".tmp{os.getpid()}")
-    solver.save(str(tmp))
-    os.replace(tmp, path)  # atomic: a parallel job sees the old file or the whole new one
-    meta.write_text(json.dumps({"key": key, "casadi": ca.__version__}) + "\n")
-    return solver
 
 
 # -- results -------------------------------------------------------------------------------
