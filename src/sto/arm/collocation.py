@@ -241,7 +241,7 @@ def _build_solver(
     substeps: int,
     warm: bool = False,
     expand: bool = False,
-    compiled: str | None = None,
+    compiled: str | os.PathLike | None = None,
 ) -> ca.Function:
     """IPOPT solver for ``kind`` in {"distance", "endpoints"}; parameters p = (mu, D).
 
@@ -512,7 +512,7 @@ def _problem_args(problem) -> tuple[str, dict[str, Any]]:
 
 
 def broad_multistart(
-    problem, N: int = DEFAULT_N, n: int = BROAD_STARTS, compiled: str | None = None
+    problem, N: int = DEFAULT_N, n: int = BROAD_STARTS, compiled: str | os.PathLike | None = None
 ) -> list:
     """The best result of a broad collocation multistart (:func:`broad_starts`, coarse
     then refined on ``N`` intervals) for an STO problem object; ``[]`` if none succeeded.

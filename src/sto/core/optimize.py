@@ -618,12 +618,11 @@ def newton_with_fallback(
     z0: np.ndarray,
     n_grid: int,
     maxiter: int | None = None,
-    polish: bool = True,
 ) -> StepResult:
     """:func:`newton_kkt_method`; where it does not converge, SLSQP
     (:func:`newton_method`, at most ``maxiter`` iterations, default its own) from the same
-    start, so it fails only where SLSQP fails; where SLSQP stops unconverged and
-    ``polish``, Newton-KKT once more from where SLSQP stopped."""
+    start, so it fails only where SLSQP fails; where SLSQP stops unconverged with
+    |Psi| < POLISH_PSI, Newton-KKT once more from where SLSQP stopped."""
     restored = restore(problem, structure, z0, n_grid)  # both methods start from it
     try:
         r = newton_kkt_method(problem, structure, z0, n_grid, restored=restored)
@@ -638,8 +637,7 @@ def newton_with_fallback(
     r2.note = f"Newton-KKT: {r.message}; SLSQP fallback"
     if (
         r2.message != "converged"
-        and polish
-        and not r.message.startswith("no second")
+        and not r.message.startswith("no second")  # Newton-KKT cannot run here
         and np.max(np.abs(evaluate(problem, structure, r2.z, n_grid, jacobian=False).psi))
         < POLISH_PSI
     ):

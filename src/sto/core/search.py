@@ -380,9 +380,10 @@ class _Search:
         for sg in s.signs or sign_patterns(problem.system.m):
             st = Structure(sg, tuple(len(v) for v in s.switches), problem.k1)
             z0 = Structure.pack(s.switches, s.free0 or problem.default_free(), s.tf)
-            if _start_key(st, z0) in self.solved:
+            key = _start_key(st, z0)
+            if key in self.solved:
                 continue  # an image of a start already solved: the image of its minimum
-            self.solved.add(_start_key(st, z0))
+            self.solved.add(key)
             self.solved.update(_start_key(*im) for im in problem.start_images(st, z0))
             try:
                 r = solve_structure(
