@@ -85,7 +85,8 @@ class GivenDistance(_ArmProblem):
         return x0, dx0
 
     def terminal(self, xf, p0):
-        the0 = p0[0]
+        xf = np.asarray(xf, float).tolist()  # Python floats: the same values, faster scalars
+        the0 = float(p0[0])
         ths, the = xf[THETA_S], xf[THETA_E]
         dx, dy = tip_offset(the0, ths, the)  # corrected Eq. (5) (erratum 2)
         d = math.hypot(dx, dy)

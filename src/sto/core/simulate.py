@@ -20,6 +20,7 @@ backward integration as an independent check.
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -91,26 +92,39 @@ class Schedule:
         """Arc durations, shape (K,) (time units; never negative)."""
         return np.maximum(np.diff(self.times), 0.0)
 
+    @property
+    def n_arcs(self) -> int:
+        """K, the number of arcs."""
+        return len(self.times) - 1
+
 
 def schedule(structure: Structure, z: np.ndarray) -> Schedule:
     """The arcs of constant control of ``structure`` at the unknowns ``z`` (nz,)."""
     nsw = structure.n_switch
     tf = float(z[-1])
-    m = len(structure.counts)
-    ev_c = _event_controls(structure.counts)  # the control of each switch, in z order
-    ev_t = np.clip(np.asarray(z[:nsw], float), 0.0, tf)
+    ev_c, rows, signs0 = _layout(structure.signs0, structure.counts)
+    # np.minimum/np.maximum: np.clip's result, at half its cost on these short arrays
+    ev_t = np.minimum(np.maximum(np.asarray(z[:nsw], float), 0.0), tf)
     order = np.lexsort((ev_c, ev_t))  # by time; simultaneous switches by control
     ev_t, ev_i = ev_t[order], ev_c[order]
-    flips = np.ones((nsw + 1, m))
-    flips[np.arange(1, nsw + 1), ev_i] = -1.0
-    signs = np.cumprod(flips, axis=0) * np.asarray(structure.signs0, float)
+    flips = np.ones((nsw + 1, len(signs0)))
+    flips[rows, ev_i] = -1.0
+    signs = np.cumprod(flips, axis=0) * signs0  # products of +-1: exact
     times = np.concatenate(([0.0], ev_t, [tf]))
     return Schedule(times, signs, ev_i, order)
 
 
-def _event_controls(counts: tuple[int, ...]) -> np.ndarray:
-    """0..0 1..1 ...: the control index of each switch time of z."""
-    return np.repeat(np.arange(len(counts)), counts)
+@functools.lru_cache(maxsize=1024)
+def _layout(signs0: tuple[int, ...], counts: tuple[int, ...]):
+    """What :func:`schedule` needs of a structure alone (read-only, cached): the control
+    of each switch in z order (0..0 1..1 ...), the rows 1..n_switch of the sign
+    table and the initial signs as floats."""
+    ev_c = np.repeat(np.arange(len(counts)), counts)
+    rows = np.arange(1, len(ev_c) + 1)
+    s0 = np.asarray(signs0, float)
+    for a in (ev_c, rows, s0):
+        a.setflags(write=False)
+    return ev_c, rows, s0
 
 
 @dataclass
@@ -162,7 +176,7 @@ def evaluate(
         return Evaluation(z, psi, None, X, sched, p0, {"n_grid": n_grid})
     X, PHI = system.flow_arcs(x0, sched.times, U, tf / n_grid)
     psi, Px, Pp = problem.terminal(X[-1], p0)
-    n, K = system.n, len(sched.taus)
+    n, K = system.n, sched.n_arcs
     dxf = np.zeros((n, structure.nz))
     # Eqs (26)-(27): delaying the switch at t_k keeps u^- on [t_k, t_k + dt].
     dF = system.rhs_many(X[1:K], U[: K - 1]) - system.rhs_many(X[1:K], U[1:K])
