@@ -4,7 +4,7 @@ atlas:
   d_start: 0.1
   d_stop: 3.95
   d_step: 0.1
-  anchor_step: 0.5
+  anchor_step: 1.0
   bisect_tol: 1.0e-3
   compare_sweeps: false
   maps:

@@ -10,7 +10,12 @@ other sections kept).
 
     python benchmarks/bench_atlas.py --configfile config/atlas.yaml --jobs 2
     python benchmarks/bench_atlas.py --configfile benchmarks/atlas_scaling.yaml --jobs 1 2
+    python benchmarks/bench_atlas.py --jobs 2 --after results/sweeps.parquet
     python benchmarks/bench_atlas.py --summarize WORKDIR   # solve times of a finished run
+
+``--after TARGET``: first build TARGET in the fresh copy, untimed (``results/sweeps.parquet``:
+the three sweeps the atlas report compares its rows with, as a user has them after the
+paper run), then time the atlas alone.
 
 The machine may be shared: the load average before and after each run is recorded with it.
 """
@@ -36,8 +41,9 @@ BEGIN = "<!-- bench_atlas: begin -->"
 END = "<!-- bench_atlas: end -->"
 
 
-def run(configfile: str, jobs: int) -> tuple[float, Path, tuple, tuple]:
-    """One ``snakemake -j<jobs> --configfile <configfile> atlas`` in a fresh copy.
+def run(configfile: str, jobs: int, after: str | None = None) -> tuple[float, Path, tuple, tuple]:
+    """One ``snakemake -j<jobs> --configfile <configfile> atlas`` in a fresh copy
+    (``after``: a target built there first, untimed).
 
     Returns
     -------
@@ -51,19 +57,25 @@ def run(configfile: str, jobs: int) -> tuple[float, Path, tuple, tuple]:
     shutil.copy2(ROOT / configfile, cfg)
     env = dict(os.environ, MPLBACKEND="Agg")
     env["PATH"] = str(Path(sys.executable).parent) + os.pathsep + env.get("PATH", "")
+
+    def snakemake(target: str) -> None:
+        res = subprocess.run(
+            [sys.executable, "-m", "snakemake", f"-j{jobs}", "--configfile", str(cfg)]
+            + ["--quiet", "--", target],
+            cwd=work,
+            env=env,
+            capture_output=True,
+            text=True,
+        )
+        if res.returncode != 0:
+            sys.exit(f"snakemake -j{jobs} {target} failed:\n{res.stderr[-3000:]}")
+
+    if after:
+        snakemake(after)
     load0 = os.getloadavg()
     t0 = time.perf_counter()
-    res = subprocess.run(
-        [sys.executable, "-m", "snakemake", f"-j{jobs}", "--configfile", str(cfg), "--quiet"]
-        + ["--", "atlas"],
-        cwd=work,
-        env=env,
-        capture_output=True,
-        text=True,
-    )
+    snakemake("atlas")
     wall = time.perf_counter() - t0
-    if res.returncode != 0:
-        sys.exit(f"snakemake -j{jobs} failed:\n{res.stderr[-3000:]}")
     return wall, work, load0, os.getloadavg()
 
 
@@ -120,6 +132,9 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--configfile", default="config/atlas.yaml")
     ap.add_argument("--jobs", type=int, nargs="+", default=[2])
+    ap.add_argument(
+        "--after", metavar="TARGET", help="build TARGET first, untimed (results/sweeps.parquet)"
+    )
     ap.add_argument("--no-write", action="store_true")
     ap.add_argument("--keep", action="store_true", help="keep the work directories")
     ap.add_argument("--summarize", metavar="DIR", help="only the solve times of a finished run")
@@ -130,7 +145,7 @@ def main(argv=None) -> int:
     walls, last = {}, None
     lines = []
     for j in a.jobs:
-        wall, work, l0, l1 = run(a.configfile, j)
+        wall, work, l0, l1 = run(a.configfile, j, a.after)
         walls[j] = wall
         lines.append(
             f"- `-j{j}`: {wall:.0f} s wall ({wall / 60:.1f} min); load average before "
@@ -140,12 +155,13 @@ def main(argv=None) -> int:
             shutil.rmtree(last, ignore_errors=True)
         last = work
     times = point_times(last)
+    reuse = f", timed after `{a.after}` was built there, untimed" if a.after else ", nothing reused"
     head = (
         f"## Regime atlas (`benchmarks/bench_atlas.py --configfile {a.configfile} "
-        f"--jobs {' '.join(map(str, a.jobs))}`)\n\n"
+        f"--jobs {' '.join(map(str, a.jobs))}{' --after ' + a.after if a.after else ''}`)\n\n"
         f"Date {time.strftime('%Y-%m-%d %H:%M')}; {platform.node()} {platform.machine()}, "
         f"{os.cpu_count()} cores, python {platform.python_version()}. Fresh copy of the "
-        f"workflow per run (nothing reused), target `atlas`."
+        f"workflow per run, target `atlas`" + reuse + "."
     )
     body = [head, "", *lines]
     if 1 in walls and 2 in walls:

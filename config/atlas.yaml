@@ -11,7 +11,11 @@ atlas:
   d_start: 0.1  # D = 0.1, 0.2, ..., 3.9 (the sweeps' points) and 3.95
   d_stop: 3.95
   d_step: 0.1
-  anchor_step: 0.5
+  # global searches at D = 0.1, 1, 2, 3 and 3.95 in every row (the sweeps: every 0.5);
+  # continuation along the row, the bump searches and the merge's continuation across rows
+  # do the rest. Rows mu = 1, 2, 3 and ratios 0.25, 1.52 with anchors every 0.5 gave the
+  # same 200 tf to 1e-6 (2026-12-17) in 17-36% less time.
+  anchor_step: 1.0
   bisect_tol: 1.0e-3
   compare_sweeps: true
   maps:
