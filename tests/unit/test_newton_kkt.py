@@ -71,3 +71,33 @@ def test_a_system_without_symbolic_hooks_falls_back_and_is_undecided():
     assert sol.converged and sol.tf == pytest.approx(2.0, abs=1e-10)
     assert sol.certificate.ssc == "undecided" and sol.status == "extremal"
     assert any("SLSQP fallback" in line for line in sol.log)
+
+
+def test_ordering_patience_hands_over_to_slsqp_with_the_same_result(monkeypatch):
+    """Newton-KKT gives a start whose steps the switch ordering keeps cutting to SLSQP
+    after ORDERING_PATIENCE cut steps instead of closing the gap geometrically: SLSQP
+    starts from z0 either way, so every result is the same, in fewer evaluations."""
+    import sto.core.optimize as opt
+    from sto.arm.search import enumeration_starts
+
+    problem = sto.GivenDistance(sto.TwoLinkArm(), 1.0)
+    starts = enumeration_starts(problem, [], 0.3)[:12]
+    out = {}
+    for patience in (0, opt.ORDERING_PATIENCE):
+        monkeypatch.setattr(opt, "ORDERING_PATIENCE", patience)
+        rows = []
+        for s in starts:
+            st = Structure(s.signs[0], tuple(len(v) for v in s.switches), problem.k1)
+            z0 = Structure.pack(s.switches, s.free0 or problem.default_free(), s.tf)
+            n = grid_count(z0[-1])
+            kkt = newton_kkt_method(problem, st, z0, n)
+            r = opt.newton_with_fallback(problem, st, z0, n)
+            rows.append((kkt.message, kkt.evaluations, r.z, r.message, r.evaluations))
+        out[patience] = rows
+    patient, eager = out[0], out[opt.ORDERING_PATIENCE]
+    handed = [i for i, row in enumerate(patient) if row[0] == "switch ordering reached"]
+    assert handed, "no start of this sample reaches the ordering"
+    for a, b in zip(patient, eager, strict=True):
+        assert a[0] == b[0] and np.array_equal(a[2], b[2]) and a[3] == b[3]
+    assert all(b[1] <= a[1] for a, b in zip(patient, eager, strict=True))
+    assert any(eager[i][1] < patient[i][1] for i in handed)

@@ -58,6 +58,7 @@ METHODS = ("newton", "slsqp", "gradient")
 DEFAULT_METHOD = "newton"  # Newton-KKT, SLSQP fallback: fastest on every printed case
 MERGE_TOL = 1e-6  # switches closer than this (time units) coalesce
 POLISH_PSI = 1e-4  # newton_with_fallback polishes an unconverged SLSQP end point this feasible
+ORDERING_PATIENCE = 8  # Newton-KKT gives the ordering to SLSQP after this many cut steps
 MAX_ROUNDS = 25  # rounds of solve -> remove/insert switches -> solve
 STALL_ITERATIONS = 100  # gradient method: give up when |Psi| has not halved for this long
 NEWTON_CURVATURE = 1e-6  # Newton-KKT: smallest |reduced curvature| kept, relative to max
@@ -434,6 +435,7 @@ def newton_kkt_method(
         return StepResult(z, 0, nev, "switch ordering reached")
     noise = 1e-12 * z[-1]  # tf changes below this are rounding
     tf_prev = np.inf
+    limited = 0  # consecutive steps cut by the switch ordering
     for it in range(1, maxiter + 1):
         so = derivatives(problem, structure, z, n_grid)
         nev += 1
@@ -449,6 +451,11 @@ def newton_kkt_method(
         size = float(np.max(np.abs(dz))) / (max_step * z[-1])
         lam = 1.0 / size if size > 1.0 else 1.0
         frac = _fraction_to_boundary(G, z, lam * dz)
+        limited = limited + 1 if frac < 1.0 else 0
+        if ORDERING_PATIENCE and limited >= ORDERING_PATIENCE:
+            # the ordering has cut this many steps in a row: the gap closes geometrically
+            # towards "switch ordering reached" below, which SLSQP then decides from z0
+            return StepResult(z, it, nev, "switch ordering reached")
         lam *= 1.0 if frac >= 1.0 else 0.5 * frac
         # far from the solution the iterates need not sit on Psi = 0 to rounding: the
         # merit tf + nu^T Psi is compared, with Psi restored to ~ |dL/dz|^2
