@@ -18,6 +18,9 @@ the three sweeps the atlas report compares its rows with, as a user has them aft
 paper run), then time the atlas alone.
 
 The machine may be shared: the load average before and after each run is recorded with it.
+With ``--jobs 1 2`` the machine's own ceiling is measured too (:func:`pair_ceiling`): two
+CPU-bound solver processes side by side each run slower than one alone (shared caches,
+memory bandwidth, SMT siblings), so -j2 cannot beat 2 x (one alone) / (one of a pair).
 """
 
 from __future__ import annotations
@@ -77,6 +80,31 @@ def run(configfile: str, jobs: int, after: str | None = None) -> tuple[float, Pa
     snakemake("atlas")
     wall = time.perf_counter() - t0
     return wall, work, load0, os.getloadavg()
+
+
+CEILING_CODE = """
+import time, sto
+p = sto.GivenDistance(sto.TwoLinkArm(), 1.0)
+sto.solve(p)
+t = time.perf_counter()
+for _ in range(8):
+    sto.solve(p)
+print(time.perf_counter() - t)
+"""
+
+
+def pair_ceiling(repeat: int = 3) -> tuple[float, float, float]:
+    """The -j2 / -j1 ceiling of this machine: eight no-guess solves (D = 1) in one process
+    alone and in two processes at once, alternated ``repeat`` times. Returns (median
+    seconds alone, median seconds of one of a pair, ceiling 2 x alone / pair)."""
+    cmd = [sys.executable, "-c", CEILING_CODE]
+    alone, pair = [], []
+    for _ in range(repeat):
+        alone.append(float(subprocess.run(cmd, capture_output=True, text=True).stdout))
+        procs = [subprocess.Popen(cmd, stdout=subprocess.PIPE, text=True) for _ in range(2)]
+        pair += [float(p.communicate()[0]) for p in procs]
+    a, b = float(pd.Series(alone).median()), float(pd.Series(pair).median())
+    return a, b, 2.0 * a / b
 
 
 POINT_LINE = re.compile(r"D = [-\d.e+]+: tf = .* solved in ([\d.]+) s$")
@@ -166,6 +194,11 @@ def main(argv=None) -> int:
     body = [head, "", *lines]
     if 1 in walls and 2 in walls:
         body.append(f"- scaling -j1 / -j2: {walls[1] / walls[2]:.2f}x")
+        a, b, ceiling = pair_ceiling()
+        body.append(
+            f"- this machine's ceiling: a solver process alone {a:.2f} s, one of two side by "
+            f"side {b:.2f} s (medians of 3): -j2 can be at most {ceiling:.2f}x -j1"
+        )
     body += ["", _markdown(times)]
     text = "\n".join(body)
     print(text)
