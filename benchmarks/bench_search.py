@@ -9,11 +9,18 @@ TF_ACCURACY of the STO optimum (the penalised problem never reaches STO's 1e-8).
 
     python benchmarks/bench_search.py [--repeat 3]
     python benchmarks/bench_search.py --sweep-points [--every 1]
+    python benchmarks/bench_search.py --sweep-points --ab sto.core.optimize:ORDERING_PATIENCE 0 8
 
 ``--sweep-points``: the no-guess ``sto.solve`` (in process, after a warm-up) at every
 ``--every``-th of the 120 points of the three sweeps of config/config.yaml (mu = 1 and 2
 with unit bounds, mu = 1 with us_max = 0.5; D = 0.1 ... 4.0): median and max wall time
 (targets 1 s and 5 s).
+
+``--ab MODULE:NAME A B``: the same points solved twice each, with the module constant
+set to A and to B (Python literals), the order alternated from point to point, in one
+process: the only comparison of two variants that this machine's two speeds (about 1.7x
+apart, switching within minutes) leave fair. Prints both tf (flagging any that differ by
+more than 1e-6) and both times, then median and max of each.
 """
 
 from __future__ import annotations
@@ -69,12 +76,56 @@ def sweep_points(every: int) -> None:
     )
 
 
+def ab_points(target: str, values: list, every: int) -> None:
+    """:func:`sweep_points` for two values of a module constant, paired per point."""
+    import ast
+    import importlib
+
+    module, name = target.split(":")
+    mod = importlib.import_module(module)
+    getattr(mod, name)  # fail early on a wrong name
+    vals = [ast.literal_eval(v) for v in values]
+    sto.solve(sto.GivenDistance(sto.TwoLinkArm(), 1.0))  # warm-up
+    times: dict[int, list] = {0: [], 1: []}
+    print(f"| mu | us_max | D | tf ({vals[0]!r}) | tf ({vals[1]!r}) | s | s |")
+    print("|---|---|---|---|---|---|---|")
+    k = 0
+    for mu, us, ue in SWEEP_SETS:
+        for i in range(1, 41):
+            k += 1
+            if (k - 1) % every:
+                continue
+            D = round(0.1 * i, 9)
+            tf, dt = {}, {}
+            for j in (0, 1) if k % 2 else (1, 0):
+                setattr(mod, name, vals[j])
+                t0 = time.perf_counter()
+                tf[j] = sto.solve(sto.GivenDistance(sto.TwoLinkArm(mu, us, ue), D)).tf
+                dt[j] = time.perf_counter() - t0
+                times[j].append(dt[j])
+            flag = " **differ**" if abs(tf[0] - tf[1]) > 1e-6 else ""
+            print(
+                f"| {mu:g} | {us:g} | {D:g} | {tf[0]:.6f} | {tf[1]:.6f}{flag} | "
+                f"{dt[0]:.2f} | {dt[1]:.2f} |",
+                flush=True,
+            )
+    for j in (0, 1):
+        print(
+            f"{name} = {vals[j]!r}: median {statistics.median(times[j]):.2f} s, "
+            f"max {max(times[j]):.2f} s, {sum(t > 5 for t in times[j])} points above 5 s"
+        )
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--repeat", type=int, default=3)
     ap.add_argument("--sweep-points", action="store_true")
     ap.add_argument("--every", type=int, default=1)
+    ap.add_argument("--ab", nargs=3, metavar=("MODULE:NAME", "A", "B"))
     a = ap.parse_args()
+    if a.ab:
+        ab_points(a.ab[0], a.ab[1:], a.every)
+        return
     if a.sweep_points:
         sweep_points(a.every)
         return

@@ -422,7 +422,8 @@ def newton_kkt_method(
     inf-norm), the switch ordering (at most half way to a coalescence, as in
     :func:`gradient_method`) and backtracking until tf decreases. A message other than
     "converged" (including "switch ordering reached": a pair of switches about to
-    coalesce) makes :func:`newton_with_fallback` fall back to SLSQP. ``restored``: as in
+    coalesce, or ``ORDERING_PATIENCE`` steps in a row cut by the ordering) makes
+    :func:`newton_with_fallback` fall back to SLSQP. ``restored``: as in
     :func:`newton_method`.
     """
     G = ordering_matrix(structure)
