@@ -51,25 +51,29 @@ def median_time(fn, repeat):
 SWEEP_SETS = ((1.0, 1.0, 1.0), (2.0, 1.0, 1.0), (1.0, 0.5, 1.0))
 
 
+def points(every: int):
+    """(k, mu, us_max, ue_max, D) of every ``every``-th sweep point, k counting from 1."""
+    k = 0
+    for mu, us, ue in SWEEP_SETS:
+        for i in range(1, 41):
+            k += 1
+            if (k - 1) % every == 0:
+                yield k, mu, us, ue, round(0.1 * i, 9)
+
+
 def sweep_points(every: int) -> None:
     """Median and max of the no-guess solve over the sweep points."""
     sto.solve(sto.GivenDistance(sto.TwoLinkArm(), 1.0))  # warm-up (numba caches)
     times, worst = [], (0.0, None)
     print("| mu | us_max | D | tf | certified | s |")
     print("|---|---|---|---|---|---|")
-    k = 0
-    for mu, us, ue in SWEEP_SETS:
-        for i in range(1, 41):
-            k += 1
-            if (k - 1) % every:
-                continue
-            D = round(0.1 * i, 9)
-            t0 = time.perf_counter()
-            sol = sto.solve(sto.GivenDistance(sto.TwoLinkArm(mu, us, ue), D))
-            dt = time.perf_counter() - t0
-            times.append(dt)
-            worst = max(worst, (dt, (mu, us, D)))
-            print(f"| {mu:g} | {us:g} | {D:g} | {sol.tf:.6f} | {sol.converged} | {dt:.2f} |")
+    for _, mu, us, ue, D in points(every):
+        t0 = time.perf_counter()
+        sol = sto.solve(sto.GivenDistance(sto.TwoLinkArm(mu, us, ue), D))
+        dt = time.perf_counter() - t0
+        times.append(dt)
+        worst = max(worst, (dt, (mu, us, D)))
+        print(f"| {mu:g} | {us:g} | {D:g} | {sol.tf:.6f} | {sol.converged} | {dt:.2f} |")
     print(
         f"\n{len(times)} points: median {statistics.median(times):.2f} s, "
         f"max {worst[0]:.2f} s at (mu, us_max, D) = {worst[1]}"
@@ -89,26 +93,20 @@ def ab_points(target: str, values: list, every: int) -> None:
     times: dict[int, list] = {0: [], 1: []}
     print(f"| mu | us_max | D | tf ({vals[0]!r}) | tf ({vals[1]!r}) | s | s |")
     print("|---|---|---|---|---|---|---|")
-    k = 0
-    for mu, us, ue in SWEEP_SETS:
-        for i in range(1, 41):
-            k += 1
-            if (k - 1) % every:
-                continue
-            D = round(0.1 * i, 9)
-            tf, dt = {}, {}
-            for j in (0, 1) if k % 2 else (1, 0):
-                setattr(mod, name, vals[j])
-                t0 = time.perf_counter()
-                tf[j] = sto.solve(sto.GivenDistance(sto.TwoLinkArm(mu, us, ue), D)).tf
-                dt[j] = time.perf_counter() - t0
-                times[j].append(dt[j])
-            flag = " **differ**" if abs(tf[0] - tf[1]) > 1e-6 else ""
-            print(
-                f"| {mu:g} | {us:g} | {D:g} | {tf[0]:.6f} | {tf[1]:.6f}{flag} | "
-                f"{dt[0]:.2f} | {dt[1]:.2f} |",
-                flush=True,
-            )
+    for k, mu, us, ue, D in points(every):
+        tf, dt = {}, {}
+        for j in (0, 1) if k % 2 else (1, 0):
+            setattr(mod, name, vals[j])
+            t0 = time.perf_counter()
+            tf[j] = sto.solve(sto.GivenDistance(sto.TwoLinkArm(mu, us, ue), D)).tf
+            dt[j] = time.perf_counter() - t0
+            times[j].append(dt[j])
+        flag = " **differ**" if abs(tf[0] - tf[1]) > 1e-6 else ""
+        print(
+            f"| {mu:g} | {us:g} | {D:g} | {tf[0]:.6f} | {tf[1]:.6f}{flag} | "
+            f"{dt[0]:.2f} | {dt[1]:.2f} |",
+            flush=True,
+        )
     for j in (0, 1):
         print(
             f"{name} = {vals[j]!r}: median {statistics.median(times[j]):.2f} s, "
