@@ -102,7 +102,7 @@ def schedule(structure: Structure, z: np.ndarray) -> Schedule:
     """The arcs of constant control of ``structure`` at the unknowns ``z`` (nz,)."""
     nsw = structure.n_switch
     tf = float(z[-1])
-    ev_c, rows, signs0 = _layout(structure.signs0, structure.counts)
+    ev_c, rows, signs0 = _layout(tuple(structure.signs0), tuple(structure.counts))
     # np.minimum/np.maximum: np.clip's result, at half its cost on these short arrays
     ev_t = np.minimum(np.maximum(np.asarray(z[:nsw], float), 0.0), tf)
     order = np.lexsort((ev_c, ev_t))  # by time; simultaneous switches by control
