@@ -26,6 +26,8 @@ more than 1e-6) and both times, then median and max of each.
 from __future__ import annotations
 
 import argparse
+import ast
+import importlib
 import platform
 import statistics
 import time
@@ -82,9 +84,6 @@ def sweep_points(every: int) -> None:
 
 def ab_points(target: str, values: list, every: int) -> None:
     """:func:`sweep_points` for two values of a module constant, paired per point."""
-    import ast
-    import importlib
-
     module, name = target.split(":")
     mod = importlib.import_module(module)
     getattr(mod, name)  # fail early on a wrong name

@@ -6,6 +6,8 @@ import numpy as np
 import pytest
 
 import sto
+import sto.core.optimize as opt
+from sto.arm.search import enumeration_starts
 from sto.core.optimize import newton_kkt_method
 from sto.core.simulate import Structure, grid_count
 from sto.examples.double_integrator import RestToRest
@@ -77,9 +79,6 @@ def test_ordering_patience_hands_over_to_slsqp_with_the_same_result(monkeypatch)
     """Newton-KKT gives a start whose steps the switch ordering keeps cutting to SLSQP
     after ORDERING_PATIENCE cut steps instead of closing the gap geometrically: SLSQP
     starts from z0 either way, so every result is the same, in fewer evaluations."""
-    import sto.core.optimize as opt
-    from sto.arm.search import enumeration_starts
-
     problem = sto.GivenDistance(sto.TwoLinkArm(), 1.0)
     starts = enumeration_starts(problem, [], 0.3)[:12]
     out = {}
