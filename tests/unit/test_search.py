@@ -236,3 +236,17 @@ def test_search_skips_the_images_of_solved_starts(monkeypatch):
     n_with = int(with_images.message.split(" solves")[0].split()[-1])
     n_without = int(without.message.split(" solves")[0].split()[-1])
     assert n_with < 0.85 * n_without
+
+
+@pytest.mark.slow
+def test_no_guess_search_takes_its_time_scale_from_the_seed():
+    """mu = 1.428, us_max = 1.064, D = 3.08 (draw 62 of benchmarks/bench_random.py, which
+    the search missed by 10%): the broad collocation multistart (N = 100) finds 3.330394
+    with three shoulder switches and theta_e0 = -0.25; the search stopped at the (1, 1)
+    extremal 3.657541. The enumeration spread its switches over the double-integrator
+    estimate tf = 2.42 (the Seed from zero had not certified); over the Seed's tf it
+    reaches the minimum."""
+    sol = sto.solve(sto.GivenDistance(sto.TwoLinkArm(mu=1.428, us_max=1.064), 3.08))
+    assert sol.status == "strict local minimum"
+    assert sol.tf <= 3.330394
+    assert (len(sol.ts), len(sol.te)) == (3, 1)

@@ -19,8 +19,9 @@ stopping rule, :func:`sto.core.search.saturated`, says that more minima may exis
    every switch count 1..3 per control (a rest-to-rest maneuver needs at least one
    switch of each control: the zero-switch structures were never certified and cost
    seconds each), the switches evenly spread and at the cosine points
-   (:func:`sto.core.search.spread_fractions`) over the best tf found so far, theta_e0 =
-   +-0.3 rad.
+   (:func:`sto.core.search.spread_fractions`) over a time scale (the best certified tf
+   so far, else the tf of the Seed from zero, else :func:`rough_tf`), theta_e0 = +-0.3
+   rad.
 4. **Collocation** (:func:`collocation_starts`, only with ``collocation=True``): a broad
    direct-collocation multistart (:mod:`sto.arm.collocation`, controls not assumed
    bang-bang); the sign changes of its controls are the structure, STO polishes it and
@@ -128,18 +129,33 @@ def branch_starts(problem: Problem, progress=None) -> Iterator[Start]:
 
 
 ENUM_THETA_E0 = (0.3, -0.3)  # enumeration: theta_e0 starts (rad), off the stretched arm
+ENUM_SEED_TF = True  # enumeration: the Seed's tf as the time scale before a certified one
 
 
 def enumeration_starts(
-    problem: Problem, found, theta_e0: float | None = None, spreads=SPREADS
+    problem: Problem,
+    found,
+    theta_e0: float | None = None,
+    seed_tf: float | None = None,
+    spreads=SPREADS,
 ) -> list[Start]:
     """Generator 3: :func:`sto.core.search.structure_starts` with 1..3 switches per
     control and every sign pattern up to the mirror, placed by ``spreads`` (even and
-    cosine) over the best certified tf of ``found`` (else :func:`rough_tf`), at
-    ``theta_e0`` (given distance; rad): off the stretched arm theta_e0 = 0, from which
-    the SQP stalls at long D (mu = 2, D = 3.8: no certified result from theta_e0 = 0)."""
+    cosine) over the best certified tf of ``found``, else ``seed_tf`` (the tf of the Seed
+    from zero, which solves the same problem penalised, Eqs 31-32), else
+    :func:`rough_tf`, at ``theta_e0`` (given distance; rad): off the stretched arm
+    theta_e0 = 0, from which the SQP stalls at long D (mu = 2, D = 3.8: no certified
+    result from theta_e0 = 0).
+
+    The Seed's tf matters where the double-integrator estimate is far too short: at
+    mu = 1.428, us_max = 1.064, D = 3.08 (a draw of benchmarks/bench_random.py) the
+    Seed from zero does not certify, :func:`rough_tf` is 2.42, and from switches spread
+    over 2.42 every start at theta_e0 = +0.3 converged to a (1, 1) extremal of tf
+    3.6575, so the stopping rule skipped the other tiers; over the Seed's 3.677 the
+    (3, 1) start reaches the minimum 3.3302 (10% faster). Over the 120 sweep points and
+    64 draws of that sample, no other tf changed."""
     tfs = [r.tf for r in found]
-    tf = min(tfs) if tfs else rough_tf(problem)
+    tf = min(tfs) if tfs else (seed_tf or rough_tf(problem))
     signs = _mirror_signs(problem, ((-1, 1), (-1, -1), (1, 1), (1, -1)))
     free0 = (theta_e0,) if problem.k1 and theta_e0 is not None else None
     return structure_starts(
@@ -185,13 +201,16 @@ def arm_starts(problem: Problem, seed: bool = True, collocation: bool = False, p
     collocation multistart."""
     out: list = []
     th = ENUM_THETA_E0
-    if seed:
-        out += seed_start(problem, progress=progress)
-    out.append(_tier(lambda found: enumeration_starts(problem, found, th[0]), required=True))
+    seeds = seed_start(problem, progress=progress) if seed else []
+    out += seeds
+    seed_tf = seeds[0].tf if seeds and ENUM_SEED_TF else None
+    out.append(
+        _tier(lambda found: enumeration_starts(problem, found, th[0], seed_tf), required=True)
+    )
     if seed:
         out.append(_tier(lambda found: branch_starts(problem, progress=progress)))
     if problem.k1:
-        out.append(_tier(lambda found: enumeration_starts(problem, found, th[1])))
+        out.append(_tier(lambda found: enumeration_starts(problem, found, th[1], seed_tf)))
     if collocation:
         out.append(_tier(lambda found: collocation_starts(problem, progress=progress)))
     return out
