@@ -100,3 +100,26 @@ def test_ordering_patience_hands_over_to_slsqp_with_the_same_result(monkeypatch)
         assert a[0] == b[0] and np.array_equal(a[2], b[2]) and a[3] == b[3]
     assert all(b[1] <= a[1] for a, b in zip(patient, eager, strict=True))
     assert any(eager[i][1] < patient[i][1] for i in handed)
+
+
+def test_phase1_gives_up_unrestorable_starts_without_slsqp():
+    """The search's phase 1 (``unrestored=False``) returns a start that cannot be
+    restored onto Psi = 0 as "restoration failed" at once; a solve from a user's guess
+    (the default) still hands it to SLSQP. mu = 2, D = 3.8: starts of the enumeration
+    with three elbow switches are such starts."""
+    problem = sto.GivenDistance(sto.TwoLinkArm(mu=2.0), 3.8)
+    starts = [s for s in enumeration_starts(problem, [], 0.3) if len(s.switches[1]) == 3]
+    failed = 0
+    for s in starts[:6]:
+        st = Structure(s.signs[0], tuple(len(v) for v in s.switches), problem.k1)
+        z0 = Structure.pack(s.switches, s.free0, s.tf)
+        n = grid_count(z0[-1])
+        kkt = newton_kkt_method(problem, st, z0, n)
+        if kkt.message != "restoration failed":
+            continue
+        failed += 1
+        quick = opt.newton_with_fallback(problem, st, z0, n, maxiter=50, unrestored=False)
+        full = opt.newton_with_fallback(problem, st, z0, n, maxiter=50)
+        assert quick.message == "restoration failed" and not getattr(quick, "note", "")
+        assert "SLSQP fallback" in full.note and full.evaluations > quick.evaluations
+    assert failed, "no start of this sample fails its restoration"

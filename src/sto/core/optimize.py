@@ -626,17 +626,20 @@ def newton_with_fallback(
     z0: np.ndarray,
     n_grid: int,
     maxiter: int | None = None,
+    unrestored: bool = True,
 ) -> StepResult:
     """:func:`newton_kkt_method`; where it does not converge, SLSQP
     (:func:`newton_method`, at most ``maxiter`` iterations, default its own) from the same
     start, so it fails only where SLSQP fails; where SLSQP stops unconverged with
-    |Psi| < POLISH_PSI, Newton-KKT once more from where SLSQP stopped."""
+    |Psi| < POLISH_PSI, Newton-KKT once more from where SLSQP stopped. ``unrestored``:
+    also fall back where the start could not be restored onto Psi = 0 (the search's
+    phase 1 says False: see :data:`sto.core.search.PHASE1_UNRESTORED`)."""
     restored = restore(problem, structure, z0, n_grid)  # both methods start from it
     try:
         r = newton_kkt_method(problem, structure, z0, n_grid, restored=restored)
     except NotImplementedError as exc:  # no symbolic model: no exact Hessian
         r = StepResult(np.array(z0, float), 0, 0, f"no second derivatives ({exc})")
-    if r.message == "converged":
+    if r.message == "converged" or (r.message == "restoration failed" and not unrestored):
         return r
     kw = {} if maxiter is None else {"maxiter": maxiter}
     r2 = newton_method(problem, structure, z0, n_grid, restored=restored, **kw)

@@ -87,6 +87,14 @@ class Start:
 MAX_ENUM_SWITCHES = 3  # structure_starts: switches per control, at most
 ENUM_TF_SCALES = (1.0,)  # ... tried at these multiples of the time scale
 SPREADS = ("even", "cosine")  # ... and these placements of the switches (see spread_fractions)
+# Phase 1 gives up a start that cannot be restored onto Psi = 0 (Newton-KKT's
+# "restoration failed") instead of handing it to SLSQP. At mu = 2, D = 3.8, 65 of 132
+# phase-1 solves were such starts: SLSQP ran into its iteration cap on 44 and converged on
+# 12, every time to a minimum other starts also reached. Paired A/B
+# (benchmarks/bench_search.py --ab): the 120 sweep points and 114 draws of
+# benchmarks/bench_random.py all give the same tf, in 20% less time (the sweep points above
+# 5 s: 15 -> 2). A solve from a user's guess still falls back to SLSQP.
+PHASE1_UNRESTORED = False
 PHASE1_MAXITER = 50  # SLSQP iterations of a phase-1 fallback (Newton-KKT keeps its own 30):
 # most failing fallbacks ran to the default 150 (mu = 2, D = 3.8: 47 of 83 failed, 85% of
 # the SLSQP time); one that stops beside a minimum is polished by Newton-KKT
@@ -309,7 +317,11 @@ class _Search:
         self.candidates: list[tuple] = []
         self.n_ok = 0  # phase-1 solves that certified (the n of the stopping rule)
         self.all_starts: list[Start] = []
-        self.options = {"maxiter": PHASE1_MAXITER} if method == "newton" else None
+        self.options = (
+            {"maxiter": PHASE1_MAXITER, "unrestored": PHASE1_UNRESTORED}
+            if method == "newton"
+            else None
+        )
         self.solved: set = set()  # starts solved and their images (problem.start_images)
 
     def say(self, msg: str) -> None:
