@@ -11,7 +11,8 @@ The generic part of the no-guess search, for any bang-bang system:
 2. **Phase 1**: STO on every start and initial sign pattern, no switch insertion;
    a start that is an image of one already solved under an exact symmetry of the
    problem (``problem.start_images``; the arm: reversal + mirror of symmetric fixed end
-   points) is skipped, as is an exact repeat.
+   points) is skipped, as is an exact repeat, and a start that cannot be restored onto
+   Psi = 0 is dropped (:data:`PHASE1_UNRESTORED`).
 3. **Phase 2**: the fastest results that fail only Eq. (21) get switch pairs inserted
    where H_ui has the wrong sign (how singular arcs are approximated).
 4. **Phase 3**: where the best minimum has a singular-arc candidate, a switch pair inside
