@@ -194,10 +194,10 @@ def main(argv=None) -> int:
     body = [head, "", *lines]
     if 1 in walls and 2 in walls:
         body.append(f"- scaling -j1 / -j2: {walls[1] / walls[2]:.2f}x")
-        a, b, ceiling = pair_ceiling()
+        alone, paired, ceiling = pair_ceiling()
         body.append(
-            f"- this machine's ceiling: a solver process alone {a:.2f} s, one of two side by "
-            f"side {b:.2f} s (medians of 3): -j2 can be at most {ceiling:.2f}x -j1"
+            f"- this machine's ceiling: a solver process alone {alone:.2f} s, one of two "
+            f"side by side {paired:.2f} s (medians of 3): -j2 can be at most {ceiling:.2f}x -j1"
         )
     body += ["", _markdown(times)]
     text = "\n".join(body)
