@@ -11,8 +11,8 @@ The generic part of the no-guess search, for any bang-bang system:
 2. **Phase 1**: STO on every start and initial sign pattern, no switch insertion;
    a start that is an image of one already solved under an exact symmetry of the
    problem (``problem.start_images``; the arm: reversal + mirror of symmetric fixed end
-   points) is skipped, as is an exact repeat, and a start that cannot be restored onto
-   Psi = 0 is dropped (:data:`PHASE1_UNRESTORED`).
+   points) is skipped, as is an exact repeat, and a generated start that cannot be
+   restored onto Psi = 0 is dropped (:data:`PHASE1_UNRESTORED`).
 3. **Phase 2**: the fastest results that fail only Eq. (21) get switch pairs inserted
    where H_ui has the wrong sign (how singular arcs are approximated).
 4. **Phase 3**: where the best minimum has a singular-arc candidate, a switch pair inside
@@ -88,13 +88,14 @@ class Start:
 MAX_ENUM_SWITCHES = 3  # structure_starts: switches per control, at most
 ENUM_TF_SCALES = (1.0,)  # ... tried at these multiples of the time scale
 SPREADS = ("even", "cosine")  # ... and these placements of the switches (see spread_fractions)
-# Phase 1 gives up a start that cannot be restored onto Psi = 0 (Newton-KKT's
-# "restoration failed") instead of handing it to SLSQP. At mu = 2, D = 3.8, 65 of 132
+# Phase 1 gives up a generated start (``starts=None``) that cannot be restored onto Psi = 0
+# (Newton-KKT's "restoration failed") instead of handing it to SLSQP. At mu = 2, D = 3.8, 65 of 132
 # phase-1 solves were such starts: SLSQP ran into its iteration cap on 44 and converged on
 # 12, every time to a minimum other starts also reached. Paired A/B
 # (benchmarks/bench_search.py --ab): the 120 sweep points and 114 draws of
 # benchmarks/bench_random.py all give the same tf, in 20% less time (the sweep points above
-# 5 s: 15 -> 2). A solve from a user's guess still falls back to SLSQP.
+# 5 s: 15 -> 2). Given starts (``starts=...``: the printed guesses of ``sto case``, the
+# audit's collocation structures) and a solve from a user's guess still fall back to SLSQP.
 PHASE1_UNRESTORED = False
 PHASE1_MAXITER = 50  # SLSQP iterations of a phase-1 fallback (Newton-KKT keeps its own 30):
 # most failing fallbacks ran to the default 150 (mu = 2, D = 3.8: 47 of 83 failed, 85% of
@@ -282,7 +283,10 @@ def global_search(
         return _search_equivalents(
             equivalents, t0, method, tol, h_max, starts, progress, start_options
         )
-    search = _Search(problem, method, tol, h_max, progress)
+    # generated starts that cannot be restored are dropped; given ones (a printed guess,
+    # the audit's collocation structure) keep the SLSQP fallback, as a solve from a guess
+    unrestored = PHASE1_UNRESTORED if starts is None else True
+    search = _Search(problem, method, tol, h_max, progress, unrestored)
     first, tiers = search.starts(starts, start_options)
     search.phase1(first, tiers)
     search.phase2()
@@ -309,7 +313,9 @@ class _Search:
     """The state of one :func:`global_search`: the distinct minima, every solve, the
     phase-2 candidates and the counts of the stopping rule."""
 
-    def __init__(self, problem: Problem, method: str, tol: Tolerances, h_max, progress):
+    def __init__(
+        self, problem: Problem, method: str, tol: Tolerances, h_max, progress, unrestored=True
+    ):
         self.problem, self.method, self.tol, self.h_max = problem, method, tol, h_max
         self.progress = progress
         self.minima: list[tuple] = []  # (key, result, start name)
@@ -319,9 +325,7 @@ class _Search:
         self.n_ok = 0  # phase-1 solves that certified (the n of the stopping rule)
         self.all_starts: list[Start] = []
         self.options = (
-            {"maxiter": PHASE1_MAXITER, "unrestored": PHASE1_UNRESTORED}
-            if method == "newton"
-            else None
+            {"maxiter": PHASE1_MAXITER, "unrestored": unrestored} if method == "newton" else None
         )
         self.solved: set = set()  # starts solved and their images (problem.start_images)
 
