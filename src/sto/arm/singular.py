@@ -1,48 +1,46 @@
-"""Singular arcs: the singular control from Lie brackets, and a direct fallback on the arc.
+"""Singular arcs of the arm: the singular-arc element started from a bang-bang solution,
+and a direct fallback on the arc.
 
 The paper stops at "the number of switches is not unique" (Sec. "Singular Regions"): on a
 singular arc of control u_i the switching function H_ui = lambda . g_i(x) vanishes on an
 interval, the control is not bang-bang, and a finite set of switches only approaches the
 optimum from above. This module goes past the bang-bang approximation in two ways.
 
-**The singular control** (:func:`singular_feedback`). The dynamics are control affine,
-x' = F(x) + g_i(x) u_i with F the drift plus the other controls' (bang-bang) columns.
-With lambda' = -f_x^T lambda and the Lie bracket [a, b] = b_x a - a_x b::
+**The singular control** (:func:`singular_feedback`, :mod:`sto.core.singular_arc`, where
+its derivation is written out): u_i = -lambda . [F, [F, g_i]] / lambda . [g_i, [F, g_i]]
+from the Lie brackets of the control-affine dynamics (Eqs 1-2), and Kelley's condition
+-lambda . [g_i, [F, g_i]] >= 0, derived by CasADi's automatic differentiation of the model
+(:func:`sto.arm.collocation.rhs`, Eqs 1-4), not typed by hand; the tests check them
+against finite differences.
 
-    H_ui          = lambda . g_i                                   (Eq. 19's H_u)
-    d/dt H_ui     = lambda . [F, g_i]                              (u_i drops out)
-    d2/dt2 H_ui   = lambda . [F, [F, g_i]] + u_i lambda . [g_i, [F, g_i]]
+**The singular-arc element** (:func:`indirect_record`, first): the arc with its costates
+as a structure element of the switch-time problem (:func:`sto.core.singular_arc.solve_arc`),
+started by :func:`arc_start` from the bang-bang approximation, kept where its certificate
+passes.
 
-so on an arc of order 1 the singular control is
-u_i = -lambda . [F, [F, g_i]] / lambda . [g_i, [F, g_i]], and the generalized
-Legendre-Clebsch (Kelley) condition for a minimum of H is
--d/du_i (d2/dt2 H_ui) = -lambda . [g_i, [F, g_i]] >= 0. The brackets are derived by CasADi's
-automatic differentiation of the model (:func:`sto.arm.collocation.rhs`, Eqs 1-4), not
-typed by hand; the tests check them against finite differences.
-
-**The direct fallback** (:func:`resolve_singular`), issue 11's item 3: following the arc with
-the costates is a two-point problem of its own; instead, inside the detected singular
-interval only, the singular control is a fine piecewise-constant control (M values, free
-within the bounds), and outside it the controls stay bang-bang with their exact switch
-times. The junction times a, b (where the arc starts and ends), the other switch times, the
-free initial state and tf are unknowns beside the M values. The transcription is
-multiple shooting with RK4 (steps of at most ``h_max``, the step of :mod:`sto.core`), solved
-by IPOPT with CasADi's exact Hessian. M is doubled until tf changes by less than ``tol``;
-the error estimate is the last change (the observed order is reported). On the arc, the
-NLP's multipliers of the continuity constraints are the discrete costates; they give
-H_ui (which must vanish there), the singular feedback to compare with the M values, and the
-Kelley condition.
+**The direct fallback** (:func:`resolve_singular`), issue 11's item 3, where the element
+does not pass: inside the detected singular interval only, the singular control is a fine
+piecewise-constant control (M values, free within the bounds), and outside it the controls
+stay bang-bang with their exact switch times. The junction times a, b (where the arc
+starts and ends), the other switch times, the free initial state and tf are unknowns
+beside the M values. The transcription is multiple shooting with RK4 (steps of at most
+``h_max``, the step of :mod:`sto.core`), solved by IPOPT with CasADi's exact Hessian. M is
+doubled until tf changes by less than ``tol``; the error estimate is the last change (the
+observed order is reported). On the arc, the NLP's multipliers of the continuity
+constraints are the discrete costates; they give H_ui (which must vanish there), the
+singular feedback to compare with the M values, and the Kelley condition.
 """
 
 from __future__ import annotations
 
 import math
-from collections.abc import Callable, Sequence
+from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import casadi as ca
 import numpy as np
 
+from sto.core.singular_arc import HybridProblem, singular_feedback
 from sto.core.status import SINGULAR_APPROXIMATED, is_extremal
 
 __all__ = [
@@ -54,6 +52,9 @@ __all__ = [
     "singular_record",
     "solve_hybrid",
     "resolve_singular",
+    "arc_start",
+    "indirect_record",
+    "singular_forms",
 ]
 
 M_START = 25  # piecewise-constant values on the singular interval, first refinement level
@@ -63,6 +64,9 @@ H_MAX = 0.01  # largest RK4 step (time units), the step of sto.core
 #: the status of a solution whose singular arc is resolved by the direct fallback: the NLP's
 #: first-order conditions hold and, on the arc, H_u vanishes and Kelley's condition holds
 SINGULAR_STATUS = "extremal, singular arc"
+#: try the singular-arc element (costates on the arc, sto.core.singular_arc) before the
+#: direct fallback; False: the direct fallback alone (for A/B comparisons)
+INDIRECT = True
 COLLAPSED = 1e-6  # an interval [a, b] shorter than this (time units) has vanished: no arc
 _IPOPT = {
     "ipopt.print_level": 0,
@@ -79,77 +83,7 @@ _IPOPT = {
 }
 
 
-# -- the singular control, by automatic differentiation -------------------------------------
-def _bracket(a: ca.SX, b: ca.SX, x: ca.SX) -> ca.SX:
-    """Lie bracket [a, b] = b_x a - a_x b of two vector fields of x."""
-    return ca.jacobian(b, x) @ a - ca.jacobian(a, x) @ b
-
-
-def singular_feedback(rhs: Callable, nx: int, nu: int, i: int) -> ca.Function:
-    """The singular control of u_i and the conditions on its arc, derived symbolically.
-
-    Parameters
-    ----------
-    rhs : callable
-        ``rhs(x, u)`` -> x' for CasADi SX arguments, affine in ``u``.
-    nx, nu : int
-        Numbers of states and controls.
-    i : int
-        The singular control.
-
-    Returns
-    -------
-    casadi.Function
-        ``(x (nx,), lam (nx,), u (nu,))`` -> ``H_u`` (lambda . g_i), ``dH_u`` (its time
-        derivative, lambda . [F, g_i]), ``u_sing`` (the control that keeps
-        d2/dt2 H_ui = 0; ``u[i]`` is not used), ``glc`` (-lambda . [g_i, [F, g_i]], >= 0 for
-        a minimum of H on an arc of order 1) and ``d2H_u`` (d2/dt2 H_ui at the given u).
-        The other controls u_j, j != i, enter the drift F.
-    """
-    x = ca.SX.sym("x", nx)
-    lam = ca.SX.sym("lam", nx)
-    u = ca.SX.sym("u", nu)
-    f = rhs(x, u)
-    g = ca.jacobian(f, u[i])
-    F = ca.substitute(f, u[i], 0.0)
-    Fg = _bracket(F, g, x)
-    FFg = _bracket(F, Fg, x)
-    gFg = _bracket(g, Fg, x)
-    a, b = ca.dot(lam, FFg), ca.dot(lam, gFg)
-    return ca.Function(
-        "singular",
-        [x, lam, u],
-        [ca.dot(lam, g), ca.dot(lam, Fg), -a / b, -b, a + u[i] * b],
-        ["x", "lam", "u"],
-        ["H_u", "dH_u", "u_sing", "glc", "d2H_u"],
-    )
-
-
 # -- the hybrid transcription -----------------------------------------------------------------
-@dataclass
-class HybridProblem:
-    """A minimum-time problem for :func:`solve_hybrid`, in CasADi terms.
-
-    ``rhs(x, u)`` (affine in u), ``bounds`` (nu,), ``initial(p0)`` -> x(0) and
-    ``terminal(x0, xf, p0)`` -> the terminal conditions (= 0) for a vector p0 of ``k1``
-    free initial quantities; ``p0_bounds`` (lo, hi) for each.
-    """
-
-    rhs: Callable
-    nx: int
-    bounds: np.ndarray
-    initial: Callable
-    terminal: Callable
-    k1: int = 0
-    p0_bounds: Sequence[tuple[float, float]] = ()
-    key: tuple | None = None  # equal keys: the same rhs (its integrators are reused)
-
-    @property
-    def nu(self) -> int:
-        """Number of controls."""
-        return len(self.bounds)
-
-
 @dataclass
 class SingularResult:
     """A solution with a singular arc resolved by :func:`resolve_singular`.
@@ -629,6 +563,9 @@ def arm_hybrid_problem(problem) -> HybridProblem:
             nx=4,
             bounds=bounds,
             key=("arm", mu),
+            rhs_params=lambda x, u, p: rhs(x, u, p[0]),
+            params=(mu,),
+            param_key=("arm",),
             initial=lambda p0: ca.vertcat(0.0, 0.0, p0[0], 0.0),
             # omega_s = omega_e = 0 and the corrected Eq. (5) (erratum 2), squared
             terminal=lambda x0, xf, p0: ca.vertcat(
@@ -643,6 +580,9 @@ def arm_hybrid_problem(problem) -> HybridProblem:
         nx=4,
         bounds=bounds,
         key=("arm", mu),
+        rhs_params=lambda x, u, p: rhs(x, u, p[0]),
+        params=(mu,),
+        param_key=("arm",),
         initial=lambda p0: ca.DM([0.0, 0.0, e0, s0]),
         terminal=lambda x0, xf, p0: ca.vertcat(xf[0], xf[1], xf[2] - ef, xf[3] - sf),
     )
@@ -691,16 +631,151 @@ def worth_resolving(status: str, arcs, switches) -> bool:
     return False
 
 
+def arc_start(sol, arc: tuple | None = None, end: bool = False, skip: int = 0):
+    """The start of :func:`sto.core.singular_arc.solve_arc` from a bang-bang
+    :class:`~sto.Solution` and its singular-arc candidate (``arc`` = (control name,
+    t_start, t_end); default: the longest of ``sol.certificate.singular_arcs``).
+
+    The chattering switches of the candidate's control inside the candidate are replaced
+    by the arc: a and b are the first and the last of them, widened by half their mean
+    spacing (without two of them, the candidate's ends); the sign after b is the sign the
+    bang-bang control has after its last chattering switch; lambda(a) is the bang-bang
+    solution's costate (Eq. 10) at a. Where that b passes tf, b is put half way between
+    the last chattering switch and tf; ``end``: the arc runs to tf instead; ``skip``: the
+    first ``skip`` switches inside the candidate are real switches before the arc. Returns
+    (HybridProblem, ArcLayout, z0), or None where the solution has no candidate."""
+    from sto.core.singular_arc import ArcLayout
+
+    arcs = list(sol.certificate.singular_arcs)
+    if arc is None:
+        if not arcs:
+            return None
+        arc = max(arcs, key=lambda r: r[2] - r[1])
+    name, a0, b0 = arc
+    i = list(sol.problem.system.control_names).index(name)
+    tf = float(sol.tf)
+    sw = [[float(t) for t in s] for s in sol.switches]
+    signs0 = tuple(int(v) for v in sol.structure.signs0)
+    inside = [t for t in sw[i] if a0 <= t <= b0][skip:]
+    if len(inside) >= 2:
+        half = 0.5 * (inside[-1] - inside[0]) / (len(inside) - 1)
+        a, b = inside[0] - half, inside[-1] + half
+    else:
+        a, b = a0, b0
+    a = max(a, 0.0)
+    if b >= tf - 1e-9 and inside and not end:  # the arc may still end before tf
+        b = 0.5 * (inside[-1] + tf)
+    b = min(b, tf)
+    to_end = end or b >= tf - 1e-9
+    before = [t for t in sw[i] if t < a]
+    after = [] if to_end else [t for t in sw[i] if t > b]
+    n_in = len(sw[i]) - len(before) - len(after)
+    sign_after = signs0[i] * (-1) ** (len(before) + n_in)
+    sw[i] = before + after
+    p0 = np.array(sol.structure.split(sol.z)[1], float)
+    hist = sol.history
+    lam_a = np.array([np.interp(a, hist["t"], hist["lam"][:, k]) for k in range(4)])
+    layout = ArcLayout(
+        signs0=signs0,
+        counts=tuple(len(s) for s in sw),
+        control=i,
+        before=len(before),
+        sign_after=int(sign_after),
+        to_end=bool(to_end),
+        k1=len(p0),
+        nx=4,
+    )
+    z0 = np.concatenate(
+        [np.array([t for s in sw for t in s]), [a] + ([] if to_end else [b]), p0, lam_a, [tf]]
+    )
+    return arm_hybrid_problem(sol.problem), layout, z0
+
+
+#: the status of a singular arc followed with its costates (sto.core.singular_arc) whose
+#: certificate passed: the first-order conditions of the control problem hold with the
+#: singular feedback on the arc, Kelley's condition too
+INDIRECT_STATUS = f"{SINGULAR_STATUS} (costates on the arc, certificate passed)"
+
+
+def indirect_record(sol, arc: tuple | None = None, h_max: float = H_MAX) -> dict | None:
+    """The ``singular`` field of a record from the singular-arc element
+    (:func:`sto.core.singular_arc.solve_arc`), started by :func:`arc_start`: None where
+    it does not converge, its certificate fails, or it is not below the bang-bang tf.
+
+    ``error`` is |tf(h_max) - tf(h_max / 2)| (the RK4 error of the arc, re-solved on the
+    halved step); ``t_grid``, ``u_grid`` the singular control at the step nodes of the
+    arc (for plotting; ``M`` is their number)."""
+    from dataclasses import replace
+
+    from sto.core.singular_arc import solve_arc
+
+    start = arc_start(sol, arc)
+    if start is None:
+        return None
+    hp, layout, z0 = start
+
+    def tries():
+        """The start, the other sign after the arc, the arc running to tf; then the same
+        with the first switch inside the candidate kept as a real switch before a."""
+        for skip in (0, 1):
+            st = arc_start(sol, arc, skip=skip) if skip else start
+            if st is None:
+                return
+            _, lay, z = st
+            yield lay, z
+            if not lay.to_end:
+                yield replace(lay, sign_after=-lay.sign_after), z
+                yield arc_start(sol, arc, end=True, skip=skip)[1:]
+
+    for layout, z0 in tries():
+        r = solve_arc(hp, layout, z0, h_max=h_max)
+        if r.converged and r.certificate.get("passed") and r.tf < float(sol.tf) - REFINE_TOL:
+            break
+    else:
+        return None
+    fine = solve_arc(hp, layout, r.z, h_max=0.5 * h_max, certify=False)
+    error = abs(fine.tf - r.tf) if fine.converged else math.nan
+    n = len(r.u_arc)
+    return {
+        "tf": float(r.tf),
+        "control": int(layout.control),
+        "a": float(r.a),
+        "b": float(r.b),
+        "M": int(n),
+        "junctions": [float(r.a), float(r.b)],
+        "error": float(error),
+        "order": 4.0,
+        "success": True,
+        "collapsed": False,
+        "levels": [[int(r.n_grid), float(r.tf)], [int(fine.n_grid), float(fine.tf)]],
+        "switches": [[float(v) for v in s] for s in r.switches],
+        "signs0": [int(v) for v in layout.signs0],
+        "checks": {k: float(v) for k, v in r.certificate.items()},
+        "reduced_min_eig": float(r.reduced_min_eig),
+        "iterations": int(r.iterations),
+        "status": INDIRECT_STATUS,
+        "t_grid": [float(v) for v in r.t_arc],
+        "u_grid": [float(v) for v in r.u_arc],
+        "bang_bang_tf": float(sol.tf),
+        "bang_bang_switches": [len(s) for s in sol.switches],
+    }
+
+
 def singular_record(sol, **options) -> dict | None:
-    """The ``singular`` field of a solution record: :func:`resolve_solution` on the
-    solution's longest singular-arc candidate, with the piecewise-constant control on
-    the arc (``t_grid`` (M + 1,), ``u_grid`` (M,)) and the bang-bang approximation it
+    """The ``singular`` field of a solution record: the singular-arc element
+    (:func:`indirect_record`: costates on the arc, certificate passed) on the solution's
+    longest singular-arc candidate, else :func:`resolve_solution` (the direct fallback;
+    always when ``options`` are given, which are its options), with the control on the
+    arc (``t_grid`` (M + 1,), ``u_grid`` (M,)) and the bang-bang approximation it
     replaces (``bang_bang_tf``, ``bang_bang_switches`` per control). Only for a solution
-    whose status is "extremal, singular arc approximated" (:mod:`sto.core.status`: Eq. (21)
-    violated inside a singular-arc candidate); None otherwise, or where the candidate is
-    no arc (:meth:`SingularResult.is_arc`): then the bang-bang record stands."""
+    worth it (:func:`worth_resolving`); None otherwise, or where the candidate is no arc
+    (:meth:`SingularResult.is_arc`): then the bang-bang record stands."""
     if not worth_resolving(sol.status, sol.certificate.singular_arcs, sol.switches):
         return None
+    if INDIRECT and not options:
+        rec = indirect_record(sol)
+        if rec is not None:
+            return rec
     r = resolve_solution(sol, **options)
     if r is None or not r.is_arc(float(sol.tf)):
         return None
@@ -735,3 +810,19 @@ def singular_from_record(rec: dict, **options) -> dict | None:
         return None
     sol = solve(problem, Guess.from_record(rec), insert=False)
     return singular_record(sol, **options) if sol.converged else None
+
+
+def singular_forms(name: str, recs: list[dict], say=None) -> int:
+    """The singular form (:func:`singular_from_record`) of every record with a
+    singular-arc candidate, as its ``singular`` field (None where there is none); the
+    number resolved. ``say``: a callable taking one progress line, or None."""
+    n = 0
+    for rec in recs:
+        s = singular_from_record(rec)
+        rec["singular"] = s
+        if s is not None:
+            n += 1
+            if say:
+                D, tf = float(rec["D"]), float(rec["tf"])
+                say(f"{name} D = {D:g}: singular arc, tf {tf:.6f} -> {s['tf']:.6f}")
+    return n

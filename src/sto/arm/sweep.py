@@ -442,7 +442,9 @@ def finish_set(
     summary: dict = {}
     if audit:
         summary["audit"] = _audit(name, recs, audit_N, say, compiled)
-    summary["singular_resolved"] = _singular_forms(name, recs, say)
+    from sto.arm.singular import singular_forms
+
+    summary["singular_resolved"] = singular_forms(name, recs, say)
     return recs, summary
 
 
@@ -462,22 +464,6 @@ def merge_summaries(parts: list[dict]) -> dict:
             else:
                 out[key] = out.get(key, 0) + int(value)
     return out
-
-
-def _singular_forms(name: str, recs: list[dict], say) -> int:
-    """The singular form (:func:`sto.arm.singular.singular_from_record`) of every point
-    with a singular-arc candidate, as its ``singular`` field; the number resolved."""
-    from sto.arm.singular import singular_from_record
-
-    n = 0
-    for rec in recs:
-        s = singular_from_record(rec)
-        rec["singular"] = s
-        if s is not None:
-            n += 1
-            D, tf = float(rec["D"]), float(rec["tf"])
-            say(f"{name} D = {D:g}: singular arc, tf {tf:.6f} -> {s['tf']:.6f}")
-    return n
 
 
 def _audit(name: str, recs: list[dict], N: int, say, compiled: str | None = None) -> dict:

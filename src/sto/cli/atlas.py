@@ -100,7 +100,8 @@ def _boundary_rows(grid: list[list[dict]], tol: float) -> list[dict]:
 
 
 def cmd_merge(a) -> int:
-    """``sto atlas merge``: rows -> continuation across rows -> boundaries -> two tables."""
+    """``sto atlas merge``: rows -> continuation across rows -> singular arcs resolved ->
+    boundaries -> two tables."""
     from sto.arm.atlas import cross_rows
     from sto.io import atlas_tables, tables
 
@@ -116,6 +117,13 @@ def cmd_merge(a) -> int:
     name = rows[0][0].get("atlas", "atlas")
     say = None if a.quiet else _say(f"merge {name}")
     grid, _ = cross_rows(rows, progress=say)
+    # the singular form of every point with a singular-arc candidate, as in the sweeps
+    # (issue 11): the bang-bang approximations of one arc differ by path, its optimum not
+    from sto.arm.singular import singular_forms
+
+    n_sing = singular_forms(name, [r for row in grid for r in row], say)
+    if say:
+        say(f"{n_sing} singular arcs resolved")
     bounds = _boundary_rows(grid, tol)
     if say:
         say(f"{len(bounds)} boundaries located")

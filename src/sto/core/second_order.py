@@ -74,6 +74,41 @@ def _step_expressions(system):
     return step_w, step_ww
 
 
+def _step_function(system):
+    """The RK4 step itself, ``sto_step(x (n), u (m), h) -> S`` (n,), for the sequential
+    integration of :meth:`_Steps.flow`."""
+    import casadi as ca
+
+    n, m = system.n, system.m
+    x, u, h = ca.SX.sym("x", n), ca.SX.sym("u", m), ca.SX.sym("h")
+
+    def f(xx):
+        return ca.vec(system.rhs_symbolic(xx, u))
+
+    k1 = f(x)
+    k2 = f(x + 0.5 * h * k1)
+    k3 = f(x + 0.5 * h * k2)
+    k4 = f(x + h * k3)
+    return ca.Function("sto_step", [x, u, h], [x + h / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4)])
+
+
+# the sequential loop of a step function: out[j + 1] = S(out[j], U[j], H[j]), out[0] = X
+_FLOW = """
+int {name}_many(long M, const double* X, const double* U, const double* H,
+                const double* L, double* out) {{
+  const casadi_real* arg[{sz_arg}]; casadi_real* res[{sz_res}];
+  casadi_int iw[{sz_iw}]; casadi_real w[{sz_w}];
+  long j; int i;
+  for (i = 0; i < {n}; ++i) out[i] = X[i];
+  for (j = 0; j < M; ++j) {{
+    arg[0] = out + j * {n}; arg[1] = U + j * {m}; arg[2] = H + j;
+    res[0] = out + (j + 1) * {n};
+    if ({name}(arg, res, iw, w, 0)) return 1;
+  }}
+  return 0;
+}}
+"""
+
 _WRAPPER = """
 int {name}_many(long M, const double* X, const double* U, const double* H,
                 const double* L, double* out) {{
@@ -90,7 +125,7 @@ int {name}_many(long M, const double* X, const double* U, const double* H,
 """
 
 
-def _compile(functions, n: int, m: int):
+def _compile(functions, n: int, m: int, opt: str = "-O2"):
     """C code of the CasADi ``functions`` plus a loop over the steps, compiled once and
     cached on disk (keyed by the hash of the code); None where no C compiler works."""
     import ctypes
@@ -100,9 +135,9 @@ def _compile(functions, n: int, m: int):
     cg = ca.CodeGenerator("sto_steps.c", {"with_header": False})
     for fn in functions:
         cg.add(fn)
-    src = cg.dump()
+    src = cg.dump() + (f"/* {opt} */\n" if opt != "-O2" else "")
     for fn in functions:
-        src += _WRAPPER.format(
+        src += (_FLOW if fn.name() == "sto_step" else _WRAPPER).format(
             name=fn.name(),
             sz_arg=max(fn.sz_arg(), 4),
             sz_res=max(fn.sz_res(), 1),
@@ -118,17 +153,9 @@ def _compile(functions, n: int, m: int):
     try:
         if not lib.exists():
             cache.mkdir(parents=True, exist_ok=True)
-            with tempfile.TemporaryDirectory(dir=cache) as tmp:
-                c_file = Path(tmp) / "steps.c"
-                c_file.write_text(src)
-                out = Path(tmp) / "steps.so"
-                cc = os.environ.get("CC", "cc")
-                subprocess.run(
-                    [cc, "-O2", "-shared", "-fPIC", str(c_file), "-o", str(out)],
-                    check=True,
-                    capture_output=True,
-                )
-                os.replace(out, lib)  # atomic: parallel processes may race here
+            with _lock(cache / f".sto_steps_{key}.lock"):  # one compile, others wait
+                if not lib.exists():
+                    _build(src, lib, cache, opt)
         dll = ctypes.CDLL(str(lib))
     except (OSError, subprocess.CalledProcessError):
         return None
@@ -142,6 +169,41 @@ def _compile(functions, n: int, m: int):
     return out
 
 
+class _lock:
+    """An exclusive lock on a file (fcntl), so that parallel jobs compile a kernel once."""
+
+    def __init__(self, path: Path):
+        self.path = path
+
+    def __enter__(self):
+        import fcntl
+
+        self.fh = open(self.path, "w")  # noqa: SIM115 (closed in __exit__)
+        fcntl.flock(self.fh, fcntl.LOCK_EX)
+        return self
+
+    def __exit__(self, *exc):
+        import fcntl
+
+        fcntl.flock(self.fh, fcntl.LOCK_UN)
+        self.fh.close()
+
+
+def _build(src: str, lib: Path, cache: Path, opt: str) -> None:
+    """Compile ``src`` into the shared library ``lib`` (atomic rename into place)."""
+    with tempfile.TemporaryDirectory(dir=cache) as tmp:
+        c_file = Path(tmp) / "steps.c"
+        c_file.write_text(src)
+        out = Path(tmp) / "steps.so"
+        cc = os.environ.get("CC", "cc")
+        subprocess.run(
+            [cc, opt, "-shared", "-fPIC", str(c_file), "-o", str(out)],
+            check=True,
+            capture_output=True,
+        )
+        os.replace(out, lib)  # atomic: a reader never sees a partial file
+
+
 class _Steps:
     """Step derivatives of one system, evaluated for M steps at once.
 
@@ -152,7 +214,14 @@ class _Steps:
     def __init__(self, system):
         self.n, self.m = system.n, system.m
         self.fw, self.fww = _step_expressions(system)
-        self.compiled = _compile([self.fw, self.fww], self.n, self.m)
+        # a model may ask for a cheaper optimisation level: the singular-arc steps
+        # (sto.core.singular_arc) are ~100k lines of C that gcc -O2 takes minutes on
+        opt = getattr(system, "compile_opt", "-O2")
+        fns = [self.fw, self.fww]
+        self.fstep = _step_function(system) if getattr(system, "compile_flow", False) else None
+        if self.fstep is not None:
+            fns.append(self.fstep)
+        self.compiled = _compile(fns, self.n, self.m, opt)
 
     def _run(self, k, fn, X, U, H, L, nout):
         M = len(H)
@@ -163,6 +232,20 @@ class _Steps:
             return out
         args = (X.T, U.T, H[None, :]) + ((L.T,) if k else ())
         return np.asarray(fn.map(M)(*args)).T
+
+    def flow(self, x0, U, H) -> np.ndarray:
+        """States (M + 1, n) of M consecutive RK4 steps from x0, controls U (M, m), step
+        lengths H (M,) (for models built with ``compile_flow``)."""
+        M = len(H)
+        if self.compiled is not None:
+            out = np.empty((M + 1, self.n))
+            if self.compiled[2](M, x0, U, H, x0, out):
+                raise FloatingPointError("RK4 steps failed")
+            return out
+        out = [np.asarray(x0, float)]
+        for j in range(M):
+            out.append(np.asarray(self.fstep(out[-1], U[j], H[j])).ravel())
+        return np.array(out)
 
     def jacobians(self, X, U, H):
         """(M, n + 1, n): [j, a, i] = d S_i / d w_a at step j."""

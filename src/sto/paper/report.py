@@ -952,7 +952,8 @@ def sweep_link_section(summary: Mapping) -> list[str]:
 
 
 def singular_section(cases: pd.DataFrame, sweeps: pd.DataFrame) -> list[str]:
-    """Issue 11: the singular arcs resolved by the direct fallback (sto.arm.singular).
+    """Issue 11: the singular arcs resolved (sto.core.singular_arc, else the direct
+    fallback of sto.arm.singular).
 
     Per case with a resolved arc: the paper's tf, the best bang-bang approximation (STO's
     switches) with its number of switches, and the singular optimum with its refinement
@@ -995,13 +996,19 @@ def singular_section(cases: pd.DataFrame, sweeps: pd.DataFrame) -> list[str]:
     lines = [
         "## Singular arcs, resolved",
         "",
-        "Where the search finds a singular-arc candidate, `sto.arm.singular` resolves it by a "
-        "direct fallback: a piecewise-constant torque on the interval only (M values, doubled "
-        "until tf changes by less than 1e-7; that change is the error estimate), bang-bang "
-        "with exact switch times outside, the junction times free. A candidate counts as an "
-        "arc only where the torque leaves its bounds, Kelley's condition holds on it and tf "
-        "drops by more than the error; the status says so. The bang-bang tf is STO's best "
-        "approximation with finitely many switches.",
+        "Where the search finds a singular-arc candidate, it is resolved first by the "
+        "singular-arc element (`sto.core.singular_arc`): the costates integrated with the "
+        "state on the arc, the torque there the singular feedback u_sing(x, lambda), the "
+        "junction times and lambda(a) unknowns beside the switch times; its certificate "
+        "(costate of the control problem proportional to the arc's, Kelley's condition, "
+        "u_sing within its bound, Eq. (21) outside) must pass; the error is the change of tf "
+        "when the RK4 step is halved; M is then the number of RK4 steps on the arc. Where it "
+        "does not pass, the direct fallback of `sto.arm.singular`: a piecewise-constant "
+        "torque on the interval only (M values, doubled until tf changes by less than 1e-7; "
+        "that change is the error estimate), bang-bang with exact switch times outside. A "
+        "candidate counts as an arc only where the torque leaves its bounds, Kelley's "
+        "condition holds on it and tf drops by more than the error; the status names the "
+        "method. The bang-bang tf is STO's best approximation with finitely many switches.",
         "",
     ]
     if rows:
@@ -1251,14 +1258,26 @@ ATLAS_REGION_TEXT = {
 ATLAS_SWEEP_TOL = 1e-6  # atlas rows shared with the sweeps must agree to this in tf
 
 
+def _optimum(df: pd.DataFrame) -> pd.Series:
+    """tf of the optimum found: the singular form's where a singular arc was resolved
+    (issue 11), else the bang-bang tf."""
+    if "tf_singular" not in df:
+        return df["tf"]
+    return df["tf_singular"].where(df["tf_singular"].notna(), df["tf"])
+
+
 def _atlas_vs_sweeps(df: pd.DataFrame, sweeps: pd.DataFrame) -> list[list[str]]:
+    """Per shared row: the points, how many agree to ATLAS_SWEEP_TOL in the optimum's tf
+    (the singular form's where resolved), the largest difference, the lowest atlas -
+    sweep, and the largest difference of the bang-bang tf (path dependent near a
+    singular arc: a finite number of switches only approximates it)."""
     keys = ["mu", "us_max", "ue_max", "D"]
-    a = df.assign(**{k: df[k].round(9) for k in keys})
-    s = sweeps.assign(**{k: sweeps[k].round(9) for k in keys})
-    m = a.merge(s[keys + ["tf"]], on=keys, suffixes=("", "_sweep"))
+    a = df.assign(best=_optimum(df), **{k: df[k].round(9) for k in keys})
+    s = sweeps.assign(best=_optimum(sweeps), **{k: sweeps[k].round(9) for k in keys})
+    m = a.merge(s[keys + ["tf", "best"]], on=keys, suffixes=("", "_sweep"))
     out = []
     for (mu, us, ue), g in m.groupby(["mu", "us_max", "ue_max"]):
-        diff = (g["tf"] - g["tf_sweep"]).abs()
+        diff = (g["best"] - g["best_sweep"]).abs()
         n_ok = int((diff <= ATLAS_SWEEP_TOL).sum())
         worst = g.loc[diff.idxmax()]
         out.append(
@@ -1267,10 +1286,14 @@ def _atlas_vs_sweeps(df: pd.DataFrame, sweeps: pd.DataFrame) -> list[list[str]]:
                 str(len(g)),
                 f"{n_ok}/{len(g)}",
                 f"{diff.max():.1e} (D = {worst['D']:g})",
-                f"{(g['tf'] - g['tf_sweep']).min():+.1e}",
+                f"{(g['best'] - g['best_sweep']).min():+.1e}",
+                f"{(g['tf'] - g['tf_sweep']).abs().max():.1e}",
             ]
         )
     return out
+
+
+_SHARED_HEAD = ["shared D", "agree", "max abs diff", "min {}", "bang-bang tf: max abs diff"]
 
 
 def atlas_section(
@@ -1364,8 +1387,14 @@ def atlas_section(
         if comp:
             lines += ["", f"### Rows shared with the sweeps (tf to {ATLAS_SWEEP_TOL:g})", ""]
             lines.append(
-                _table(["row", "shared D", "agree", "max abs diff", "min atlas - sweep"], comp)
+                "Compared: the optimum's tf, the singular form's where a singular arc was "
+                'resolved on either side (Section "Singular arcs, resolved" of REPORT.md), '
+                "else the bang-bang tf. The last column compares the bang-bang tf alone, "
+                "which near a singular arc depends on the path that found it."
             )
+            lines.append("")
+            head = ["row"] + [h.format("atlas - sweep") for h in _SHARED_HEAD]
+            lines.append(_table(head, comp))
     lines += [
         "",
         "Solve times are not part of this report (reruns are byte-identical); they are in "
@@ -1397,7 +1426,7 @@ def atlas_overlap_section(tables: Mapping[str, pd.DataFrame]) -> str:
                 rows.append([f"{a} against {b}", *r])
     if not rows:
         return ""
-    head = ["atlases", "row", "shared D", "agree", "max abs diff", "min first - second"]
+    head = ["atlases", "row"] + [h.format("first - second") for h in _SHARED_HEAD]
     return "\n".join(
         [
             f"## Points two atlases share (tf to {ATLAS_SWEEP_TOL:g})",

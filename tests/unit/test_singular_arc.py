@@ -1,0 +1,131 @@
+"""The singular-arc element (sto.core.singular_arc): its exact derivatives against finite
+differences, a textbook singular optimum, Fig. 7's singular optimum, and a start that
+converges to a wrong arc, which the certificate must reject."""
+
+from __future__ import annotations
+
+from dataclasses import replace
+
+import casadi as ca
+import numpy as np
+import pytest
+
+import sto
+from sto.arm import singular as sg
+from sto.core import singular_arc as sa
+from sto.paper.published import published_case
+
+
+@pytest.fixture(scope="module")
+def fig07_bang():
+    case = published_case("7")
+    return sto.solve(case.build_problem(), case.guess())
+
+
+def _g_and_grad(model, layout, z, n_grid, bounds, mu):
+    d = sa._derivatives(model, layout, z, n_grid, bounds, mu=mu)
+    return d.g, d.grad
+
+
+def test_derivatives_match_finite_differences(fig07_bang):
+    """Jacobian of (Psi, junction, norm) and Hessian of the Lagrangian at a start that
+    is not a solution, with fixed multipliers: central differences of the constraints
+    and of the exact gradient (relative error <= 1e-5)."""
+    hp, layout, z = sg.arc_start(fig07_bang)
+    model = sa._model(hp, layout.control)
+    bounds = np.asarray(hp.bounds, float)
+    n_grid = int(np.ceil(z[-1] / sa.H_MAX - 1e-9))
+    mu = np.array([0.7, -1.3, 0.4, 0.2, -0.5, 0.3])
+    d = sa._derivatives(model, layout, z, n_grid, bounds, mu=mu)
+    eps = 1e-6
+    G_fd = np.zeros_like(d.G)
+    H_fd = np.zeros_like(d.hess)
+    for k in range(layout.nz):
+        dz = np.zeros(layout.nz)
+        dz[k] = eps
+        gp, grp = _g_and_grad(model, layout, z + dz, n_grid, bounds, mu)
+        gm, grm = _g_and_grad(model, layout, z - dz, n_grid, bounds, mu)
+        G_fd[:, k] = (gp - gm) / (2 * eps)
+        H_fd[:, k] = (grp - grm) / (2 * eps)
+    assert np.max(np.abs(d.G - G_fd)) <= 1e-5 * np.max(np.abs(d.G))
+    assert np.max(np.abs(d.hess - H_fd)) <= 1e-5 * np.max(np.abs(d.hess))
+
+
+def _textbook(c: float, A: float) -> sa.HybridProblem:
+    """x1' = 1 - x2^2, x2' = u, |u| <= 1, from (0, c) to x1 = A, x2 = 0 in minimum time:
+    the time-optimal form of the classic first-order singular example min int x^2 dt,
+    x' = u, |u| <= 1 (Bryson & Ho, Applied Optimal Control, 1975, ch. 8). Optimum: u = -1
+    until x2 = 0 (t = c), then the singular arc x2 = 0, u = 0; tf = A + c^3 / 3."""
+    return sa.HybridProblem(
+        rhs=lambda x, u: ca.vertcat(1.0 - x[1] ** 2, u[0]),
+        nx=2,
+        bounds=np.array([1.0]),
+        initial=lambda p0: ca.DM([0.0, c]),
+        terminal=lambda x0, xf, p0: ca.vertcat(xf[0] - A, xf[1]),
+    )
+
+
+def test_textbook_singular_optimum_with_costates_on_the_arc():
+    c, A = 1.0, 2.0
+    layout = sa.ArcLayout(
+        signs0=(-1,), counts=(0,), control=0, before=0, sign_after=1, to_end=True, k1=0, nx=2
+    )
+    # a generic start (none of it the answer): the arc from 0.5, lambda(a) = (0.3, 1), tf 3
+    r = sa.solve_arc(_textbook(c, A), layout, np.array([0.5, 0.3, 1.0, 3.0]))
+    assert r.converged
+    assert r.tf == pytest.approx(A + c**3 / 3.0, abs=1e-9)
+    assert r.a == pytest.approx(c, abs=1e-9)  # the junction: x2 = 0 at t = c
+    assert np.max(np.abs(r.u_arc)) < 1e-9  # the singular control u = 0
+    cert = r.certificate
+    assert cert["passed"] and cert["glc_min"] > 0.0  # Kelley: -lambda . [g, [F, g]] >= 0
+
+
+@pytest.mark.slow
+def test_fig07_singular_optimum_matches_the_direct_fallback(fig07_bang):
+    """Fig. 7 (D = 2.6): the element converges from the bang-bang approximation (7
+    shoulder switches) to the singular optimum, certified, and agrees with the direct
+    fallback (piecewise-constant torque on the arc, refined to M = 100) within that
+    fallback's error estimate plus 1e-7; below the bang-bang tf by more than 1e-3."""
+    hp, layout, z0 = sg.arc_start(fig07_bang)
+    r = sa.solve_arc(hp, layout, z0)
+    assert r.converged and r.certificate["passed"]
+    assert r.tf < fig07_bang.tf - 1e-3
+    direct = sg.resolve_solution(fig07_bang, m_max=100)
+    assert abs(r.tf - direct.tf) <= direct.error + 1e-7
+    assert direct.junctions[0] == pytest.approx(r.a, abs=0.05)
+    fine = sa.solve_arc(hp, layout, r.z, h_max=0.5 * sa.H_MAX, certify=False)
+    assert abs(fine.tf - r.tf) < 1e-7  # the RK4 error of the arc's tf
+    rec = sg.indirect_record(fig07_bang)
+    assert rec is not None and rec["status"] == sg.INDIRECT_STATUS
+    assert rec["tf"] == pytest.approx(r.tf, abs=1e-12)
+
+
+def test_a_wrong_arc_is_not_certified():
+    """mu = 1, D = 2.4: with the arc forced to run to tf, Newton's method converges (a
+    stationary point of the family) to a tf above the bang-bang approximation; the
+    costate of the control problem is then not proportional to the arc's (Eq. 21 and
+    H fail too), so the certificate rejects it. The right layout (an arc ending before a
+    last bang-bang piece) passes."""
+    problem = sto.GivenDistance(sto.TwoLinkArm(), 2.4)
+    bang = sto.solve(problem)
+    hp, layout, z0 = sg.arc_start(bang, end=True)
+    wrong = sa.solve_arc(hp, layout, z0)
+    assert not wrong.certificate["passed"]
+    assert wrong.certificate["proportional"] > 1e-2
+    rec = sg.indirect_record(bang)
+    assert rec is not None and rec["tf"] < bang.tf - 1e-5
+    assert rec["checks"]["passed"] == 1.0
+
+
+def test_layout_order_and_split():
+    layout = sa.ArcLayout(
+        signs0=(1, -1), counts=(2, 1), control=0, before=1, sign_after=-1, to_end=False, k1=1, nx=4
+    )
+    z = np.array([0.5, 2.5, 1.0, 1.0, 2.0, 0.3, 1.0, 0.0, 0.0, 0.0, 3.0])
+    sw, a, b, p0, lam, tf = layout.split(z)
+    assert [list(s) for s in sw] == [[0.5, 2.5], [1.0]] and (a, b, tf) == (1.0, 2.0, 3.0)
+    assert np.all(layout.ordering() @ z >= 0)
+    bad = z.copy()
+    bad[0] = 1.5  # the singular control's switch before a, after a
+    assert np.min(layout.ordering() @ bad) < 0
+    assert replace(layout, to_end=True).nz == layout.nz - 1
