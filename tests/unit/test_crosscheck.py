@@ -280,3 +280,13 @@ def test_crosscheck_figure_overlays_figs_7_and_9():
         assert len(fig.axes) == 6
     finally:
         plt.close(fig)
+
+
+def test_warm_only_skips_the_multistart(records, rows):
+    """``multistart=False`` (the pipeline's sweep points, where the every-point audit
+    runs the default multistart): the warm solve alone, the same kept tf where the
+    multistart did not win, and no multistart time."""
+    r = crosscheck_record(records["5"], N_TEST, multistart=False)
+    assert math.isnan(r["tf_colloc_multistart"]) and r["colloc_start"] == "warm"
+    assert r["colloc_seconds_multistart"] == 0.0
+    assert r["tf_colloc"] == pytest.approx(rows["5"]["tf_colloc_warm"], abs=1e-12)

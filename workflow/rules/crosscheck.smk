@@ -24,7 +24,13 @@ rule crosscheck_part:
         N=config["crosscheck"]["N"],
         sweep_every=config["crosscheck"]["sweep_every"],
         config_hash=CONFIG_HASH,
-        flag=lambda w: "--cases" if w.part == "cases" else "--sweeps",
+        # sweep points: warm only where the every-point audit (sweeps.smk) already ran
+        # the default collocation multistart at every point
+        flag=lambda w: (
+            "--cases"
+            if w.part == "cases"
+            else ("--no-sweep-multistart --sweeps" if AUDIT_N > 0 else "--sweeps")
+        ),
     priority: 10  # the critical path (see the Snakefile)
     threads: 1
     resources:

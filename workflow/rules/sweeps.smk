@@ -43,8 +43,16 @@ rule sweep_link:
 # The audit's IPOPT solver compiled once to machine code (CasADi JIT; same results, about
 # 3x faster solves), loaded by the three audit jobs: off the critical path, it runs beside
 # the seeds and sweeps. Config sweep_link.compiled: false (or audit_N: 0) skips it.
+# The compiled file lives in the user's cache ($STO_CACHE, default ~/.cache/sto, beside
+# the compiled RK4 step kernels of sto.core.second_order), keyed by a hash of the NLP, the
+# options and the CasADi version (sto.arm.collocation._compiled_solver): a clean rerun
+# loads it (milliseconds) instead of compiling it again (about 80 s of gcc); any change
+# of the NLP rebuilds it. results/solvers/audit.json records which files were used.
 AUDIT_N = config["sweep_link"]["audit_N"]
 AUDIT_COMPILED = AUDIT_N > 0 and config["sweep_link"].get("compiled", True)
+SOLVER_DIR = os.path.join(
+    os.environ.get("STO_CACHE", os.path.join(os.path.expanduser("~"), ".cache", "sto")), "solvers"
+)
 
 
 rule audit_solver:
@@ -54,13 +62,14 @@ rule audit_solver:
         "logs/audit_solver.log",
     params:
         audit_N=AUDIT_N,
+        dir=SOLVER_DIR,
     priority: 10  # the audit jobs wait for it
     threads: 1
     resources:
         mem_mb=2000,
         runtime=20,
     shell:
-        "sto compile-solvers --audit-N {params.audit_N} --dir results/solvers --out {output}"
+        "sto compile-solvers --audit-N {params.audit_N} --dir {params.dir} --out {output}"
         " 2> {log}"
 
 
@@ -77,7 +86,7 @@ rule sweep_audit:
         "logs/sweep_audit/{sweep}.log",
     params:
         audit_N=AUDIT_N,
-        compiled="--compiled-solvers results/solvers" if AUDIT_COMPILED else "",
+        compiled=f"--compiled-solvers {SOLVER_DIR}" if AUDIT_COMPILED else "",
     priority: 10  # the critical path (see the Snakefile)
     threads: 1
     resources:

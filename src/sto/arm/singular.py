@@ -695,6 +695,7 @@ def arc_start(sol, arc: tuple | None = None, end: bool = False, skip: int = 0):
 #: certificate passed: the first-order conditions of the control problem hold with the
 #: singular feedback on the arc, Kelley's condition too
 INDIRECT_STATUS = f"{SINGULAR_STATUS} (costates on the arc, certificate passed)"
+TRY_ITERATIONS = 20  # Newton iterations per start of the singular-arc element
 
 
 def indirect_record(sol, arc: tuple | None = None, h_max: float = H_MAX) -> dict | None:
@@ -715,20 +716,25 @@ def indirect_record(sol, arc: tuple | None = None, h_max: float = H_MAX) -> dict
     hp, layout, z0 = start
 
     def tries():
-        """The start, the other sign after the arc, the arc running to tf; then the same
-        with the first switch inside the candidate kept as a real switch before a."""
+        """The start, the other sign after the arc; the same with the first switch inside
+        the candidate kept as a real switch before a; then both with the arc running to
+        tf."""
+        ends = []
         for skip in (0, 1):
             st = arc_start(sol, arc, skip=skip) if skip else start
             if st is None:
-                return
+                break
             _, lay, z = st
-            yield lay, z
+            yield f"skip {skip}", lay, z
             if not lay.to_end:
-                yield replace(lay, sign_after=-lay.sign_after), z
-                yield arc_start(sol, arc, end=True, skip=skip)[1:]
+                yield f"skip {skip}, other sign after", replace(lay, sign_after=-lay.sign_after), z
+                ends.append((f"skip {skip}, to tf", *arc_start(sol, arc, end=True, skip=skip)[1:]))
+        yield from ends
 
-    for layout, z0 in tries():
-        r = solve_arc(hp, layout, z0, h_max=h_max)
+    for label, layout, z0 in tries():  # noqa: B007 (the record names the start)
+        # converged starts took 4-17 Newton iterations (the 110 candidates of the payload
+        # atlas): a start that has not converged in TRY_ITERATIONS is given up
+        r = solve_arc(hp, layout, z0, h_max=h_max, maxiter=TRY_ITERATIONS)
         if r.converged and r.certificate.get("passed") and r.tf < float(sol.tf) - REFINE_TOL:
             break
     else:
@@ -753,6 +759,7 @@ def indirect_record(sol, arc: tuple | None = None, h_max: float = H_MAX) -> dict
         "checks": {k: float(v) for k, v in r.certificate.items()},
         "reduced_min_eig": float(r.reduced_min_eig),
         "iterations": int(r.iterations),
+        "start": label,
         "status": INDIRECT_STATUS,
         "t_grid": [float(v) for v in r.t_arc],
         "u_grid": [float(v) for v in r.u_arc],
@@ -761,11 +768,12 @@ def indirect_record(sol, arc: tuple | None = None, h_max: float = H_MAX) -> dict
     }
 
 
-def singular_record(sol, **options) -> dict | None:
+def singular_record(sol, direct: bool = True, **options) -> dict | None:
     """The ``singular`` field of a solution record: the singular-arc element
     (:func:`indirect_record`: costates on the arc, certificate passed) on the solution's
     longest singular-arc candidate, else :func:`resolve_solution` (the direct fallback;
-    always when ``options`` are given, which are its options), with the control on the
+    always when ``options`` are given, which are its options; never when ``direct`` is
+    False: then None where the element does not pass), with the control on the
     arc (``t_grid`` (M + 1,), ``u_grid`` (M,)) and the bang-bang approximation it
     replaces (``bang_bang_tf``, ``bang_bang_switches`` per control). Only for a solution
     worth it (:func:`worth_resolving`); None otherwise, or where the candidate is no arc
@@ -774,7 +782,7 @@ def singular_record(sol, **options) -> dict | None:
         return None
     if INDIRECT and not options:
         rec = indirect_record(sol)
-        if rec is not None:
+        if rec is not None or not direct:
             return rec
     r = resolve_solution(sol, **options)
     if r is None or not r.is_arc(float(sol.tf)):
@@ -790,7 +798,7 @@ def singular_record(sol, **options) -> dict | None:
     return out
 
 
-def singular_from_record(rec: dict, **options) -> dict | None:
+def singular_from_record(rec: dict, direct: bool = True, **options) -> dict | None:
     """:func:`singular_record` for a JSON record of the arm (a sweep point or a case):
     the record's bang-bang solution is re-solved warm (``insert=False``, the record's own
     structure), then its longest singular-arc candidate resolved. None where the record
@@ -809,16 +817,16 @@ def singular_from_record(rec: dict, **options) -> dict | None:
     if problem.equivalents():  # D = 4: the record is a fixed-end-point solution
         return None
     sol = solve(problem, Guess.from_record(rec), insert=False)
-    return singular_record(sol, **options) if sol.converged else None
+    return singular_record(sol, direct=direct, **options) if sol.converged else None
 
 
-def singular_forms(name: str, recs: list[dict], say=None) -> int:
-    """The singular form (:func:`singular_from_record`) of every record with a
-    singular-arc candidate, as its ``singular`` field (None where there is none); the
-    number resolved. ``say``: a callable taking one progress line, or None."""
+def singular_forms(name: str, recs: list[dict], say=None, direct: bool = True) -> int:
+    """The singular form (:func:`singular_from_record`; ``direct`` passed on) of every
+    record with a singular-arc candidate, as its ``singular`` field (None where there is
+    none); the number resolved. ``say``: a callable taking one progress line, or None."""
     n = 0
     for rec in recs:
-        s = singular_from_record(rec)
+        s = singular_from_record(rec, direct=direct)
         rec["singular"] = s
         if s is not None:
             n += 1

@@ -9,6 +9,7 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import os
 import sys
 
 from sto.arm.geometry import D_MAX
@@ -539,6 +540,10 @@ def cmd_compile_solvers(a) -> int:
         f"[sto compile-solvers] {rec['solvers']} in {a.dir}: {rec['seconds']:.1f} s",
         file=sys.stderr,
     )
+    # no absolute path of this machine in an output: the home directory as "~"
+    home = os.path.expanduser("~")
+    d = os.path.abspath(a.dir)
+    rec["directory"] = "~" + d[len(home) :] if d == home or d.startswith(home + os.sep) else d
     write_json(a.out, rec)
     return 0
 

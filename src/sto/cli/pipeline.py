@@ -231,11 +231,12 @@ def cmd_crosscheck(a) -> int:
         raise InputError("--cases", "give case records, sweep records (--sweeps) or --merge")
     records = tables.read_records(a.cases) if a.cases else []
     tables.case_rows(records)  # validated as `sto table` does: bad input stops here
+    points = []
     for path in a.sweeps or []:
         sweep = tables.read_records([path])
         for rec in sweep:
             tables.validate_record(rec)
-        records += sweep[:: int(every)]
+        points += sweep[:: int(every)]
     say = None
     if not a.quiet:
 
@@ -243,6 +244,10 @@ def cmd_crosscheck(a) -> int:
             print(f"[sto crosscheck] {msg}", file=sys.stderr, flush=True)
 
     rows, skipped = crosscheck_records(records, int(N), progress=say)
+    more, skip2 = crosscheck_records(
+        points, int(N), progress=say, multistart=not a.no_sweep_multistart
+    )
+    rows, skipped = rows + more, skipped + skip2
     extra = {
         "N": int(N),
         "sweep_every": int(every),
@@ -494,6 +499,13 @@ def _add_crosscheck(sub, fmt) -> None:
         metavar="PARQUET",
         help="instead of solving: join cross-check tables (e.g. a cases part and a sweeps "
         "part run as two jobs) into one, rows in the given order",
+    )
+    p.add_argument(
+        "--no-sweep-multistart",
+        action="store_true",
+        help="sweep points: collocation from the STO record (warm) only, no default "
+        "multistart (for points where `sto sweep-audit` already ran the default multistart, "
+        "on its own mesh: the pipeline's every-point audit); the printed cases keep both",
     )
     p.add_argument(
         "--sweep-every",

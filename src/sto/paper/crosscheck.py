@@ -135,7 +135,7 @@ def flag_lower(tf_sto: float, tf_colloc: float, mesh_error: float, success: bool
     return bool(tf_sto - tf_colloc > err + FLAG_TOL)
 
 
-def crosscheck_record(record: Mapping, N: int = DEFAULT_N) -> dict | None:
+def crosscheck_record(record: Mapping, N: int = DEFAULT_N, multistart: bool = True) -> dict | None:
     """One row of :data:`sto.io.tables.CROSSCHECK_SCHEMA` for a record, or None (no standard
     problem; see :func:`colloc_problem`).
 
@@ -143,6 +143,9 @@ def crosscheck_record(record: Mapping, N: int = DEFAULT_N) -> dict | None:
     ----------
     record : a JSON record of ``sto case`` or ``sto sweep`` (``Solution.to_dict`` + extras).
     N : mesh intervals of the collocation.
+    multistart : also solve from the default multistart (False: the warm start only, for
+        sweep points where the every-point audit of ``sto sweep-audit`` already ran a
+        multistart of the same default starts; ``tf_colloc_multistart`` is then NaN).
 
     Returns
     -------
@@ -162,6 +165,9 @@ def crosscheck_record(record: Mapping, N: int = DEFAULT_N) -> dict | None:
     errors: dict[str, str] = {}
     seconds: dict[str, float] = {}
     for start, guess in (("warm", warm_guess(record)), ("multistart", None)):
+        if start == "multistart" and not multistart:
+            results[start], seconds[start] = None, 0.0
+            continue
         t0 = time.perf_counter()
         try:
             results[start] = _solve(problem, N, guess)
@@ -234,8 +240,10 @@ def crosscheck_records(
     records: Iterable[Mapping],
     N: int = DEFAULT_N,
     progress: Callable[[str], None] | None = None,
+    multistart: bool = True,
 ) -> tuple[list[dict], list[str]]:
-    """Rows of :func:`crosscheck_record` for ``records``, and the records skipped.
+    """Rows of :func:`crosscheck_record` for ``records`` (``multistart`` passed on), and
+    the records skipped.
 
     Returns
     -------
@@ -252,7 +260,7 @@ def crosscheck_records(
             skipped.append(f"{name}: {why}")
             say(f"{name}: skipped ({why})")
             continue
-        row = crosscheck_record(rec, N)
+        row = crosscheck_record(rec, N, multistart=multistart)
         rows.append(row)
         say(
             f"{name}: tf_sto = {row['tf_sto']:.6f}, tf_colloc = {row['tf_colloc']:.6f} "

@@ -618,8 +618,17 @@ def _bad_rows(df: pd.DataFrame, agree_tol: float) -> pd.DataFrame:
     ]
 
 
-def _crosscheck_intro(N_txt: str, meta: Mapping[str, str]) -> list[str]:
+def _crosscheck_intro(N_txt: str, meta: Mapping[str, str], warm_only: bool = False) -> list[str]:
     from sto.paper.crosscheck import FLAG_TOL
+
+    starts = "from the STO record (warm) and from the default multistart; the better is kept. "
+    if warm_only:
+        starts = (
+            "from the STO record (warm) and, for the cases, from the default multistart; the "
+            "better is kept. The sweep points are solved warm only: the collocation audit "
+            '(section "Sweeps linked and audited") runs the default multistart at every '
+            "sweep point, on its own mesh. "
+        )
 
     return [
         "## Cross-check by direct collocation",
@@ -627,8 +636,8 @@ def _crosscheck_intro(N_txt: str, meta: Mapping[str, str]) -> list[str]:
         f"Every case and {_every(meta.get('sweep_every'))} sweep point solved again by direct "
         "transcription (`sto.arm.collocation`: the arm re-implemented in CasADi, multiple "
         f"shooting with RK4, piecewise constant controls on N = {N_txt} intervals, IPOPT), "
-        "from the STO record (warm) and from the default multistart; the better is kept. "
-        "Its mesh error is |tf_N - tf_2N| (mesh "
+        + starts
+        + "Its mesh error is |tf_N - tf_2N| (mesh "
         f"{meta.get('mesh_error_method', 'doubling')}). A converged transcription is a "
         "feasible control up to its integration error, so its tf bounds the continuous "
         "minimum of its local minimum from above; a row is flagged where collocation is "
@@ -729,7 +738,9 @@ def crosscheck_section(crosscheck: pd.DataFrame, meta: Mapping[str, str] | None 
     meta = dict(meta or {})
     Ns = sorted({int(n) for n in crosscheck["N"]}) if len(crosscheck) else []
     N_txt = ", ".join(map(str, Ns)) or meta.get("N", "?")
-    lines = _crosscheck_intro(N_txt, meta)
+    sweep_rows = crosscheck[crosscheck["figure"].isna()] if len(crosscheck) else crosscheck
+    warm_only = bool(len(sweep_rows)) and bool(sweep_rows["tf_colloc_multistart"].isna().all())
+    lines = _crosscheck_intro(N_txt, meta, warm_only)
     cases = _by_figure(crosscheck[crosscheck["figure"].notna()])
     sweeps = crosscheck[crosscheck["figure"].isna()].sort_values(["mu", "us_max", "ue_max", "D"])
     if len(cases):
@@ -1335,6 +1346,13 @@ def atlas_section(
         f"neighbouring row. Each point is the fastest extremal found (global only as "
         f"evidence); the status column carries the second-order verdict where the table has it."
     )
+    if "tf_singular" in df:
+        n_sing = int(df["tf_singular"].notna().sum())
+        lines[-1] += (
+            f" {n_sing} points have a singular arc resolved by the singular-arc element "
+            "(costates on the arc, certificate passed; the atlas does not run the direct "
+            "fallback of the sweeps): their tf_singular is the optimum compared below."
+        )
     if figure:
         lines += ["", f"![atlas {name}]({figure})"]
     rows = []
