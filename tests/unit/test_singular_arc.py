@@ -129,3 +129,28 @@ def test_layout_order_and_split():
     bad[0] = 1.5  # the singular control's switch before a, after a
     assert np.min(layout.ordering() @ bad) < 0
     assert replace(layout, to_end=True).nz == layout.nz - 1
+
+
+def test_richardson_recovers_a_power_law():
+    from sto.paper.crosscheck import richardson
+
+    T, C = 3.1, 0.7
+    ext, p, err = richardson([T + C / N**2 for N in (200, 400, 800)])
+    assert ext == pytest.approx(T, abs=1e-12) and p == pytest.approx(2.0, abs=1e-9)
+    assert err == pytest.approx(C / 800**2 - 0.0, rel=1e-6)
+
+
+def test_mesh_study_of_fig07_reaches_the_report(fig07_bang):
+    """The mesh study (here on 50, 100, 200 intervals to keep it short) puts the singular
+    optimum beside the extrapolated collocation, and the report prints it."""
+    from sto.paper.crosscheck import mesh_study
+    from sto.paper.report import _mesh_study_lines
+
+    record = dict(fig07_bang.to_dict(), figure="7", singular=sg.singular_record(fig07_bang))
+    row = mesh_study(record, Ns=(50, 100, 200))
+    assert all(row["success"]) and row["tf_colloc"][0] > row["tf_colloc"][2]
+    # each collocation tf is a feasible control's: at or above the singular optimum
+    assert min(row["tf_colloc"]) >= row["tf_singular"] - 1e-7
+    assert abs(row["diff"]) < 1e-3  # coarse meshes: the observed order is not settled yet
+    text = "\n".join(_mesh_study_lines([row]))
+    assert f"{row['tf_extrapolated']:.7f}" in text and "Richardson" in text

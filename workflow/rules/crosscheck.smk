@@ -88,3 +88,21 @@ rule crosscheck_figure:
     shell:
         "sto figure crosscheck --cases {input.cases} --crosscheck {input.crosscheck}"
         " --out {output.png} --dpi {params.dpi} 2> {log}"
+
+
+# The resolved singular arcs of the cases (Fig. 7) against a mesh-converged collocation:
+# N = 200, 400, 800 warm from the STO record, Richardson-extrapolated (issue 11); for the
+# report's "Singular arcs, resolved".
+rule mesh_study:
+    input:
+        expand("results/cases/{case}.json", case=CASES),
+    output:
+        "results/mesh_study.json",
+    log:
+        "logs/crosscheck/mesh_study.log",
+    threads: 1
+    resources:
+        mem_mb=2000,
+        runtime=10,
+    shell:
+        "sto crosscheck --cases {input} --mesh-study {output} 2> {log}"

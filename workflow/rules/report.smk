@@ -7,6 +7,7 @@ rule report:
         cases="results/cases.parquet",
         sweeps="results/sweeps.parquet",
         crosscheck="results/crosscheck.parquet",
+        mesh_study="results/mesh_study.json",
         sweep_link="results/sweep_link.json",
         sweep_audit=expand("results/sweep_audit/{sweep}.json", sweep=SWEEPS),
         figures=expand("paper_figures/{name}.png", name=FIGURE_NAMES),
@@ -26,5 +27,6 @@ rule report:
         runtime=5,
     shell:
         "sto report --cases {input.cases} --sweeps {input.sweeps}"
-        " --crosscheck {input.crosscheck} --sweep-link {input.sweep_link} {input.sweep_audit}"
+        " --crosscheck {input.crosscheck} --mesh-study {input.mesh_study}"
+        " --sweep-link {input.sweep_link} {input.sweep_audit}"
         " --out {output.md} --captions-dir {params.captions_dir} 2> {log}"

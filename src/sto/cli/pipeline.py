@@ -214,6 +214,33 @@ def cmd_history(a) -> int:
     return 0
 
 
+def _mesh_study(a) -> int:
+    """``sto crosscheck --cases ... --mesh-study OUT``: every case with a resolved singular
+    arc against collocation on 200, 400 and 800 intervals, Richardson-extrapolated."""
+    from sto.io import tables
+    from sto.io.records import write_json
+    from sto.paper.crosscheck import mesh_study
+
+    if not a.cases:
+        raise InputError("--cases", "--mesh-study needs case records")
+    records = tables.read_records(a.cases)
+    tables.case_rows(records)  # validated as `sto table` does
+    out = []
+    for rec in records:
+        row = mesh_study(rec)
+        if row is not None:
+            out.append(row)
+            if not a.quiet:
+                print(
+                    f"[sto crosscheck] mesh study Fig. {row['figure']}: collocation "
+                    f"{row['tf_colloc']} -> {row['tf_extrapolated']:.8f} +- {row['error']:.1e}, "
+                    f"singular {row['tf_singular']:.8f} ({row['diff']:+.1e})",
+                    file=sys.stderr,
+                )
+    write_json(a.mesh_study, out)
+    return 0
+
+
 def cmd_crosscheck(a) -> int:
     """``sto crosscheck``: every case and every K-th sweep point by direct collocation."""
     from sto.io import tables
@@ -225,6 +252,10 @@ def cmd_crosscheck(a) -> int:
         raise InputError("--N", "must be an integer >= 2", a.N)
     if every != int(every):
         raise InputError("--sweep-every", "must be an integer >= 1", a.sweep_every)
+    if a.mesh_study:
+        return _mesh_study(a)
+    if not a.out:
+        raise InputError("--out", "required (the cross-check table to write)")
     if a.merge:
         return _merge_crosscheck(a)
     if not a.cases and not a.sweeps:
@@ -396,6 +427,13 @@ def cmd_report(a) -> int:
         crosscheck = tables.read_table(a.crosscheck, tables.CROSSCHECK_SCHEMA)
         crosscheck_meta = tables.table_metadata(a.crosscheck)
     claims = check_claims(sweeps, cases)
+    study = None
+    if getattr(a, "mesh_study", None):
+        from sto.io.records import read_json
+
+        study = read_json("--mesh-study", a.mesh_study)
+        if not isinstance(study, list):
+            raise InputError("--mesh-study", "must be a JSON list (sto crosscheck --mesh-study)")
     text = report_markdown(
         cases,
         sweeps,
@@ -403,6 +441,7 @@ def cmd_report(a) -> int:
         crosscheck=crosscheck,
         crosscheck_meta=crosscheck_meta,
         claims=claims,
+        mesh_study=study,
     )
     if getattr(a, "sweep_link", None):
         from sto.arm.sweep import merge_summaries
@@ -501,6 +540,13 @@ def _add_crosscheck(sub, fmt) -> None:
         "part run as two jobs) into one, rows in the given order",
     )
     p.add_argument(
+        "--mesh-study",
+        metavar="JSON",
+        help="instead of the table: every case (--cases) with a resolved singular arc "
+        "against collocation on 200, 400 and 800 intervals (warm), Richardson-extrapolated, "
+        "written to JSON (the report's mesh-converged value of Fig. 7)",
+    )
+    p.add_argument(
         "--no-sweep-multistart",
         action="store_true",
         help="sweep points: collocation from the STO record (warm) only, no default "
@@ -520,7 +566,7 @@ def _add_crosscheck(sub, fmt) -> None:
         help=f"collocation mesh intervals ({DEFAULT_COLLOC_N}; mesh error: a solve on 2N)",
     )
     p.add_argument("--config-hash", default="", metavar="H", help="stored in the file metadata")
-    p.add_argument("--out", required=True, metavar="PARQUET")
+    p.add_argument("--out", metavar="PARQUET", help="the table (required but with --mesh-study)")
     p.add_argument("--quiet", "-q", action="store_true", help="no progress on stderr")
 
 
@@ -562,6 +608,12 @@ def _add_report(sub, fmt) -> None:
     p.add_argument("--sweeps", required=True, metavar="PARQUET")
     p.add_argument(
         "--crosscheck", metavar="PARQUET", help="`sto crosscheck` table: adds its section"
+    )
+    p.add_argument(
+        "--mesh-study",
+        metavar="JSON",
+        help="`sto crosscheck --mesh-study` output: the singular optimum of each case "
+        "against a Richardson-extrapolated collocation, in the singular-arc section",
     )
     p.add_argument(
         "--sweep-link",

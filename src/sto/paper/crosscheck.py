@@ -30,7 +30,7 @@ from __future__ import annotations
 
 import math
 import time
-from collections.abc import Callable, Iterable, Mapping
+from collections.abc import Callable, Iterable, Mapping, Sequence
 from typing import TYPE_CHECKING, Any
 
 from sto.arm.geometry import D_MAX
@@ -48,6 +48,9 @@ __all__ = [
     "MESH_ERROR_METHOD",
     "AGREE_TOL",
     "TIE_TOL",
+    "richardson",
+    "mesh_study",
+    "MESH_STUDY_N",
 ]
 
 FLAG_TOL = 1e-3  # collocation lower than STO by more than mesh error + this: flagged
@@ -269,3 +272,51 @@ def crosscheck_records(
             f"({row['colloc_seconds']:.1f} s)"
         )
     return rows, skipped
+
+
+# -- mesh study of the resolved singular arcs (issue 11) ---------------------------------
+MESH_STUDY_N = (200, 400, 800)  # meshes of the Richardson extrapolation
+
+
+def richardson(tfs: Sequence[float]) -> tuple[float, float, float]:
+    """(extrapolated tf, observed order p, error estimate) from tf on N, 2N and 4N
+    intervals: p = log2(d1 / d2) with d1 = tf_N - tf_2N, d2 = tf_2N - tf_4N, and
+    tf_inf = tf_4N - d2 / (2^p - 1); the error estimate is |tf_inf - tf_4N|. Without a
+    positive order (differences of mixed sign): tf_4N and |d2|."""
+    d1, d2 = tfs[0] - tfs[1], tfs[1] - tfs[2]
+    p = math.log2(d1 / d2) if d1 * d2 > 0 else math.nan
+    if not math.isfinite(p) or p <= 0:
+        return float(tfs[2]), p, abs(d2)
+    ext = tfs[2] - d2 / (2.0**p - 1.0)
+    return float(ext), p, abs(ext - tfs[2])
+
+
+def mesh_study(record: Mapping, Ns: Sequence[int] = MESH_STUDY_N) -> dict | None:
+    """The record's singular optimum against a mesh-converged collocation: the project's
+    collocation warm from the record's bang-bang solution on each of ``Ns`` (N, 2N, 4N),
+    Richardson-extrapolated (:func:`richardson`). None without a resolved singular form
+    or a standard problem. Returns ``figure``, ``N``, ``tf_colloc`` (per N), ``success``,
+    ``tf_extrapolated``, ``order``, ``error``, ``tf_singular``, ``singular_status`` and
+    ``diff`` = tf_singular - tf_extrapolated."""
+    sing = record.get("singular")
+    problem, _ = colloc_problem(record)
+    if not sing or problem is None:
+        return None
+    tfs, ok = [], []
+    for N in Ns:
+        r = _solve(problem, int(N), warm_guess(record))
+        tfs.append(float(r.tf))
+        ok.append(bool(r.success))
+    ext, p, err = richardson(tfs)
+    return {
+        "figure": record.get("figure"),
+        "N": [int(n) for n in Ns],
+        "tf_colloc": tfs,
+        "success": ok,
+        "tf_extrapolated": ext,
+        "order": p,
+        "error": err,
+        "tf_singular": float(sing["tf"]),
+        "singular_status": str(sing.get("status", "")),
+        "diff": float(sing["tf"]) - ext,
+    }

@@ -962,13 +962,46 @@ def sweep_link_section(summary: Mapping) -> list[str]:
     return lines
 
 
-def singular_section(cases: pd.DataFrame, sweeps: pd.DataFrame) -> list[str]:
+def _mesh_study_lines(study: Sequence[Mapping]) -> list[str]:
+    """The singular optimum of each case against the collocation on N, 2N, 4N intervals
+    and its Richardson extrapolation (issue 11's acceptance: within 1e-5)."""
+    rows = []
+    for r in study:
+        cols = ", ".join(f"{t:.7f}" for t in r["tf_colloc"])
+        rows.append(
+            [
+                str(r["figure"]),
+                f"{float(r['tf_singular']):.7f}",
+                f"{cols} (N = {', '.join(str(n) for n in r['N'])})",
+                f"{float(r['tf_extrapolated']):.7f} +- {float(r['error']):.1e}",
+                f"{float(r['order']):.2f}",
+                f"{float(r['diff']):+.1e}",
+            ]
+        )
+    if not rows:
+        return []
+    head = ["Fig.", "singular tf", "collocation tf", "extrapolated", "order", "difference"]
+    return [
+        "Against a mesh-converged collocation (`sto crosscheck --mesh-study`: the project's "
+        "collocation warm from the STO record on N, 2N and 4N intervals, Richardson "
+        "extrapolation with the observed order; the error estimate is the extrapolation's "
+        "change from 4N):",
+        "",
+        _table(head, rows),
+        "",
+    ]
+
+
+def singular_section(
+    cases: pd.DataFrame, sweeps: pd.DataFrame, mesh_study: Sequence[Mapping] | None = None
+) -> list[str]:
     """Issue 11: the singular arcs resolved (sto.core.singular_arc, else the direct
     fallback of sto.arm.singular).
 
     Per case with a resolved arc: the paper's tf, the best bang-bang approximation (STO's
     switches) with its number of switches, and the singular optimum with its refinement
-    and error; then the sweep points resolved. Empty where no table has the columns.
+    and error; the ``mesh_study`` rows (:func:`sto.paper.crosscheck.mesh_study`) where
+    given; then the sweep points resolved. Empty where no table has the columns.
     """
     rows = []
     for _, r in cases.iterrows():
@@ -1026,6 +1059,7 @@ def singular_section(cases: pd.DataFrame, sweeps: pd.DataFrame) -> list[str]:
         header = ["Fig.", "printed tf", "bang-bang (STO)", "singular tf", "M", "error"]
         header += ["junctions", "status"]
         lines += [_table(header, rows), ""]
+    lines += _mesh_study_lines(mesh_study or [])
     if srows:
         header = ["mu", "us_max", "D/L", "bang-bang tf", "singular tf", "difference"]
         lines += [f"Sweep points with a resolved arc: {len(srows)}.", "", _table(header, srows)]
@@ -1203,6 +1237,7 @@ def report_markdown(
     crosscheck: pd.DataFrame | None = None,
     crosscheck_meta: Mapping[str, str] | None = None,
     claims: Sequence[Mapping] | None = None,
+    mesh_study: Sequence[Mapping] | None = None,
 ) -> str:
     """The Markdown report of the cases and sweeps tables.
 
@@ -1222,6 +1257,9 @@ def report_markdown(
         Its file metadata.
     claims : sequence of mapping, optional
         The claims of :func:`check_claims`, where the caller has computed them already.
+    mesh_study : sequence of mapping, optional
+        The rows of :func:`sto.paper.crosscheck.mesh_study` (a singular optimum against a
+        Richardson-extrapolated collocation): added to "Singular arcs, resolved".
 
     Returns
     -------
@@ -1239,7 +1277,7 @@ def report_markdown(
     lines += _printed_section(reproduced)
     lines += no_guess_section(cases, LAST_DIGIT_TOL)
     lines += _certificates_section(cases)
-    lines += singular_section(cases, sweeps)
+    lines += singular_section(cases, sweeps, mesh_study)
     lines += _identified_section(identified)
     lines += _claims_section(check_claims(sweeps, cases) if claims is None else claims)
     lines += _errata_section()
