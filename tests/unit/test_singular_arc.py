@@ -6,9 +6,9 @@ from __future__ import annotations
 
 from dataclasses import replace
 
-import casadi as ca
 import numpy as np
 import pytest
+from test_singular import _textbook  # the textbook problem of the direct fallback
 
 import sto
 from sto.arm import singular as sg
@@ -49,20 +49,6 @@ def test_derivatives_match_finite_differences(fig07_bang):
         H_fd[:, k] = (grp - grm) / (2 * eps)
     assert np.max(np.abs(d.G - G_fd)) <= 1e-5 * np.max(np.abs(d.G))
     assert np.max(np.abs(d.hess - H_fd)) <= 1e-5 * np.max(np.abs(d.hess))
-
-
-def _textbook(c: float, A: float) -> sa.HybridProblem:
-    """x1' = 1 - x2^2, x2' = u, |u| <= 1, from (0, c) to x1 = A, x2 = 0 in minimum time:
-    the time-optimal form of the classic first-order singular example min int x^2 dt,
-    x' = u, |u| <= 1 (Bryson & Ho, Applied Optimal Control, 1975, ch. 8). Optimum: u = -1
-    until x2 = 0 (t = c), then the singular arc x2 = 0, u = 0; tf = A + c^3 / 3."""
-    return sa.HybridProblem(
-        rhs=lambda x, u: ca.vertcat(1.0 - x[1] ** 2, u[0]),
-        nx=2,
-        bounds=np.array([1.0]),
-        initial=lambda p0: ca.DM([0.0, c]),
-        terminal=lambda x0, xf, p0: ca.vertcat(xf[0] - A, xf[1]),
-    )
 
 
 def test_textbook_singular_optimum_with_costates_on_the_arc():

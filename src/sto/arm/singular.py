@@ -588,17 +588,26 @@ def arm_hybrid_problem(problem) -> HybridProblem:
     )
 
 
-def resolve_solution(sol, arc: tuple | None = None, **options) -> SingularResult | None:
-    """:func:`resolve_singular` from a bang-bang :class:`~sto.Solution` of the arm and
-    its singular-arc candidate (``arc`` = (control name, t_start, t_end); default: the
-    longest of ``sol.certificate.singular_arcs``). None where there is none."""
+def _candidate(sol, arc: tuple | None) -> tuple[int, float, float] | None:
+    """(control index, t_start, t_end) of ``arc`` (control name, t_start, t_end), default
+    the longest of ``sol.certificate.singular_arcs``; None where there is none."""
     arcs = list(sol.certificate.singular_arcs)
     if arc is None:
         if not arcs:
             return None
         arc = max(arcs, key=lambda r: r[2] - r[1])
     name, a, b = arc
-    i = list(sol.problem.system.control_names).index(name)
+    return list(sol.problem.system.control_names).index(name), float(a), float(b)
+
+
+def resolve_solution(sol, arc: tuple | None = None, **options) -> SingularResult | None:
+    """:func:`resolve_singular` from a bang-bang :class:`~sto.Solution` of the arm and
+    its singular-arc candidate (``arc`` = (control name, t_start, t_end); default: the
+    longest of ``sol.certificate.singular_arcs``). None where there is none."""
+    cand = _candidate(sol, arc)
+    if cand is None:
+        return None
+    i, a, b = cand
     warm = {
         "switches": [list(map(float, s)) for s in sol.switches],
         "signs0": tuple(int(v) for v in sol.structure.signs0),
@@ -646,13 +655,10 @@ def arc_start(sol, arc: tuple | None = None, end: bool = False, skip: int = 0):
     (HybridProblem, ArcLayout, z0), or None where the solution has no candidate."""
     from sto.core.singular_arc import ArcLayout
 
-    arcs = list(sol.certificate.singular_arcs)
-    if arc is None:
-        if not arcs:
-            return None
-        arc = max(arcs, key=lambda r: r[2] - r[1])
-    name, a0, b0 = arc
-    i = list(sol.problem.system.control_names).index(name)
+    cand = _candidate(sol, arc)
+    if cand is None:
+        return None
+    i, a0, b0 = cand
     tf = float(sol.tf)
     sw = [[float(t) for t in s] for s in sol.switches]
     signs0 = tuple(int(v) for v in sol.structure.signs0)

@@ -58,15 +58,7 @@ def _step_expressions(system):
 
     n, m = system.n, system.m
     x, u, h, lam = ca.SX.sym("x", n), ca.SX.sym("u", m), ca.SX.sym("h"), ca.SX.sym("lam", n)
-
-    def f(xx):
-        return ca.vec(system.rhs_symbolic(xx, u))
-
-    k1 = f(x)
-    k2 = f(x + 0.5 * h * k1)
-    k3 = f(x + 0.5 * h * k2)
-    k4 = f(x + h * k3)
-    S = x + h / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4)  # the RK4 step of sto.core.system
+    S = _rk4_step(system, x, u, h)
     w = ca.vertcat(x, h)
     step_w = ca.Function("sto_step_w", [x, u, h], [ca.densify(ca.vec(ca.jacobian(S, w)))])
     Hw = ca.hessian(ca.dot(lam, S), w)[0]
@@ -79,8 +71,13 @@ def _step_function(system):
     integration of :meth:`_Steps.flow`."""
     import casadi as ca
 
-    n, m = system.n, system.m
-    x, u, h = ca.SX.sym("x", n), ca.SX.sym("u", m), ca.SX.sym("h")
+    x, u, h = ca.SX.sym("x", system.n), ca.SX.sym("u", system.m), ca.SX.sym("h")
+    return ca.Function("sto_step", [x, u, h], [_rk4_step(system, x, u, h)])
+
+
+def _rk4_step(system, x, u, h):
+    """The RK4 step of :mod:`sto.core.system` for CasADi symbols: S(x, h; u)."""
+    import casadi as ca
 
     def f(xx):
         return ca.vec(system.rhs_symbolic(xx, u))
@@ -89,7 +86,7 @@ def _step_function(system):
     k2 = f(x + 0.5 * h * k1)
     k3 = f(x + 0.5 * h * k2)
     k4 = f(x + h * k3)
-    return ca.Function("sto_step", [x, u, h], [x + h / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4)])
+    return x + h / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
 
 
 # the sequential loop of a step function: out[j + 1] = S(out[j], U[j], H[j]), out[0] = X

@@ -693,8 +693,10 @@ def _kkt_step(d: _Derivs) -> tuple[np.ndarray, np.ndarray]:
     return sol[:nz], sol[nz:]
 
 
-def _failed(layout: ArcLayout, z, it: int, n_grid: int, message: str) -> ArcSolution:
+def _arc_solution(layout: ArcLayout, z, it: int, n_grid: int, message: str, **extra):
+    """An :class:`ArcSolution` of z (``extra``: mu, reduced_min_eig, t_arc, u_arc)."""
     sw, a, b, p0, lam_a, tf = layout.split(z)
+    fields = {"mu": np.zeros(0), "reduced_min_eig": math.nan, **extra}
     return ArcSolution(
         layout=layout,
         z=np.array(z, float),
@@ -704,13 +706,16 @@ def _failed(layout: ArcLayout, z, it: int, n_grid: int, message: str) -> ArcSolu
         switches=[np.array(s, float) for s in sw],
         p0=np.array(p0, float),
         lam_a=np.array(lam_a, float),
-        converged=False,
+        converged=message == "converged",
         message=message,
         iterations=it,
         n_grid=n_grid,
-        mu=np.zeros(0),
-        reduced_min_eig=math.nan,
+        **fields,
     )
+
+
+def _failed(layout: ArcLayout, z, it: int, n_grid: int, message: str) -> ArcSolution:
+    return _arc_solution(layout, z, it, n_grid, message)
 
 
 def _project_costate(model: _Model, layout: ArcLayout, z, n_grid: int, bounds) -> np.ndarray:
@@ -836,19 +841,12 @@ def solve_arc(
             for y, u in zip(Y[:-1], Ua, strict=True)
         ]
     )
-    out = ArcSolution(
-        layout=layout,
-        z=z,
-        tf=tf,
-        a=a,
-        b=b,
-        switches=[np.array(s, float) for s in sw],
-        p0=np.array(p0, float),
-        lam_a=np.array(lam_a, float),
-        converged=message == "converged",
-        message=message,
-        iterations=it,
-        n_grid=n_grid,
+    out = _arc_solution(
+        layout,
+        z,
+        it,
+        n_grid,
+        message,
         mu=d.mu,
         reduced_min_eig=float(ev.min()) if ev.size else math.nan,
         t_arc=d.tr.T[s0 : s1 + 1].copy(),
