@@ -585,7 +585,7 @@ def _derivatives(model: _Model, layout: ArcLayout, z, n_grid, bounds, mu=None) -
     Cw = Cw.reshape(2, 2 * nx, order="F")
     G = np.vstack(
         [
-            Px @ Dxf + Pp @ dp,
+            Px @ Dxf + Pp @ dp,  # Eq. (8) through the steps (Eq. 23 for the discrete map)
             Cw[:, :nx] @ Dxa + Cw[:, nx:] @ Lz,
             2.0 * tr.lam_a @ Lz,
         ]
@@ -595,7 +595,7 @@ def _derivatives(model: _Model, layout: ArcLayout, z, n_grid, bounds, mu=None) -
         mu = np.linalg.lstsq(G.T, -e, rcond=None)[0]
     nu, kap, rho = mu[:q], mu[q : q + 2], float(mu[q + 2])
     # adjoints, backward through the groups (Eqs 10 and 15 for the discrete map)
-    lam_end = Px.T @ nu
+    lam_end = Px.T @ nu  # Eq. (15): Lambda(tf) = Psi_x^T nu
     lam_next = lam_end
     lams = [None] * len(per)
     for gi in range(len(per) - 1, -1, -1):
@@ -928,9 +928,10 @@ def arc_certificate(problem: HybridProblem, sol: ArcSolution, d: _Derivs | None 
                             viol.append(max(0.0, Hu[j] * u[j] / bounds[j]))
                 else:
                     Hu = model.h_parts(x, lam, u)[0].ravel()
-                    for j in range(len(u)):
+                    for j in range(len(u)):  # Eq. (21): u_j = -sign(H_uj) bound_j
                         Hu_out.append(abs(Hu[j]))
                         viol.append(max(0.0, Hu[j] * u[j] / bounds[j]))
+                # Eq. (11) with the time state of Eq. (9): H = 1 + Lambda . f, Eq. (20)
                 Hs_all.append(1.0 + float(lam @ model.f(x, u)[0].ravel()))
     scale = max(max(Hu_out, default=1.0), 1e-300)
     x0, dx0, _ = model.initial(sol.p0, np.zeros(nx))
@@ -938,6 +939,7 @@ def arc_certificate(problem: HybridProblem, sol: ArcSolution, d: _Derivs | None 
     k1 = lay.k1
     trans = 0.0
     if k1:
+        # Eq. (16): the free initial state's transversality condition
         tv = lam_nodes[0][0] @ dx0.reshape(nx, k1, order="F") + nu @ Pp.reshape(q, k1, order="F")
         trans = float(np.max(np.abs(tv)))
     out = {
