@@ -17,6 +17,7 @@ figures:
 crosscheck:  # coarse mesh; the first distance of each sweep set
   N: 40
   sweep_every: 3
+  mesh_study_N: 40
 
 sweep_link:  # the every-point collocation audit only in the full run (config/config.yaml)
   audit_N: 0

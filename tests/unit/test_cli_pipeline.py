@@ -491,3 +491,14 @@ def test_animate_writes_the_same_gif_twice(pipeline_tables, tmp_path):
         run([*argv, "--out", str(tmp_path / "a.mp4")])
     with pytest.raises(InputError, match="case"):
         run([*argv[:1], "fig99", *argv[2:], "--out", str(tmp_path / "c.gif")])
+
+
+def test_crosscheck_mesh_study_input_errors(tmp_path):
+    """`sto crosscheck --mesh-study`: the field and its range named; the table's --out
+    is required without it."""
+    with pytest.raises(InputError, match="--cases"):
+        run(["crosscheck", "--mesh-study", str(tmp_path / "m.json")])
+    with pytest.raises(InputError, match=r"--mesh-study-N.*\[10, 1000\]|--mesh-study-N"):
+        run(["crosscheck", "--cases", "x.json", "--mesh-study", "m.json", "--mesh-study-N", "5"])
+    with pytest.raises(InputError, match="--out"):
+        run(["crosscheck", "--cases", "x.json"])

@@ -100,9 +100,12 @@ rule mesh_study:
         "results/mesh_study.json",
     log:
         "logs/crosscheck/mesh_study.log",
+    params:
+        N=config["crosscheck"].get("mesh_study_N", 200),
     threads: 1
     resources:
         mem_mb=2000,
         runtime=10,
     shell:
-        "sto crosscheck --cases {input} --mesh-study {output} 2> {log}"
+        "sto crosscheck --cases {input} --mesh-study {output} --mesh-study-N {params.N}"
+        " 2> {log}"

@@ -195,6 +195,14 @@ properties:
         description: >
           Cross-check every K-th point of each sweep set (the 1st, (K+1)-th, ...); 1 checks
           every point.
+      mesh_study_N:
+        type: integer
+        minimum: 10
+        maximum: 1000
+        default: 200
+        description: >
+          The mesh study of the cases' resolved singular arcs (rule mesh_study) solves the
+          collocation on N, 2N and 4N intervals and extrapolates (Richardson).
   atlas:
     type: object
     additionalProperties: false

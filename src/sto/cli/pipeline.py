@@ -223,11 +223,14 @@ def _mesh_study(a) -> int:
 
     if not a.cases:
         raise InputError("--cases", "--mesh-study needs case records")
+    N = check_number("--mesh-study-N", a.mesh_study_N, lo=10.0, hi=1000.0)
+    if N != int(N):
+        raise InputError("--mesh-study-N", "must be an integer in [10, 1000]", a.mesh_study_N)
     records = tables.read_records(a.cases)
     tables.case_rows(records)  # validated as `sto table` does
     out = []
     for rec in records:
-        row = mesh_study(rec)
+        row = mesh_study(rec, Ns=(int(N), 2 * int(N), 4 * int(N)))
         if row is not None:
             out.append(row)
             if not a.quiet:
@@ -543,8 +546,15 @@ def _add_crosscheck(sub, fmt) -> None:
         "--mesh-study",
         metavar="JSON",
         help="instead of the table: every case (--cases) with a resolved singular arc "
-        "against collocation on 200, 400 and 800 intervals (warm), Richardson-extrapolated, "
+        "against collocation on N, 2N and 4N intervals (warm; --mesh-study-N), "
+        "Richardson-extrapolated, "
         "written to JSON (the report's mesh-converged value of Fig. 7)",
+    )
+    p.add_argument(
+        "--mesh-study-N",
+        default="200",
+        metavar="N",
+        help="the mesh study's coarsest mesh: N, 2N and 4N intervals (200)",
     )
     p.add_argument(
         "--no-sweep-multistart",
