@@ -17,6 +17,7 @@ figures:
 crosscheck:
   N: 100
   sweep_every: 5
+  mesh_study_N: 50  # the regression tests do not read the mesh study
 
 sweep_link:  # the every-point collocation audit only in the full run (config/config.yaml)
   audit_N: 0
