@@ -279,44 +279,30 @@ class _Model:
         fb = singular_feedback(problem.rhs, nx, nu, i)
         self.feedback = fb
 
-        def arc_rhs(y, u):
-            x, lam = y[:nx], y[nx:]
-            us = fb(x, lam, u)[2]
-            ue = ca.vertcat(*[us if j == i else u[j] for j in range(nu)])
-            xs = ca.SX.sym("xs", nx)
-            fx = ca.jacobian(problem.rhs(xs, ue), xs)
-            fx = ca.substitute(fx, xs, x)
-            return ca.vertcat(problem.rhs(x, ue), -fx.T @ lam)
-
-        if problem.rhs_params is not None:  # the parameters ride along as extra controls
-            npar = len(problem.params)
-            self.params = np.asarray(problem.params, float)
-            key = problem.param_key
-
-            def base_rhs(x, up):
-                return problem.rhs_params(x, up[:nu], up[nu:])
-
-            fbp = None
-
-            def arc_rhs_p(y, up):
-                nonlocal fbp
-                if fbp is None:
-                    fbp = singular_feedback(
-                        lambda xx, uu: problem.rhs_params(xx, uu[:nu], uu[nu:]), nx, nu + npar, i
-                    )
-                x, lam = y[:nx], y[nx:]
-                us = fbp(x, lam, up)[2]
-                ue = ca.vertcat(*[us if j == i else up[j] for j in range(nu)])
-                xs = ca.SX.sym("xs", nx)
-                fx = ca.jacobian(problem.rhs_params(xs, ue, up[nu:]), xs)
-                fx = ca.substitute(fx, xs, x)
-                return ca.vertcat(problem.rhs_params(x, ue, up[nu:]), -fx.T @ lam)
-
-            rb, ra, m = base_rhs, arc_rhs_p, nu + npar
+        # the compiled steps take the parameters (the arm's mu) as extra controls, so one
+        # compile serves every value; without parameters the same code with none
+        if problem.rhs_params is not None:
+            rhs_p, self.params, key = (
+                problem.rhs_params,
+                np.asarray(problem.params, float),
+                problem.param_key,
+            )
         else:
-            self.params = np.zeros(0)
-            key = problem.key
-            rb, ra, m = problem.rhs, arc_rhs, nu
+            rhs_p, self.params, key = (lambda x, u, p: problem.rhs(x, u)), np.zeros(0), problem.key
+        m = nu + len(self.params)
+        fbp = singular_feedback(lambda xx, uu: rhs_p(xx, uu[:nu], uu[nu:]), nx, m, i)
+
+        def rb(x, up):
+            return rhs_p(x, up[:nu], up[nu:])
+
+        def ra(y, up):
+            x, lam = y[:nx], y[nx:]
+            us = fbp(x, lam, up)[2]
+            ue = ca.vertcat(*[us if j == i else up[j] for j in range(nu)])
+            xs = ca.SX.sym("xs", nx)
+            fx = ca.substitute(ca.jacobian(rhs_p(xs, ue, up[nu:]), xs), xs, x)
+            return ca.vertcat(rhs_p(x, ue, up[nu:]), -fx.T @ lam)
+
         self.base = _StepModel(nx, m, rb, None if key is None else ("base", key))
         self.arc = _StepModel(2 * nx, m, ra, None if key is None else ("arc", key, i))
         self.arc.compile_opt = "-O1"  # ~100k lines of C: -O2 takes minutes, -O1 ~1 min
