@@ -3,9 +3,9 @@
 :func:`case_animation` builds one :class:`matplotlib.animation.FuncAnimation` from a row of
 the cases table and the case's time history (:data:`sto.io.tables.HISTORY_SCHEMA`), so
 re-animating re-runs no optimisation; :func:`case_gif` (what ``sto animate`` uses) writes
-the same frames as a GIF through matplotlib's Pillow writer (Pillow ships with
-matplotlib), one draw each. A GIF holds no date or software entry, so the same inputs
-give the same bytes.
+the same frames as a GIF with Pillow (it ships with matplotlib), drawing the still parts
+once and only the moving artists per frame (blitting). A GIF holds no date or software
+entry, so the same inputs give the same bytes.
 """
 
 from __future__ import annotations
@@ -18,7 +18,8 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
-from matplotlib.animation import FuncAnimation, PillowWriter  # noqa: E402
+from matplotlib.animation import FuncAnimation  # noqa: E402
+from PIL import Image  # noqa: E402
 
 from sto.arm.draw import CONTROL_COLORS  # noqa: E402
 from sto.arm.model import tip_position  # noqa: E402
@@ -96,7 +97,7 @@ def _animated_figure(row: Mapping, history: pd.DataFrame, frames: int):
             c.set_xdata([tk, tk])
         return [links, traced, *cursors]
 
-    return fig, update, len(times)
+    return fig, update, len(times), [links, traced, *cursors]
 
 
 def case_animation(row: Mapping, history: pd.DataFrame, frames: int = DEFAULT_FRAMES):
@@ -117,7 +118,7 @@ def case_animation(row: Mapping, history: pd.DataFrame, frames: int = DEFAULT_FR
         Left: the two links and the tip path traced so far (faint: the whole path); right:
         both controls with a cursor at the frame's time.
     """
-    fig, update, n = _animated_figure(row, history, frames)
+    fig, update, n, _ = _animated_figure(row, history, frames)
     return FuncAnimation(fig, update, frames=n, blit=False)
 
 
@@ -129,11 +130,15 @@ def case_gif(
     fps: int = DEFAULT_FPS,
     dpi: float = 60,
 ) -> None:
-    """The animation of :func:`case_animation` written as a GIF, one draw per frame.
+    """The animation of :func:`case_animation` written as a GIF, blitted.
 
-    ``Animation.save`` draws every frame three times (the update's ``draw_idle``, then
-    the writer's ``savefig``); here the frame function and the Pillow writer are driven
-    directly, so a GIF costs a third of the drawing. Same frames, same writer.
+    ``Animation.save`` redraws the whole figure for every frame (axes, ticks, labels:
+    nine tenths of the time went into text layout). Here the still parts are drawn once
+    with the moving artists hidden, and each frame restores that background and draws
+    only the links, the traced path and the cursors (matplotlib's blitting:
+    ``copy_from_bbox``, ``restore_region``, ``draw_artist``). The frames are written by
+    Pillow as matplotlib's ``PillowWriter`` writes opaque frames (RGB, loop 0, duration
+    1000 / fps ms).
 
     Parameters
     ----------
@@ -145,12 +150,25 @@ def case_gif(
     dpi : float
         Resolution of the frames, dots per inch.
     """
-    fig, update, n = _animated_figure(row, history, frames)
-    writer = PillowWriter(fps=int(fps))
+    fig, update, n, moving = _animated_figure(row, history, frames)
     try:
-        with writer.saving(fig, str(path), dpi):
-            for k in range(n):
-                update(k)
-                writer.grab_frame()
+        fig.set_dpi(dpi)
+        canvas = fig.canvas
+        for a in moving:
+            a.set_animated(True)  # left out of canvas.draw(): the background
+        canvas.draw()
+        background = canvas.copy_from_bbox(fig.bbox)
+        size = canvas.get_width_height()
+        images = []
+        for k in range(n):
+            canvas.restore_region(background)
+            for a in update(k):
+                a.axes.draw_artist(a)
+            buf = np.asarray(canvas.buffer_rgba())
+            im = Image.frombuffer("RGBA", size, buf.tobytes(), "raw", "RGBA", 0, 1)
+            images.append(im.convert("RGB"))  # opaque: RGB quantizes to P better
+        images[0].save(
+            str(path), save_all=True, append_images=images[1:], duration=int(1000 / fps), loop=0
+        )
     finally:
         plt.close(fig)
