@@ -11,8 +11,8 @@
 #
 # Scheduling on 2 cores: the chain seed -> case -> sweep -> sweep_link -> sweep_audit ->
 # crosscheck_part is the critical path (the audit and the cross-check need every case and
-# sweep), so its rules carry `priority: 10`; the animations, the figures and the histories
-# fill the cores that the chain leaves free.
+# sweep), so its rules carry `priority: 10`; the animations and the figures fill the cores
+# that the chain leaves free.
 import os
 
 from snakemake.utils import min_version, validate

@@ -493,6 +493,18 @@ def test_animate_writes_the_same_gif_twice(pipeline_tables, tmp_path):
         run([*argv[:1], "fig99", *argv[2:], "--out", str(tmp_path / "c.gif")])
 
 
+def test_case_writes_the_history_of_its_record(tmp_path):
+    """`sto case --history` (the pipeline's rule case) writes the bytes that
+    `sto history --case` writes from the same record: one job instead of two."""
+    from sto.cli.app import main
+
+    rec, hist = tmp_path / "fig06.json", tmp_path / "a.parquet"
+    assert main(["case", "6", "--out", str(rec), "--history", str(hist), "-q"]) == 0
+    assert run(["history", "--case", str(rec), "--out", str(tmp_path / "b.parquet"), "-q"]) == 0
+    assert hist.read_bytes() == (tmp_path / "b.parquet").read_bytes()
+    assert len(tables.read_table(hist, tables.HISTORY_SCHEMA)) > 100  # the RK4 nodes
+
+
 def test_crosscheck_mesh_study_input_errors(tmp_path):
     """`sto crosscheck --mesh-study`: the field and its range named; the table's --out
     is required without it."""

@@ -21,7 +21,10 @@ rule case:
     input:
         "results/seeds/{case}.json",
     output:
-        "results/cases/{case}.json",
+        record="results/cases/{case}.json",
+        # the time history (`sto history`) in the same job: a separate job per case
+        # spent ~2 s of its 2 s on imports
+        history="results/histories/{case}.parquet",
     log:
         "logs/case/{case}.log",
     params:
@@ -32,4 +35,5 @@ rule case:
         mem_mb=1000,
         runtime=30,
     shell:
-        "sto case {params.figure} --seed {input} --out {output} 2> {log}"
+        "sto case {params.figure} --seed {input} --out {output.record}"
+        " --history {output.history} 2> {log}"

@@ -1,4 +1,5 @@
-# JSON records -> parquet tables (schemas: sto.io.tables); time histories of the cases.
+# JSON records -> parquet tables (schemas: sto.io.tables); the cases' time histories are
+# written by rule case (sto case --history).
 
 
 rule table_cases:
@@ -34,17 +35,3 @@ rule table_sweeps:
     shell:
         "sto table sweeps --in {input} --config-hash {params.config_hash} --out {output} 2> {log}"
 
-
-rule history:
-    input:
-        "results/cases/{case}.json",
-    output:
-        "results/histories/{case}.parquet",
-    log:
-        "logs/history/{case}.log",
-    threads: 1
-    resources:
-        mem_mb=1000,
-        runtime=5,
-    shell:
-        "sto history --case {input} --out {output} 2> {log}"

@@ -170,6 +170,11 @@ def _add_case_parser(sub) -> None:
     s.add_argument("figure", help="3a, 3b, 5, 6, 7, 8, 9, 11, 12, 14, 15opt or 15conv")
     s.add_argument("--seed", metavar="JSON", help="output of `sto seed` for this case")
     s.add_argument("--out", metavar="FILE", required=True, help="JSON record")
+    s.add_argument(
+        "--history",
+        metavar="PARQUET",
+        help="also write the case's time history, as `sto history --case OUT` would",
+    )
     s.add_argument("--quiet", "-q", action="store_true", help="no progress on stderr")
 
 
@@ -457,6 +462,10 @@ def cmd_case(a) -> int:
 
     rec = solve_case(a.figure, seed_json=a.seed, progress=not a.quiet)
     write_json(a.out, rec)
+    if a.history:  # from the file just written: the bytes of `sto history --case OUT`
+        from sto.cli.pipeline import write_history
+
+        write_history(a.out, a.history, quiet=a.quiet)
     if not a.quiet:
         print(
             f"[sto case] figure {a.figure}: tf = {rec['tf']:.5f} ({rec['status']}, "

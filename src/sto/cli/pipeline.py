@@ -186,12 +186,20 @@ def cmd_table(a) -> int:
 
 def cmd_history(a) -> int:
     """``sto history``: re-solve one case from its record (warm start) and sample it."""
+    write_history(a.case, a.out, a.config_hash, a.quiet)
+    return 0
+
+
+def write_history(case: str, out: str, config_hash: str = "", quiet: bool = False) -> None:
+    """Re-solve the case record in the JSON file ``case`` (warm start from its switch
+    times, no switch insertion) and write its time history to ``out`` (parquet); what
+    ``sto history`` and ``sto case --history`` do."""
     from sto.api import solve
     from sto.io import tables
 
-    records = tables.read_records([a.case])
+    records = tables.read_records([case])
     if len(records) != 1:
-        raise InputError(a.case, "must hold exactly one case record", f"{len(records)} records")
+        raise InputError(case, "must hold exactly one case record", f"{len(records)} records")
     record = records[0]
     problem = tables.problem_from_record(record)
     guess = tables.guess_from_record(record)
@@ -200,18 +208,17 @@ def cmd_history(a) -> int:
     if dtf > HISTORY_TF_TOL:
         print(
             f"sto history: warning: re-solved tf = {sol.tf:.6f} differs from the recorded "
-            f"{float(record['tf']):.6f} of {a.case} by {dtf:.1e}",
+            f"{float(record['tf']):.6f} of {case} by {dtf:.1e}",
             file=sys.stderr,
         )
-    table = tables.history_table(sol, figure=str(record.get("figure", "")), config=a.config_hash)
-    tables.write_table(table, a.out)
-    if not a.quiet:
+    table = tables.history_table(sol, figure=str(record.get("figure", "")), config=config_hash)
+    tables.write_table(table, out)
+    if not quiet:
         print(
             f"sto history: {record.get('figure', '')} tf = {sol.tf:.6f} ({sol.status}, "
-            f"{sol.seconds * 1e3:.1f} ms), {table.num_rows} nodes -> {a.out}",
+            f"{sol.seconds * 1e3:.1f} ms), {table.num_rows} nodes -> {out}",
             file=sys.stderr,
         )
-    return 0
 
 
 def _mesh_study(a) -> int:

@@ -39,7 +39,6 @@ cores: 1
 groups:
   - seed=cases
   - case=cases
-  - history=case_outputs
   - animation=case_outputs
   - fig03=case_figures
   - fig05=case_figures
