@@ -275,3 +275,16 @@ def test_compiled_solver_is_the_same_solver_and_is_built_once(tmp_path, monkeypa
     assert compiled_again == [True]  # rebuilt
     col._build_solver.cache_clear()
     assert list(work.iterdir()) == []  # no JIT sources or objects left behind
+
+
+def test_iteration_limit_per_start():
+    """``max_iter`` (the sweep audit's AUDIT_MAX_ITER): a start that needs more IPOPT
+    iterations fails instead of running on; the limit is validated."""
+    from sto.errors import InputError
+
+    full = col.solve_given_distance(1.4, N=10)
+    assert full.success and full.iterations > 3
+    cut = col.solve_given_distance(1.4, N=10, max_iter=3)
+    assert not cut.success and "Maximum_Iterations" in cut.status
+    with pytest.raises(InputError, match="max_iter"):
+        col.solve_given_distance(1.4, N=10, max_iter=0)

@@ -242,10 +242,12 @@ def _build_solver(
     warm: bool = False,
     expand: bool = False,
     compiled: str | os.PathLike | None = None,
+    max_iter: int | None = None,
 ) -> ca.Function:
     """IPOPT solver for ``kind`` in {"distance", "endpoints"}; parameters p = (mu, D).
 
     ``warm``: the options for a near-optimal initial point (``_IPOPT_WARM_OPTIONS``).
+    ``max_iter``: IPOPT's iteration limit, if not its 1000 of ``_IPOPT_OPTIONS``.
 
     The interval integrator is an SX function mapped over the N intervals inside an MX
     graph: the solver is built in a fraction of a second. ``expand``: CasADi's
@@ -271,10 +273,18 @@ def _build_solver(
     w = ca.vertcat(tf, ca.reshape(X, -1, 1), ca.reshape(U, -1, 1))
     nlp = {"x": w, "f": tf, "g": ca.vertcat(*g), "p": p}
     options = dict(_IPOPT_WARM_OPTIONS if warm else _IPOPT_OPTIONS, expand=bool(expand))
+    if max_iter is not None:
+        options["ipopt.max_iter"] = int(max_iter)
     if compiled is not None:
-        name = f"sto_{kind}_{N}_s{substeps}{'_warm' if warm else ''}"
+        name = _solver_name(kind, N, substeps, warm, max_iter)
         return _compiled_solver(name, nlp, options, Path(compiled))
     return ca.nlpsol(f"sto_{kind}_{N}", "ipopt", nlp, options)
+
+
+def _solver_name(kind: str, N: int, substeps: int, warm: bool, max_iter: int | None) -> str:
+    """File name (without suffix) of a compiled solver (:func:`_compiled_solver`)."""
+    name = f"sto_{kind}_{N}_s{substeps}{'_warm' if warm else ''}"
+    return name if max_iter is None else f"{name}_it{int(max_iter)}"
 
 
 JIT_OPTIONS: dict[str, Any] = {  # CasADi's just-in-time compilation of the NLP functions
@@ -512,37 +522,48 @@ def _problem_args(problem) -> tuple[str, dict[str, Any]]:
 
 
 def broad_multistart(
-    problem, N: int = DEFAULT_N, n: int = BROAD_STARTS, compiled: str | os.PathLike | None = None
+    problem,
+    N: int = DEFAULT_N,
+    n: int = BROAD_STARTS,
+    compiled: str | os.PathLike | None = None,
+    max_iter: int | None = None,
 ) -> list:
     """The best result of a broad collocation multistart (:func:`broad_starts`, coarse
     then refined on ``N`` intervals) for an STO problem object; ``[]`` if none succeeded.
     The same :func:`solve_given_distance` / :func:`solve_fixed_endpoints` as the
     cross-check, only with more and random starts, and with the expanded (SX) solver:
     one solver serves every start; ``compiled``: a directory of compiled solvers
-    (:func:`_compiled_solver`)."""
+    (:func:`_compiled_solver`); ``max_iter``: IPOPT's iteration limit per start (a start
+    that needs more fails; default IPOPT's 1000 of ``_IPOPT_OPTIONS``)."""
     kind, args = _problem_args(problem)
     factor = math.sqrt((4.0 / 3.0 + args["mu"]) / (7.0 / 3.0) / max(args["us_max"], args["ue_max"]))
     if kind == "distance":
         if args["D"] >= 4.0:
             return []
         starts = [_scaled(s, factor) for s in broad_starts(kind, D=args["D"], n=n)]
-        r = solve_given_distance(N=N, starts=starts, expand=True, compiled=compiled, **args)
+        r = solve_given_distance(
+            N=N, starts=starts, expand=True, compiled=compiled, max_iter=max_iter, **args
+        )
     else:
         kw = {"theta0": args["theta0"], "thetaf": args["thetaf"]}
         starts = [_scaled(s, factor) for s in broad_starts(kind, n=n, **kw)]
-        r = solve_fixed_endpoints(N=N, starts=starts, expand=True, compiled=compiled, **args)
+        r = solve_fixed_endpoints(
+            N=N, starts=starts, expand=True, compiled=compiled, max_iter=max_iter, **args
+        )
     return [r] if r.success else []
 
 
-def compile_multistart_solvers(N: int, directory: str) -> dict:
+def compile_multistart_solvers(N: int, directory: str, max_iter: int | None = None) -> dict:
     """Build, compiled into ``directory``, the solvers that :func:`broad_multistart` on
     ``N`` intervals uses for a given distance, by using them once (mu = 1, D = 1: the
-    solver takes mu and D as parameters). Returns a record of the files and the seconds
-    it took (a wall time, dropped by :func:`sto.io.records.write_json`)."""
+    solver takes mu and D as parameters; ``max_iter`` as in :func:`broad_multistart`).
+    Returns a record of the solver's file and the seconds it took (a wall time, dropped
+    by :func:`sto.io.records.write_json`)."""
     t0 = time.perf_counter()
     probe = SimpleNamespace(system=SimpleNamespace(mu=1.0, us_max=1.0, ue_max=1.0), k1=1, D=1.0)
-    broad_multistart(probe, N=N, n=0, compiled=directory)
-    files = sorted(p.name for p in Path(directory).glob("*.casadi"))
+    broad_multistart(probe, N=N, n=0, compiled=directory, max_iter=max_iter)
+    files = [_solver_name("distance", N, DEFAULT_SUBSTEPS, False, max_iter) + ".casadi"]
+    assert (Path(directory) / files[0]).exists(), files
     return {
         "N": int(N),
         "directory": str(directory),
@@ -645,7 +666,13 @@ def _solve_start(
     lbx, ubx = _bounds(problem, N)
     w0 = np.clip(lay.pack(tf, X, U), lbx, ubx)
     solver = _build_solver(
-        kind, N, problem["substeps"], warm, problem.get("expand", False), problem.get("compiled")
+        kind,
+        N,
+        problem["substeps"],
+        warm,
+        problem.get("expand", False),
+        problem.get("compiled"),
+        problem.get("max_iter"),
     )
     ng = solver.size1_out("g")
     p = [problem["mu"], problem.get("D", 0.0)]
@@ -779,6 +806,7 @@ def solve_given_distance(
     substeps: int = DEFAULT_SUBSTEPS,
     expand: bool = False,
     compiled: str | os.PathLike | None = None,
+    max_iter: int | None = None,
 ) -> CollocationResult:
     """Minimum time for the tip to travel the distance ``D``, rest to rest.
 
@@ -803,6 +831,8 @@ def solve_given_distance(
     compiled : a directory: the expanded solver compiled to machine code, built once
         and kept there (:func:`_compiled_solver`); for many solves of one size across
         processes (the sweep audit).
+    max_iter : IPOPT's iteration limit per start (default 1000); a start that needs
+        more fails.
 
     Returns
     -------
@@ -826,6 +856,7 @@ def solve_given_distance(
         "substeps": int(substeps),
         "expand": bool(expand),
         "compiled": None if compiled is None else str(compiled),
+        "max_iter": None if max_iter is None else int(check_number("max_iter", max_iter, lo=1)),
     }
     return _solve(problem, int(N), guess, starts)
 
@@ -843,6 +874,7 @@ def solve_fixed_endpoints(
     substeps: int = DEFAULT_SUBSTEPS,
     expand: bool = False,
     compiled: str | os.PathLike | None = None,
+    max_iter: int | None = None,
 ) -> CollocationResult:
     """Minimum time between given joint angles, rest to rest.
 
@@ -850,7 +882,7 @@ def solve_fixed_endpoints(
     ----------
     theta0, thetaf : (theta_s, theta_e) in radians at t = 0 and t = tf (the paper's
         Eq. (36) is ``theta0 = (0, 0)``, ``thetaf = (radians(135), radians(-360))``).
-    mu, us_max, ue_max, N, guess, starts, substeps, expand : as in
+    mu, us_max, ue_max, N, guess, starts, substeps, expand, compiled, max_iter : as in
         :func:`solve_given_distance`
         (``theta_e0`` of a guess is ignored: it is given by ``theta0``).
 
@@ -874,6 +906,7 @@ def solve_fixed_endpoints(
         "substeps": int(substeps),
         "expand": bool(expand),
         "compiled": None if compiled is None else str(compiled),
+        "max_iter": None if max_iter is None else int(check_number("max_iter", max_iter, lo=1)),
     }
     return _solve(problem, int(N), guess, starts)
 

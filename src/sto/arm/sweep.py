@@ -259,6 +259,12 @@ def stderr_progress(prefix: str = "[sto sweep]") -> Callable[[str], None]:
 HOMOTOPY_STEPS = 2  # parameter steps of a continuation from one sweep set to another
 LINK_PASSES = 3  # polish passes along D after the linking
 AUDIT_SLACK = 1e-3  # collocation lower by more than its mesh error + this: flagged
+# IPOPT iterations per audit start. Measured over the 117 audited points of the three
+# sweeps (N = 40, 16 starts each, 1872 starts): 113 starts took more than 100 iterations
+# and 39% of the audit's time; they wander off (tf 3-6x the point's). With this limit
+# every point's best collocation tf is the same as with IPOPT's 1000 (at 100: one point
+# 6e-8 higher); the audit takes about 23% less time.
+AUDIT_MAX_ITER = 150
 
 
 def certified(rec: dict) -> bool:
@@ -352,7 +358,8 @@ def link(
     - the singular form of every point with a singular-arc candidate
       (:mod:`sto.arm.singular`: the direct fallback on the arc), as its ``singular`` field;
     - with ``audit``: a broad collocation multistart at every point
-      (:func:`sto.arm.collocation.broad_multistart`, ``audit_N`` intervals); where it is
+      (:func:`sto.arm.collocation.broad_multistart`, ``audit_N`` intervals, at most
+      ``AUDIT_MAX_ITER`` IPOPT iterations per start); where it is
       lower than the point by more than its mesh error (|tf_N - tf_N/2|) + 1e-3, STO is
       restarted from its switching structure and the better certified result kept.
 
@@ -480,7 +487,7 @@ def _audit(name: str, recs: list[dict], N: int, say, compiled: str | None = None
             continue
         n += 1
         problem = GivenDistance(TwoLinkArm(*params), D)
-        col = broad_multistart(problem, N=N, n=0, compiled=compiled)
+        col = broad_multistart(problem, N=N, n=0, compiled=compiled, max_iter=AUDIT_MAX_ITER)
         if not col or col[0].tf >= float(rec["tf"]) - AUDIT_SLACK:
             continue  # the mesh error only widens the margin: not needed here
         err = mesh_error_estimate(col[0], "halving")

@@ -542,9 +542,10 @@ def cmd_sweep_audit(a) -> int:
 
 def cmd_compile_solvers(a) -> int:
     from sto.arm.collocation import compile_multistart_solvers
+    from sto.arm.sweep import AUDIT_MAX_ITER
 
     N = int(check_number("audit_N", a.audit_N, lo=2, hi=2000))
-    rec = compile_multistart_solvers(N, a.dir)
+    rec = compile_multistart_solvers(N, a.dir, max_iter=AUDIT_MAX_ITER)
     print(
         f"[sto compile-solvers] {rec['solvers']} in {a.dir}: {rec['seconds']:.1f} s",
         file=sys.stderr,
