@@ -7,7 +7,6 @@ from collections.abc import Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
-from scipy.interpolate import CubicHermiteSpline
 
 from sto.core.pontryagin import Certificate
 from sto.core.problem import Problem
@@ -199,6 +198,10 @@ class Solution:
 
         The interpolant is built per arc, so it never smears a switch.
         """
+        # imported here: scipy.interpolate costs ~0.4 s to import, and most processes
+        # that load a Solution (figures, tables, animations) never interpolate one
+        from scipy.interpolate import CubicHermiteSpline
+
         T, X, arc, F, sched, U = self._nodes()
         t = np.atleast_1d(np.asarray(t, float))
         out = np.empty((len(t), X.shape[1]))
