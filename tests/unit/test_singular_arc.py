@@ -66,6 +66,24 @@ def test_textbook_singular_optimum_with_costates_on_the_arc():
     assert cert["passed"] and cert["glc_min"] > 0.0  # Kelley: -lambda . [g, [F, g]] >= 0
 
 
+def test_a_stalled_start_is_given_up():
+    """``stall`` (the element's TRY_STALL): a start whose constraint violation stops
+    halving is given up as "stalled" before the iteration limit (this one runs to it
+    without the rule, tf drifting to 19), while a start that converges is unaffected."""
+    c, A = 1.0, 2.0
+    layout = sa.ArcLayout(
+        signs0=(-1,), counts=(0,), control=0, before=0, sign_after=1, to_end=True, k1=0, nx=2
+    )
+    bad = np.array([2.5, -1.0, 0.2, 6.0])
+    assert sa.solve_arc(_textbook(c, A), layout, bad).message == "iteration limit"
+    r = sa.solve_arc(_textbook(c, A), layout, bad, stall=sg.TRY_STALL)
+    assert r.message == "stalled" and not r.converged and r.iterations < 25
+    good = np.array([0.5, 0.3, 1.0, 3.0])
+    plain = sa.solve_arc(_textbook(c, A), layout, good)
+    ruled = sa.solve_arc(_textbook(c, A), layout, good, stall=sg.TRY_STALL)
+    assert ruled.converged and ruled.tf == plain.tf
+
+
 @pytest.mark.slow
 def test_fig07_singular_optimum_matches_the_direct_fallback(fig07_bang):
     """Fig. 7 (D = 2.6): the element converges from the bang-bang approximation (7

@@ -702,6 +702,14 @@ def arc_start(sol, arc: tuple | None = None, end: bool = False, skip: int = 0):
 #: singular feedback on the arc, Kelley's condition too
 INDIRECT_STATUS = f"{SINGULAR_STATUS} (costates on the arc, certificate passed)"
 TRY_ITERATIONS = 20  # Newton iterations per start of the singular-arc element
+# ... and a start whose constraint violation has not halved in this many iterations is
+# given up as stalled. Measured on the 183 candidates of the two atlases (a run from
+# nothing at a0bc008): the starts that ran to TRY_ITERATIONS sat on a plateau (max |g|
+# 1e-2 to 8 for all 20 iterations), while the slowest start that converged spent 8
+# iterations on one (17 iterations in all). With 12 every candidate resolves as with no
+# rule (81 of 183, the same tf) and the singular forms take 29% less time (56 -> 40 s);
+# with 8 two resolutions were lost, with 4 four.
+TRY_STALL = 12
 
 
 def indirect_record(sol, arc: tuple | None = None, h_max: float = H_MAX) -> dict | None:
@@ -740,7 +748,7 @@ def indirect_record(sol, arc: tuple | None = None, h_max: float = H_MAX) -> dict
     for label, layout, z0 in tries():  # noqa: B007 (the record names the start)
         # converged starts took 4-17 Newton iterations (the 110 candidates of the payload
         # atlas): a start that has not converged in TRY_ITERATIONS is given up
-        r = solve_arc(hp, layout, z0, h_max=h_max, maxiter=TRY_ITERATIONS)
+        r = solve_arc(hp, layout, z0, h_max=h_max, maxiter=TRY_ITERATIONS, stall=TRY_STALL)
         if r.converged and r.certificate.get("passed") and r.tf < float(sol.tf) - REFINE_TOL:
             break
     else:

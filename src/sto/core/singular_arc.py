@@ -735,6 +735,7 @@ def solve_arc(
     h_max: float = H_MAX,
     maxiter: int = 25,
     certify: bool = True,
+    stall: int = 0,
 ) -> ArcSolution:
     """Newton-KKT on min tf over the singular-arc family of ``layout`` (see the module).
 
@@ -746,6 +747,8 @@ def solve_arc(
     h_max : largest RK4 step; the uniform grid count N = ceil(tf / h_max) is held fixed.
     maxiter : Newton iterations at most.
     certify : run :func:`arc_certificate` on the result.
+    stall : if > 0, give up ("stalled") where the constraint violation max |g| has not
+        fallen below half its value ``stall`` iterations earlier (0: never).
 
     Returns
     -------
@@ -760,6 +763,7 @@ def solve_arc(
     z = _project_costate(model, layout, z, n_grid, bounds)
     G_ord = layout.ordering()
     message, it, d = "iteration limit", 0, None
+    viols: list[float] = []
     for it in range(1, maxiter + 1):  # noqa: B007 (it is reported)
         try:
             d = _derivatives(model, layout, z, n_grid, bounds)
@@ -777,6 +781,10 @@ def solve_arc(
         kkt = float(np.max(np.abs(d.grad)))
         if viol < TOL_PSI * max(1.0, z[-1]) * 1e2 and kkt < TOL_KKT:
             message = "converged"
+            break
+        viols.append(viol)
+        if stall and len(viols) > stall and viol > 0.5 * viols[-1 - stall]:
+            message = "stalled"
             break
         dz, mu_new = _kkt_step(d)
         size = float(np.max(np.abs(dz))) / (MAX_STEP * z[-1])
