@@ -393,8 +393,11 @@ def cmd_figure(a) -> int:
     else:
         fig = plots.TRAJECTORY_FIGURES[a.name](cases, _Histories(a.histories_dir))
     out.parent.mkdir(parents=True, exist_ok=True)
-    for path in (out.with_suffix(".png"), out.with_suffix(".pdf")):
-        plots.save_figure(fig, path, dpi)
+    plots.save_figure(fig, out.with_suffix(".png"), dpi)
+    # the constrained layout of the PNG's draw, kept: the PDF does not run it again (it
+    # is in figure fractions, the same at any resolution; ~0.6 s of each figure job)
+    fig.set_layout_engine("none")
+    plots.save_figure(fig, out.with_suffix(".pdf"), dpi)
     if not a.quiet:
         print(f"sto figure: {a.name} -> {out.with_suffix('.png')} (+ .pdf)", file=sys.stderr)
     return 0
