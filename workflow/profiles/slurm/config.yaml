@@ -27,7 +27,7 @@ slurm-status-command: squeue
 # Job groups: the many short jobs (a few seconds each) go to SLURM bundled, one
 # submission running several of them one after another. Each SLURM job costs a submission,
 # a Snakemake start inside the allocation and a status poll, often more than the job
-# itself: the smoke run makes 21 SLURM jobs instead of 67. Groups only act on a cluster
+# itself: the smoke run makes 22 SLURM jobs instead of 67. Groups only act on a cluster
 # ("Group jobs: inactive (local execution)"): `snakemake -j2` is unchanged. A group
 # component is one connected piece (e.g. one case's seed -> case chain); group-components
 # puts that many components in one submission. Long jobs (sweeps, audits, cross-check
