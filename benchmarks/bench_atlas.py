@@ -13,6 +13,10 @@ other sections kept).
     python benchmarks/bench_atlas.py --jobs 2 --after results/sweeps.parquet
     python benchmarks/bench_atlas.py --summarize WORKDIR   # solve times of a finished run
 
+``--jobs 1 2 1 2`` interleaves the runs: this machine changes speed for minutes at a
+time, so the scaling is the ratio of the median walls, with each run's calibration (the
+reference workload of :data:`CEILING_CODE` alone, just before it) beside it.
+
 ``--after TARGET``: first build TARGET in the fresh copy, untimed (``results/sweeps.parquet``:
 the three sweeps the atlas report compares its rows with, as a user has them after the
 paper run), then time the atlas alone.
@@ -93,6 +97,12 @@ print(time.perf_counter() - t)
 """
 
 
+def calibration() -> float:
+    """Seconds of the reference workload (:data:`CEILING_CODE`) in one process alone."""
+    out = subprocess.run([sys.executable, "-c", CEILING_CODE], capture_output=True, text=True)
+    return float(out.stdout)
+
+
 def pair_ceiling(repeat: int = 3) -> tuple[float, float, float]:
     """The -j2 / -j1 ceiling of this machine: eight no-guess solves (D = 1) in one process
     alone and in two processes at once, alternated ``repeat`` times. Returns (median
@@ -144,13 +154,14 @@ def _markdown(df: pd.DataFrame) -> str:
     return "\n".join(out + ["| " + " | ".join(r) + " |" for r in cells])
 
 
-def write_section(text: str, path: Path = RESULTS) -> None:
-    """Replace this benchmark's section of RESULTS.md (or append it), keep the rest."""
+def write_section(text: str, path: Path = RESULTS, begin: str = BEGIN, end: str = END) -> None:
+    """Replace a benchmark's section of RESULTS.md, between the markers ``begin`` and
+    ``end`` (default this one's), or append it; keep the rest."""
     old = path.read_text() if path.exists() else ""
-    block = f"{BEGIN}\n{text.rstrip()}\n{END}\n"
-    if BEGIN in old and END in old:
-        head, _, rest = old.partition(BEGIN)
-        _, _, tail = rest.partition(END)
+    block = f"{begin}\n{text.rstrip()}\n{end}\n"
+    if begin in old and end in old:
+        head, _, rest = old.partition(begin)
+        _, _, tail = rest.partition(end)
         path.write_text(head + block + tail.lstrip("\n"))
     else:
         path.write_text(old.rstrip("\n") + "\n\n" + block)
@@ -170,14 +181,16 @@ def main(argv=None) -> int:
     if a.summarize:
         print(_markdown(point_times(Path(a.summarize))))
         return 0
-    walls, last = {}, None
+    walls: dict[int, list[float]] = {}
+    last = None
     lines = []
     for j in a.jobs:
+        cal = calibration()
         wall, work, l0, l1 = run(a.configfile, j, a.after)
-        walls[j] = wall
+        walls.setdefault(j, []).append(wall)
         lines.append(
-            f"- `-j{j}`: {wall:.0f} s wall ({wall / 60:.1f} min); load average before "
-            f"{l0[0]:.1f}, after {l1[0]:.1f} (1 min)"
+            f"- `-j{j}`: {wall:.0f} s wall ({wall / 60:.1f} min); calibration before "
+            f"{cal:.2f} s; load average before {l0[0]:.1f}, after {l1[0]:.1f} (1 min)"
         )
         if last is not None and not a.keep:
             shutil.rmtree(last, ignore_errors=True)
@@ -193,7 +206,9 @@ def main(argv=None) -> int:
     )
     body = [head, "", *lines]
     if 1 in walls and 2 in walls:
-        body.append(f"- scaling -j1 / -j2: {walls[1] / walls[2]:.2f}x")
+        w1, w2 = float(pd.Series(walls[1]).median()), float(pd.Series(walls[2]).median())
+        many = len(walls[1]) > 1 or len(walls[2]) > 1
+        body.append(f"- scaling -j1 / -j2{' (medians)' if many else ''}: {w1 / w2:.2f}x")
         alone, paired, ceiling = pair_ceiling()
         body.append(
             f"- this machine's ceiling: a solver process alone {alone:.2f} s, one of two "

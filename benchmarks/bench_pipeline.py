@@ -37,19 +37,13 @@ import time
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from bench_atlas import CEILING_CODE  # noqa: E402 (the same reference workload)
+from bench_atlas import calibration, write_section  # noqa: E402 (the same workload)
 
 ROOT = Path(__file__).resolve().parents[1]
 RESULTS = Path(__file__).resolve().parent / "RESULTS.md"
 BEGIN = "<!-- bench_pipeline: begin -->"
 END = "<!-- bench_pipeline: end -->"
 TARGET_S = 300.0  # issue 9: <= 5 min
-
-
-def calibration() -> float:
-    """Seconds of the reference workload in one process alone."""
-    out = subprocess.run([sys.executable, "-c", CEILING_CODE], capture_output=True, text=True)
-    return float(out.stdout)
 
 
 def job_seconds(work: Path) -> tuple[dict, dict, float]:
@@ -109,7 +103,6 @@ def markdown(m: dict, configfile: str) -> str:
     total = sum(m["secs"].values())
     rules = sorted(m["secs"], key=lambda r: -m["secs"][r])
     lines = [
-        BEGIN,
         f"## Full paper run (`benchmarks/bench_pipeline.py --jobs {m['jobs']}`)",
         "",
         f"Date {time.strftime('%Y-%m-%d %H:%M')}; {platform.machine()}, {os.cpu_count()} "
@@ -130,19 +123,7 @@ def markdown(m: dict, configfile: str) -> str:
         "|---|---|---|",
     ]
     lines += [f"| {r} | {m['count'][r]} | {m['secs'][r]:.1f} |" for r in rules]
-    lines.append(END)
     return "\n".join(lines)
-
-
-def write_section(text: str) -> None:
-    """Replace (or append) the bench_pipeline section of RESULTS.md."""
-    old = RESULTS.read_text()
-    if BEGIN in old and END in old:
-        head, rest = old.split(BEGIN, 1)
-        new = head + text + rest.split(END, 1)[1]
-    else:
-        new = old.rstrip("\n") + "\n\n" + text + "\n"
-    RESULTS.write_text(new)
 
 
 def main(argv=None) -> int:
@@ -156,7 +137,7 @@ def main(argv=None) -> int:
     text = markdown(m, a.configfile)
     print(text)
     if a.write:
-        write_section(text)
+        write_section(text, RESULTS, BEGIN, END)
     if a.keep:
         print(f"kept {m['work']}", file=sys.stderr)
     else:
