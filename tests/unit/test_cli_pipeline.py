@@ -505,6 +505,17 @@ def test_case_writes_the_history_of_its_record(tmp_path):
     assert len(tables.read_table(hist, tables.HISTORY_SCHEMA)) > 100  # the RK4 nodes
 
 
+def test_an_output_path_that_cannot_be_made_is_an_input_error(pipeline_tables, capsys):
+    """An output directory the system refuses (here under /proc) is exit 2 with the
+    option named, not a traceback."""
+    from sto.cli.app import main
+
+    argv = ["history", "--case", str(pipeline_tables / "fig05.json")]
+    assert main([*argv, "--out", "/proc/sto-no-such-dir/h.parquet", "-q"]) == 2
+    err = capsys.readouterr().err
+    assert "--out" in err and "/proc/sto-no-such-dir" in err and "Traceback" not in err
+
+
 def test_crosscheck_mesh_study_input_errors(tmp_path):
     """`sto crosscheck --mesh-study`: the field and its range named; the table's --out
     is required without it."""

@@ -578,6 +578,10 @@ def main(argv=None) -> int:
     except InputError as err:
         print(f"sto: error: {err}", file=sys.stderr)
         return EXIT_INPUT
+    except OSError as err:  # a path the system refused (an output directory that cannot be made)
+        path = err.filename or ""
+        print(f"sto: error: {_option_of(a, path)}: {path}: {err.strerror}", file=sys.stderr)
+        return EXIT_INPUT
     except (ArithmeticError, ValueError) as err:
         if not _arithmetic_failure(err):
             raise
@@ -586,6 +590,20 @@ def main(argv=None) -> int:
     except KeyboardInterrupt:
         print("sto: interrupted", file=sys.stderr)
         return 130
+
+
+def _option_of(a: argparse.Namespace, path: str) -> str:
+    """The command-line option whose value is ``path`` or a file below it (a directory
+    that could not be made), as ``--name``; "path" if none is."""
+    target = os.path.abspath(str(path)) if path else ""
+    for key, value in vars(a).items():
+        for v in value if isinstance(value, list) else [value]:
+            if not isinstance(v, str) or not v or not target:
+                continue
+            full = os.path.abspath(v)
+            if full == target or full.startswith(target.rstrip(os.sep) + os.sep):
+                return "--" + key.replace("_", "-")
+    return "path"
 
 
 def _arithmetic_failure(err: Exception) -> bool:
