@@ -562,8 +562,8 @@ def compile_multistart_solvers(N: int, directory: str, max_iter: int | None = No
     t0 = time.perf_counter()
     probe = SimpleNamespace(system=SimpleNamespace(mu=1.0, us_max=1.0, ue_max=1.0), k1=1, D=1.0)
     broad_multistart(probe, N=N, n=0, compiled=directory, max_iter=max_iter)
-    files = [_solver_name("distance", N, DEFAULT_SUBSTEPS, False, max_iter) + ".casadi"]
-    assert (Path(directory) / files[0]).exists(), files
+    name = _solver_name("distance", N, DEFAULT_SUBSTEPS, False, max_iter) + ".casadi"
+    files = [name] if (Path(directory) / name).exists() else []  # none: no C compiler
     return {
         "N": int(N),
         "directory": str(directory),

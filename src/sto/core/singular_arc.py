@@ -276,8 +276,7 @@ class _Model:
 
         nx, nu = problem.nx, problem.nu
         self.nx, self.nu, self.i = nx, nu, i
-        fb = singular_feedback(problem.rhs, nx, nu, i)
-        self.feedback = fb
+        fb = singular_feedback(problem.rhs, nx, nu, i)  # the junction and on-arc functions
 
         # the compiled steps take the parameters (the arm's mu) as extra controls, so one
         # compile serves every value; without parameters the same code with none
@@ -290,7 +289,12 @@ class _Model:
         else:
             rhs_p, self.params, key = (lambda x, u, p: problem.rhs(x, u)), np.zeros(0), problem.key
         m = nu + len(self.params)
-        fbp = singular_feedback(lambda xx, uu: rhs_p(xx, uu[:nu], uu[nu:]), nx, m, i)
+        # the steps' feedback, with the parameters as controls (fb itself where there are none)
+        fbp = (
+            singular_feedback(lambda xx, uu: rhs_p(xx, uu[:nu], uu[nu:]), nx, m, i)
+            if len(self.params)
+            else fb
+        )
 
         def rb(x, up):
             return rhs_p(x, up[:nu], up[nu:])
@@ -700,10 +704,6 @@ def _arc_solution(layout: ArcLayout, z, it: int, n_grid: int, message: str, **ex
     )
 
 
-def _failed(layout: ArcLayout, z, it: int, n_grid: int, message: str) -> ArcSolution:
-    return _arc_solution(layout, z, it, n_grid, message)
-
-
 def _project_costate(model: _Model, layout: ArcLayout, z, n_grid: int, bounds) -> np.ndarray:
     """The start's lambda(a) projected onto the junction conditions: H_ui and d/dt H_ui
     are linear in lambda (lambda . g_i, lambda . [F, g_i]), so the nearest costate that
@@ -770,7 +770,7 @@ def solve_arc(
         except (FloatingPointError, np.linalg.LinAlgError):
             d = None
         if d is None or not (np.all(np.isfinite(d.hess)) and np.all(np.isfinite(d.G))):
-            return _failed(
+            return _arc_solution(
                 layout,
                 z,
                 it,
@@ -823,7 +823,7 @@ def solve_arc(
         try:
             d = _derivatives(model, layout, z, n_grid, bounds)
         except (FloatingPointError, np.linalg.LinAlgError):
-            return _failed(layout, z, it, n_grid, "diverged")
+            return _arc_solution(layout, z, it, n_grid, "diverged")
     sw, a, b, p0, lam_a, tf = layout.split(z)
     _, ev = _reduced(d.G, d.hess)
     g_arc = _arc_entry(d.tr)
