@@ -39,7 +39,7 @@ DEN0 = 7.0 / 36.0
 # -- Eqs (1)-(4), compiled ---------------------------------------------------------------
 # Every kernel below calls these two, so each formula of the paper is written once.
 @nb.njit(cache=True, inline="always")
-def _affine(ws, we, the, mu):
+def affine_kernel(ws, we, the, mu):
     """Eqs (1)-(2) in control-affine form: omega' = (d + G u) / den.
 
     Returns the drift numerators d1, d2, the control matrix G = [[g11, g12], [g21, g22]]
@@ -57,9 +57,9 @@ def _affine(ws, we, the, mu):
 
 
 @nb.njit(cache=True, inline="always")
-def _accel(ws, we, the, us, ue, mu):
+def accel_kernel(ws, we, the, us, ue, mu):
     """omega_s' and omega_e' of Eqs (1)-(2), with their numerators and denominator."""
-    d1, d2, g11, g12, g21, g22, den = _affine(ws, we, the, mu)
+    d1, d2, g11, g12, g21, g22, den = affine_kernel(ws, we, the, mu)
     n1 = d1 + g11 * us + g12 * ue  # Eq. (1)
     n2 = d2 + g21 * us + g22 * ue  # Eq. (2)
     return n1 / den, n2 / den, n1, n2, den
@@ -69,7 +69,7 @@ def _accel(ws, we, the, us, ue, mu):
 def fu_kernel(x, mu, bs, be):
     """f_u of Eqs (1)-(2), shape (4, 2), with its columns scaled by (bs, be):
     d f / d v for v = u / bound (bs = be = 1: f_u itself)."""
-    _, _, g11, g12, g21, g22, den = _affine(x[0], x[1], x[2], mu)
+    _, _, g11, g12, g21, g22, den = affine_kernel(x[0], x[1], x[2], mu)
     out = np.zeros((4, 2))
     out[0, 0] = g11 / den * bs
     out[0, 1] = g12 / den * be
@@ -95,7 +95,7 @@ def _fu_many(X, mu):
 
 
 @nb.njit(cache=True, inline="always")
-def _jac_entries(ws, we, the, us, ue, mu):
+def jac_entries_kernel(ws, we, the, us, ue, mu):
     """The six entries of f_x that depend on the state: d(omega_s', omega_e') /
     d(omega_s, omega_e, theta_e). The other rows are Eqs (3)-(4): constant."""
     k = mu + 0.5
@@ -104,7 +104,7 @@ def _jac_entries(ws, we, the, us, ue, mu):
     s = math.sin(the)
     c = math.cos(the)
     c2 = c * c - s * s
-    _, _, n1, n2, den = _accel(ws, we, the, us, ue, mu)
+    _, _, n1, n2, den = accel_kernel(ws, we, the, us, ue, mu)
     dden = 2.0 * k * k * s * c
     dn1 = k * k * c2 * ws * ws + k * a * c * we * we + k * s * ue
     dn2 = -k * b * c * ws * ws - k * k * c2 * we * we + k * s * us - k * s * ue
@@ -122,7 +122,7 @@ def _jac_entries(ws, we, the, us, ue, mu):
 def rhs_kernel(x, us, ue, mu):
     """Eqs (1)-(4): x' = f(x, u) for one state."""
     out = np.empty(4)
-    out[0], out[1], _, _, _ = _accel(x[0], x[1], x[2], us, ue, mu)
+    out[0], out[1], _, _, _ = accel_kernel(x[0], x[1], x[2], us, ue, mu)
     out[2] = x[1] - x[0]  # Eq. (3)
     out[3] = x[0]  # Eq. (4)
     return out
@@ -132,7 +132,7 @@ def rhs_kernel(x, us, ue, mu):
 def jac_kernel(x, us, ue, mu):
     """f_x of Eqs (1)-(4), analytic."""
     J = np.zeros((4, 4))
-    J[0, 0], J[0, 1], J[0, 2], J[1, 0], J[1, 1], J[1, 2] = _jac_entries(
+    J[0, 0], J[0, 1], J[0, 2], J[1, 0], J[1, 1], J[1, 2] = jac_entries_kernel(
         x[0], x[1], x[2], us, ue, mu
     )
     J[2, 0] = -1.0
@@ -146,11 +146,11 @@ def _aug_rhs(y, us, ue, mu, out, stm):
     """Eqs (1)-(4) for y[:4] and, if ``stm``, the variational equation P' = f_x P for the
     row-major 4x4 matrix y[4:20]. Allocation-free: this is the hot path."""
     ws, we, the = y[0], y[1], y[2]
-    out[0], out[1], _, _, _ = _accel(ws, we, the, us, ue, mu)
+    out[0], out[1], _, _, _ = accel_kernel(ws, we, the, us, ue, mu)
     out[2] = we - ws  # Eq. (3)
     out[3] = ws  # Eq. (4)
     if stm:
-        j00, j01, j02, j10, j11, j12 = _jac_entries(ws, we, the, us, ue, mu)
+        j00, j01, j02, j10, j11, j12 = jac_entries_kernel(ws, we, the, us, ue, mu)
         for col in range(4):
             p0 = y[4 + col]
             p1 = y[8 + col]
@@ -274,7 +274,7 @@ def _nodes_arcs(x0, times, U, hgrid, mu):
 def _costate_rhs(y, us, ue, mu, out, f):
     """State and costate: x' = f(x, u), Lambda' = -f_x^T Lambda (Eq. 10)."""
     _aug_rhs(y, us, ue, mu, f, False)
-    j00, j01, j02, j10, j11, j12 = _jac_entries(y[0], y[1], y[2], us, ue, mu)
+    j00, j01, j02, j10, j11, j12 = jac_entries_kernel(y[0], y[1], y[2], us, ue, mu)
     l0, l1, l2, l3 = y[4], y[5], y[6], y[7]
     for i in range(4):
         out[i] = f[i]

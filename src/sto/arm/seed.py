@@ -52,7 +52,7 @@ from dataclasses import dataclass, field
 import numba as nb
 import numpy as np
 
-from sto.arm.model import TwoLinkArm, fu_kernel, jac_kernel, rhs_kernel
+from sto.arm.model import TwoLinkArm, accel_kernel, affine_kernel, jac_entries_kernel
 from sto.core.problem import Problem
 from sto.core.solution import Guess
 from sto.errors import InputError, check_number
@@ -74,6 +74,10 @@ def _arm_forward(x0, V, tf, mu, bs, be, jac):
     Returns the states X (N+1, 4) and, if ``jac``, the step Jacobians
     A_k = dx_k+1/dx_k (N, 4, 4), Bv_k = dx_k+1/dv_k (N, 4, 2), c_k = dx_k+1/dtf (N, 4),
     by forward differentiation through the four RK4 stages.
+
+    The hot path of the Seed (one call per evaluation): nothing is allocated inside the
+    loop, and f_x is used with its structure (rows 3-4 are Eqs 3-4, constant; theta_s
+    enters nowhere), which skips only products with its zero entries.
     """
     N = V.shape[0]
     H = tf / N
@@ -85,6 +89,7 @@ def _arm_forward(x0, V, tf, mu, bs, be, jac):
     coef = (0.0, 0.5, 0.5, 1.0)
     wts = (1.0, 2.0, 2.0, 1.0)
     y = np.empty(4)
+    f = np.empty(4)
     kp = np.zeros(4)  # previous stage
     kx = np.zeros((4, 4))  # d k_prev / d x
     kv = np.zeros((4, 2))  # d k_prev / d v
@@ -92,45 +97,58 @@ def _arm_forward(x0, V, tf, mu, bs, be, jac):
     yx = np.empty((4, 4))
     yv = np.empty((4, 2))
     yh = np.empty(4)
+    S = np.empty(4)
+    Sx = np.empty((4, 4))
+    Sv = np.empty((4, 2))
+    Sh = np.empty(4)
+    H6 = H / 6.0
     for k in range(N):
-        x = X[k]
         us = V[k, 0] * bs
         ue = V[k, 1] * be
-        S = np.zeros(4)
-        Sx = np.zeros((4, 4))
-        Sv = np.zeros((4, 2))
-        Sh = np.zeros(4)
+        for i in range(4):
+            S[i] = 0.0
+            Sh[i] = 0.0
+            for j in range(4):
+                Sx[i, j] = 0.0
+            for j in range(2):
+                Sv[i, j] = 0.0
         for st in range(4):
             a = coef[st]
+            aH = a * H
             for i in range(4):
-                y[i] = x[i] + a * H * kp[i]
-            f = rhs_kernel(y, us, ue, mu)
+                y[i] = X[k, i] + aH * kp[i]
+            f[0], f[1], _, _, _ = accel_kernel(y[0], y[1], y[2], us, ue, mu)  # Eqs (1)-(2)
+            f[2] = y[1] - y[0]  # Eq. (3)
+            f[3] = y[0]  # Eq. (4)
             if jac:
                 # y = x + a H k_prev: dy/dx, dy/dv, dy/dH
                 for i in range(4):
                     for j in range(4):
-                        yx[i, j] = a * H * kx[i, j]
+                        yx[i, j] = aH * kx[i, j]
                     yx[i, i] += 1.0
                     for j in range(2):
-                        yv[i, j] = a * H * kv[i, j]
+                        yv[i, j] = aH * kv[i, j]
                     yh[i] = a * (kp[i] + H * kh[i])
-                J = jac_kernel(y, us, ue, mu)
-                Fu = fu_kernel(y, mu, bs, be)
-                for i in range(4):
-                    for j in range(4):
-                        acc = 0.0
-                        for r in range(4):
-                            acc += J[i, r] * yx[r, j]
-                        kx[i, j] = acc
-                    for j in range(2):
-                        acc = Fu[i, j]
-                        for r in range(4):
-                            acc += J[i, r] * yv[r, j]
-                        kv[i, j] = acc
-                    acc = 0.0
-                    for r in range(4):
-                        acc += J[i, r] * yh[r]
-                    kh[i] = acc
+                j00, j01, j02, j10, j11, j12 = jac_entries_kernel(y[0], y[1], y[2], us, ue, mu)
+                _, _, g11, g12, g21, g22, den = affine_kernel(y[0], y[1], y[2], mu)
+                # k = f_x y_z (+ f_v): rows 1-2 of f_x are (j0., 0), rows 3-4 (-1, 1, 0, 0)
+                # and (1, 0, 0, 0)
+                for j in range(4):
+                    kx[0, j] = j00 * yx[0, j] + j01 * yx[1, j] + j02 * yx[2, j]
+                    kx[1, j] = j10 * yx[0, j] + j11 * yx[1, j] + j12 * yx[2, j]
+                    kx[2, j] = yx[1, j] - yx[0, j]
+                    kx[3, j] = yx[0, j]
+                fu0 = (g11 / den * bs, g12 / den * be)
+                fu1 = (g21 / den * bs, g22 / den * be)
+                for j in range(2):
+                    kv[0, j] = fu0[j] + j00 * yv[0, j] + j01 * yv[1, j] + j02 * yv[2, j]
+                    kv[1, j] = fu1[j] + j10 * yv[0, j] + j11 * yv[1, j] + j12 * yv[2, j]
+                    kv[2, j] = yv[1, j] - yv[0, j]
+                    kv[3, j] = yv[0, j]
+                kh[0] = j00 * yh[0] + j01 * yh[1] + j02 * yh[2]
+                kh[1] = j10 * yh[0] + j11 * yh[1] + j12 * yh[2]
+                kh[2] = yh[1] - yh[0]
+                kh[3] = yh[0]
                 w = wts[st]
                 for i in range(4):
                     for j in range(4):
@@ -142,15 +160,15 @@ def _arm_forward(x0, V, tf, mu, bs, be, jac):
                 kp[i] = f[i]
                 S[i] += wts[st] * f[i]
         for i in range(4):
-            X[k + 1, i] = x[i] + H / 6.0 * S[i]
+            X[k + 1, i] = X[k, i] + H6 * S[i]
         if jac:
             for i in range(4):
                 for j in range(4):
-                    A[k, i, j] = H / 6.0 * Sx[i, j]
+                    A[k, i, j] = H6 * Sx[i, j]
                 A[k, i, i] += 1.0
                 for j in range(2):
-                    Bv[k, i, j] = H / 6.0 * Sv[i, j]
-                C[k, i] = (S[i] / 6.0 + H / 6.0 * Sh[i]) / N
+                    Bv[k, i, j] = H6 * Sv[i, j]
+                C[k, i] = (S[i] / 6.0 + H6 * Sh[i]) / N
         for i in range(4):
             kp[i] = 0.0
             kh[i] = 0.0
@@ -243,6 +261,43 @@ def _influence(A, Bv, C, lamN):
 
 
 # -- the discretised penalised problem -----------------------------------------------------
+@nb.njit(cache=True)
+def _penalty(V, tf, h, B):
+    """The integrand of Eq. (31) per interval, L_k = 1 + B sum_i (v_ki^2 - 1)^2, and
+    dJ/dv = tf h 4 B v (v^2 - 1) (N * m,). The sums are numpy's (the first term plus the
+    rest), so the values are those of the array expressions they replace."""
+    N, m = V.shape
+    L = np.empty(N)
+    g = np.empty(N * m)
+    c = tf * h * 4.0 * B
+    for k in range(N):
+        s = 0.0
+        for i in range(1, m):
+            d = V[k, i] * V[k, i] - 1.0
+            s += d * d
+        d = V[k, 0] * V[k, 0] - 1.0
+        L[k] = 1.0 + B * (d * d + s)
+        for i in range(m):
+            d = V[k, i] * V[k, i] - 1.0
+            g[k * m + i] = c * V[k, i] * d
+    return L, g
+
+
+@nb.njit(cache=True)
+def _trust_factor(step, tfz, nv, radius, dv_max, dtf_max, dp_max):
+    """See :meth:`_Discrete.trust` (the largest ratio of a step to its trust region)."""
+    sv = 0.0
+    for i in range(nv):
+        sv = max(sv, abs(step[i]))
+    sp = 0.0
+    for i in range(nv + 1, step.shape[0]):
+        sp = max(sp, abs(step[i]))
+    r = max(1.0, sv / dv_max / radius)
+    r = max(r, abs(step[nv]) / (dtf_max * tfz) / radius)
+    r = max(r, sp / dp_max / radius)
+    return 1.0 / r
+
+
 @dataclass
 class _Eval:
     """One evaluation of the discrete problem at z."""
@@ -280,13 +335,7 @@ class _Discrete:
     def trust(self, z, step, radius: float = 1.0) -> float:
         """Factor <= 1 that keeps a step inside the trust region (DV_MAX, DTF_MAX, DP_MAX),
         all scaled by ``radius``."""
-        nv = self.nv
-        ratios = [
-            float(np.max(np.abs(step[:nv]), initial=0.0)) / DV_MAX,
-            abs(float(step[nv])) / (DTF_MAX * float(z[nv])),
-            float(np.max(np.abs(step[nv + 1 :]), initial=0.0)) / DP_MAX,
-        ]
-        return 1.0 / max(1.0, *(r / radius for r in ratios))
+        return _trust_factor(step, float(z[self.nv]), self.nv, radius, DV_MAX, DTF_MAX, DP_MAX)
 
     def forward(self, V, tf, p0, jac):
         x0, dx0 = self.problem.initial_state(np.asarray(p0, float))
@@ -302,12 +351,12 @@ class _Discrete:
         """J of Eq. (31) in normalised controls and its gradient (explicit: L has no x)."""
         V, tf, _ = self.split(z)
         h = 1.0 / self.N
-        d = V * V - 1.0
-        L = 1.0 + self.B * np.sum(d * d, axis=1)
+        L, gv = _penalty(V, tf, h, self.B)
+        total = float(np.sum(L))
         g = np.zeros(self.nz)
-        g[: self.nv] = (tf * h * 4.0 * self.B * V * d).ravel()
-        g[self.nv] = h * np.sum(L)
-        return tf * h * float(np.sum(L)), g
+        g[: self.nv] = gv
+        g[self.nv] = h * total
+        return tf * h * total, g
 
     def evaluate(self, z, jac=True) -> _Eval:
         self.nev += 1
@@ -422,7 +471,7 @@ def _qp_dual(G, psi, g, winv, dlo, dhi, mu, lam):
     return dz, mu, F
 
 
-def _qp_step(G, psi, g, winv, dlo, dhi, mu=None, lm=1e-12):
+def _qp_step(G, psi, g, winv, dlo, dhi, mu=None, lm=1e-12, gram=None):
     """The step of one iteration: a small QP solved through its q multipliers.
 
     min_dz  g^T dz + 1/2 dz^T W dz   s.t.  Psi_z dz = -Psi,  dlo <= dz <= dhi.
@@ -439,11 +488,15 @@ def _qp_step(G, psi, g, winv, dlo, dhi, mu=None, lm=1e-12):
     minimises g^T dz + 1/2 dz^T W dz + |Psi_z dz + Psi|^2 / (2 lam), so an unreachable
     Psi is restored as far as the bounds allow; lm = 1e-12 is practically exact.
 
+    ``gram``: sum(Psi_z^2 W^-1), if the caller has it (one per iterate, several steps).
+
     Returns dz, mu and the free set (components strictly inside their box).
     """
     q = len(psi)
     mu = np.zeros(q) if mu is None else np.array(mu, float)
-    lam = lm * float(np.sum(G * G * winv)) / q if q else 0.0
+    if gram is None and q:
+        gram = float(np.sum(G * G * winv))
+    lam = lm * gram / q if q else 0.0
     dz, mu, F = _qp_dual(
         np.ascontiguousarray(G, dtype=float),
         np.asarray(psi, float),
@@ -499,9 +552,10 @@ def _restore(
             break
         it += 1
         base = float(ev.psi @ ev.psi)
+        gram = float(np.sum(ev.G * ev.G * winv))
         accepted = False
         for _ in range(12):
-            step, _, _ = _qp_step(ev.G, ev.psi, zero, winv, lo - z, hi - z, lm=lm)
+            step, _, _ = _qp_step(ev.G, ev.psi, zero, winv, lo - z, hi - z, lm=lm, gram=gram)
             step *= d.trust(z, step, radius)
             ev1 = d.evaluate(z + step)
             if float(ev1.psi @ ev1.psi) < base:
@@ -562,6 +616,7 @@ def _descent(
         it += 1
         G, psi, gJ = ev.G, ev.psi, ev.gJ
         at_lo, at_hi = z <= lo + eps, z >= hi - eps
+        gram = float(np.sum(G * G * winv))
         # KKT test: projected gradient of J + nu^T Psi in the W metric (k -> inf, Psi = 0)
         dirn, nu, F = _qp_step(
             G,
@@ -571,6 +626,7 @@ def _descent(
             np.where(at_lo, 0.0, -np.inf),
             np.where(at_hi, 0.0, np.inf),
             nu_prev,
+            gram=gram,
         )
         nu_prev = nu
         kkt = float(np.sqrt(np.sum(dirn[F] ** 2 * w[F])))
@@ -593,7 +649,7 @@ def _descent(
         phi_ref = max(a + rho * b for a, b in hist)
         accepted = False
         for _ in range(40):
-            step, _, _ = _qp_step(G, psi, k * gJ, winv, lo - z, hi - z)
+            step, _, _ = _qp_step(G, psi, k * gJ, winv, lo - z, hi - z, gram=gram)
             step *= d.trust(z, step, radius)
             z1 = np.clip(z + step, lo, hi)
             ev1 = d.evaluate(z1)
