@@ -44,6 +44,7 @@ from sto.core.pontryagin import Certificate, Tolerances, certify, runs
 from sto.core.problem import Problem
 from sto.core.second_order import derivatives, reduced_hessian
 from sto.core.simulate import H_MAX, Evaluation, Structure, evaluate, grid_count
+from sto.core.system import BangBangSystem
 
 __all__ = [
     "StructureResult",
@@ -234,6 +235,13 @@ def _fraction_to_boundary(G: np.ndarray, z: np.ndarray, dz: np.ndarray) -> float
     return max(min(hits), 0.0) if hits else 1.0
 
 
+def _states_alone(system) -> bool:
+    """Psi without its Jacobian is cheaper for ``system``: it integrates its states alone
+    (an override of :meth:`sto.core.system.BangBangSystem.states_arcs`, such as the arm's
+    compiled kernel; the default integrates the transition matrices too)."""
+    return type(system).states_arcs is not BangBangSystem.states_arcs
+
+
 def restore(
     problem: Problem,
     structure: Structure,
@@ -252,20 +260,29 @@ def restore(
     still does not lower |Psi| means the start is stuck; the old limit of 30 halvings
     spent up to 1000 evaluations on such starts in the search), until |Psi| decreases.
     Returns (z, iterations, evaluations).
+
+    A trial point needs Psi alone: where the system integrates its states alone
+    (:func:`_states_alone`; the same states by the same operations) it is evaluated
+    without the transition matrices, and the Jacobian only where a trial is accepted and
+    not yet on Psi = 0. Measured in the no-guess search: three trials in four are refused
+    (mu = 1, D = 2.6: 1303 of 1740). ``evaluations`` counts trial points, each once.
     """
     G = ordering_matrix(structure)
     z = np.array(z0, float)
-    ev = evaluate(problem, structure, z, n_grid)
+    trial_jac = not _states_alone(problem.system)
+    ev = evaluate(problem, structure, z, n_grid, jacobian=trial_jac)
     nev = 1
     for it in range(maxiter):
         r0 = float(np.linalg.norm(ev.psi))
         if r0 < tol:
             return z, it, nev
+        if ev.A is None:  # the accepted point's Jacobian (same z, same psi)
+            ev = evaluate(problem, structure, z, n_grid)
         dz = -np.linalg.lstsq(ev.A, ev.psi, rcond=None)[0]
         size = np.max(np.abs(dz)) / (max_step * z[-1])
         lam = min(1.0, 1.0 / size if size > 0 else 1.0, _fraction_to_boundary(G, z, dz))
         for _ in range(max_halvings):
-            ev1 = evaluate(problem, structure, z + lam * dz, n_grid)
+            ev1 = evaluate(problem, structure, z + lam * dz, n_grid, jacobian=trial_jac)
             nev += 1
             if np.linalg.norm(ev1.psi) < (1.0 - 1e-4 * lam) * r0:
                 break
@@ -289,14 +306,23 @@ def newton_method(
 
     ``restored``: the result (z, iterations, evaluations) of :func:`restore` from ``z0``,
     if already computed (:func:`newton_with_fallback` shares it with Newton-KKT)."""
+    # the last point evaluated: SLSQP asks for Psi at every line-search trial and for its
+    # Jacobian only at the accepted ones (mu = 1, D = 2.6, no-guess search: 3392 and 769
+    # calls), so Psi is integrated alone first (the same states by the same operations)
+    # and the Jacobian on demand; a point counts as one evaluation
     cache: dict = {}
+    alone = _states_alone(problem.system)
 
-    def ev(z):
+    def ev(z, jacobian=True):
+        jacobian = jacobian or not alone
         key = z.tobytes()
-        if key not in cache:
+        hit = cache.get(key)
+        if hit is not None and (hit.A is not None or not jacobian):
+            return hit
+        if hit is None:
             cache.clear()
-            cache[key] = evaluate(problem, structure, z, n_grid)
             counter[0] += 1
+        cache[key] = evaluate(problem, structure, z, n_grid, jacobian=jacobian)
         return cache[key]
 
     counter = [0]
@@ -305,7 +331,7 @@ def newton_method(
     g = np.zeros(structure.nz)
     g[-1] = 1.0
     cons = [
-        {"type": "eq", "fun": lambda z: ev(z).psi, "jac": lambda z: ev(z).A},
+        {"type": "eq", "fun": lambda z: ev(z, jacobian=False).psi, "jac": lambda z: ev(z).A},
         {"type": "ineq", "fun": lambda z: G @ z, "jac": lambda z: G},
     ]
     # loose boxes keep a poor start from wandering off (tf within a factor 4 of its start)
