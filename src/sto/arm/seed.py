@@ -105,13 +105,10 @@ def _arm_forward(x0, V, tf, mu, bs, be, jac):
     for k in range(N):
         us = V[k, 0] * bs
         ue = V[k, 1] * be
-        for i in range(4):
-            S[i] = 0.0
-            Sh[i] = 0.0
-            for j in range(4):
-                Sx[i, j] = 0.0
-            for j in range(2):
-                Sv[i, j] = 0.0
+        S[:] = 0.0
+        Sh[:] = 0.0
+        Sx[:, :] = 0.0
+        Sv[:, :] = 0.0
         for st in range(4):
             a = coef[st]
             aH = a * H
@@ -169,13 +166,10 @@ def _arm_forward(x0, V, tf, mu, bs, be, jac):
                 for j in range(2):
                     Bv[k, i, j] = H6 * Sv[i, j]
                 C[k, i] = (S[i] / 6.0 + H6 * Sh[i]) / N
-        for i in range(4):
-            kp[i] = 0.0
-            kh[i] = 0.0
-            for j in range(4):
-                kx[i, j] = 0.0
-            for j in range(2):
-                kv[i, j] = 0.0
+        kp[:] = 0.0
+        kh[:] = 0.0
+        kx[:, :] = 0.0
+        kv[:, :] = 0.0
     return X, A, Bv, C
 
 
