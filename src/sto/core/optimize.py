@@ -261,16 +261,18 @@ def restore(
     spent up to 1000 evaluations on such starts in the search), until |Psi| decreases.
     Returns (z, iterations, evaluations).
 
-    A trial point needs Psi alone: where the system integrates its states alone
+    A halved trial needs Psi alone: where the system integrates its states alone
     (:func:`_states_alone`; the same states by the same operations) it is evaluated
-    without the transition matrices, and the Jacobian only where a trial is accepted and
-    not yet on Psi = 0. Measured in the no-guess search: three trials in four are refused
-    (mu = 1, D = 2.6: 1303 of 1740). ``evaluations`` counts trial points, each once.
+    without the transition matrices, and the Jacobian only where it is accepted and not
+    yet on Psi = 0. The full step, usually accepted near a solution (a warm start), is
+    evaluated with its Jacobian. Measured in the no-guess search: three trials in four
+    are refused (mu = 1, D = 2.6: 1303 of 1740). ``evaluations`` counts trial points,
+    each once.
     """
     G = ordering_matrix(structure)
     z = np.array(z0, float)
-    trial_jac = not _states_alone(problem.system)
-    ev = evaluate(problem, structure, z, n_grid, jacobian=trial_jac)
+    halved_jac = not _states_alone(problem.system)
+    ev = evaluate(problem, structure, z, n_grid)
     nev = 1
     for it in range(maxiter):
         r0 = float(np.linalg.norm(ev.psi))
@@ -281,8 +283,10 @@ def restore(
         dz = -np.linalg.lstsq(ev.A, ev.psi, rcond=None)[0]
         size = np.max(np.abs(dz)) / (max_step * z[-1])
         lam = min(1.0, 1.0 / size if size > 0 else 1.0, _fraction_to_boundary(G, z, dz))
-        for _ in range(max_halvings):
-            ev1 = evaluate(problem, structure, z + lam * dz, n_grid, jacobian=trial_jac)
+        for halving in range(max_halvings):
+            ev1 = evaluate(
+                problem, structure, z + lam * dz, n_grid, jacobian=not halving or halved_jac
+            )
             nev += 1
             if np.linalg.norm(ev1.psi) < (1.0 - 1e-4 * lam) * r0:
                 break
