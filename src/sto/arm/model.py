@@ -66,15 +66,14 @@ def accel_kernel(ws, we, the, us, ue, mu):
 
 
 @nb.njit(cache=True)
-def fu_kernel(x, mu, bs, be):
-    """f_u of Eqs (1)-(2), shape (4, 2), with its columns scaled by (bs, be):
-    d f / d v for v = u / bound (bs = be = 1: f_u itself)."""
+def fu_kernel(x, mu):
+    """f_u of Eqs (1)-(2), shape (4, 2) (rows 3-4, Eqs 3-4, are zero)."""
     _, _, g11, g12, g21, g22, den = affine_kernel(x[0], x[1], x[2], mu)
     out = np.zeros((4, 2))
-    out[0, 0] = g11 / den * bs
-    out[0, 1] = g12 / den * be
-    out[1, 0] = g21 / den * bs
-    out[1, 1] = g22 / den * be
+    out[0, 0] = g11 / den
+    out[0, 1] = g12 / den
+    out[1, 0] = g21 / den
+    out[1, 1] = g22 / den
     return out
 
 
@@ -90,7 +89,7 @@ def _rhs_many(X, U, mu):
 def _fu_many(X, mu):
     out = np.empty((X.shape[0], 4, 2))
     for i in range(X.shape[0]):
-        out[i] = fu_kernel(X[i], mu, 1.0, 1.0)
+        out[i] = fu_kernel(X[i], mu)
     return out
 
 
@@ -371,7 +370,7 @@ class TwoLinkArm(BangBangSystem):
 
     def jac_u(self, x, u):
         """f_u: the columns multiplying u_s and u_e in Eqs (1)-(2) (f is affine in u)."""
-        return fu_kernel(np.asarray(x, float), self.mu, 1.0, 1.0)
+        return fu_kernel(np.asarray(x, float), self.mu)
 
     def rhs_symbolic(self, x, u):
         """Eqs (1)-(4) for CasADi symbols (the CasADi form of :mod:`sto.arm.collocation`,
