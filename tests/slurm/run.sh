@@ -54,6 +54,9 @@ MARK="# written by sto tests/slurm/run.sh"
 CONF_WRITTEN=
 cleanup() {
     local rc=$?
+    # a second INT or TERM (a user pressing Ctrl-C again, a test's timeout after a kill)
+    # must not cut the cleanup short and leave the daemons running
+    trap '' INT TERM
     # interrupted (or failed) with the workflow still running: stop Snakemake, then cancel
     # the cluster's jobs (their processes belong to slurmstepd, not to this script, and
     # would outlive the daemons), then the daemons
