@@ -14,10 +14,11 @@ sweeps:
 figures:
   dpi: 72
 
-crosscheck:  # coarse mesh; the first distance of each sweep set
+crosscheck:  # coarse mesh; the first distance of each sweep set; the cases warm only
   N: 40
   sweep_every: 3
   mesh_study_N: 40
+  case_multistart: false  # the multistart of the cases: tests/unit/test_crosscheck.py
 
 sweep_link:  # the every-point collocation audit only in the full run (config/config.yaml)
   audit_N: 0

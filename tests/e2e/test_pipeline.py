@@ -77,6 +77,8 @@ def test_table_schemas_and_metadata(smoke):
     meta = tables.table_metadata(path)
     assert meta["table"] == "crosscheck" and meta["config_hash"] == h and meta["sto_version"]
     assert (meta["N"], meta["sweep_every"], meta["mesh_error_method"]) == ("40", "3", "doubling")
+    # config/smoke.yaml: the cases warm only (crosscheck.case_multistart: false)
+    assert meta["case_multistart"] == "false"
 
 
 def test_crosscheck_covers_every_case(smoke):
@@ -92,6 +94,10 @@ def test_crosscheck_covers_every_case(smoke):
     assert sorted(sweep_rows["D"].round(6)) == [1.4, 1.4, 1.4]
     assert cc["colloc_success"].all()
     assert (cc["N"] == 40).all()
+    # the cases warm only (config crosscheck.case_multistart: false), the sweep points
+    # also from the multistart (no every-point audit in this config)
+    assert cc[cc["figure"].notna()]["tf_colloc_multistart"].isna().all()
+    assert sweep_rows["tf_colloc_multistart"].notna().all()
 
 
 def test_history_schemas(smoke):

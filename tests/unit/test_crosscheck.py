@@ -145,7 +145,7 @@ def test_cli_writes_the_table_with_metadata(tmp_path, records):
     meta = tables.table_metadata(out)
     assert meta["table"] == "crosscheck" and meta["config_hash"] == "h1" and meta["sto_version"]
     assert meta["N"] == str(N_TEST) and meta["mesh_error_method"] == "doubling"
-    assert meta["skipped"] == ""
+    assert meta["skipped"] == "" and meta["case_multistart"] == "true"
     df = tables.read_table(out, tables.CROSSCHECK_SCHEMA)
     assert list(df["figure"].fillna("-")) == ["5", "-", "-"]
     assert [s[-3:] for s in df["source"][1:]] == ["[0]", "[2]"]  # every 2nd sweep point
@@ -210,6 +210,24 @@ def test_report_agreement_sentence():
     assert "## Cross-check by direct collocation" in text
     assert f"Every printed case agrees: |tf_sto - tf_colloc| <= {AGREE_TOL:g}" in text
     assert "every 5th sweep point" in text
+
+
+def test_report_says_when_the_cases_were_solved_warm_only():
+    """config crosscheck.case_multistart: false (the CI-sized runs; `sto crosscheck
+    --no-case-multistart` records it in the table's metadata): the method paragraph says
+    the cases were solved warm only and that a lower minimum elsewhere is then not looked
+    for; with the multistart it does not."""
+    warm = dict(tf_colloc_multistart=math.nan, colloc_seconds_multistart=0.0)
+    df = fake_table(
+        [fake_row("5", 2.1589, 2.15891, **warm), fake_row("11", 3.5778, 3.57781, **warm)]
+    )
+    text = "\n".join(crosscheck_section(df, {"sweep_every": "5", "case_multistart": "false"}))
+    assert "from the STO record (warm) only" in text and "case_multistart: false" in text
+    assert "is not looked for here" in text
+    one = fake_table([fake_row("5", 2.1589, 2.15891)])
+    both = "\n".join(crosscheck_section(one, {"case_multistart": "true"}))
+    assert "and from the default multistart; the better is kept" in both
+    assert "warm) only" not in both
 
 
 def test_report_never_hides_a_flagged_row():

@@ -5,6 +5,7 @@
 
 
 CROSSCHECK_PARTS = ["cases", *SWEEPS]  # one job for the cases, one per sweep set
+CASE_MULTISTART = config["crosscheck"].get("case_multistart", True)
 
 
 rule crosscheck_part:
@@ -26,8 +27,10 @@ rule crosscheck_part:
         config_hash=CONFIG_HASH,
         # sweep points: warm only where the every-point audit (sweeps.smk) already ran
         # the default collocation multistart at every point
+        # cases: also from the default multistart unless the config says warm only
+        # (crosscheck.case_multistart: false, the CI-sized runs)
         flag=lambda w: (
-            "--cases"
+            ("--cases" if CASE_MULTISTART else "--no-case-multistart --cases")
             if w.part == "cases"
             else ("--no-sweep-multistart --sweeps" if AUDIT_N > 0 else "--sweeps")
         ),

@@ -195,6 +195,14 @@ properties:
         description: >
           Cross-check every K-th point of each sweep set (the 1st, (K+1)-th, ...); 1 checks
           every point.
+      case_multistart:
+        type: boolean
+        default: true
+        description: >
+          Solve the cases also from the default collocation multistart (true), not only
+          warm from the STO record. false (the CI-sized runs, config/smoke.yaml): warm only,
+          about 90 % less cross-check time; a lower minimum elsewhere (Fig. 12 beside
+          Fig. 11) is then not looked for, and the report says so.
       mesh_study_N:
         type: integer
         minimum: 10

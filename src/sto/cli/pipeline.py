@@ -284,7 +284,9 @@ def cmd_crosscheck(a) -> int:
         def say(msg: str) -> None:
             print(f"[sto crosscheck] {msg}", file=sys.stderr, flush=True)
 
-    rows, skipped = crosscheck_records(records, int(N), progress=say)
+    rows, skipped = crosscheck_records(
+        records, int(N), progress=say, multistart=not a.no_case_multistart
+    )
     more, skip2 = crosscheck_records(
         points, int(N), progress=say, multistart=not a.no_sweep_multistart
     )
@@ -296,6 +298,8 @@ def cmd_crosscheck(a) -> int:
         "flag_tol": FLAG_TOL,
         "skipped": "; ".join(skipped),
     }
+    if records:  # the report says whether the cases had the multistart
+        extra["case_multistart"] = "false" if a.no_case_multistart else "true"
     table = tables.crosscheck_table(rows, a.config_hash, extra)
     tables.write_table(table, a.out)
     if not a.quiet:
@@ -324,6 +328,8 @@ def _merge_crosscheck(a) -> int:
             if key in extra and meta.get(key) != extra[key]:
                 raise InputError("--merge", f"parts differ in {key}", path)
             extra[key] = meta.get(key)
+        if "case_multistart" in meta:  # from the part with the cases
+            extra["case_multistart"] = meta["case_multistart"]
         skipped = meta.get("skipped", "")
         extra["skipped"] = "; ".join(x for x in (extra.get("skipped", ""), skipped) if x)
         rows += pq.read_table(path).to_pylist()
@@ -572,6 +578,13 @@ def _add_crosscheck(sub, fmt) -> None:
         help="sweep points: collocation from the STO record (warm) only, no default "
         "multistart (for points where `sto sweep-audit` already ran the default multistart, "
         "on its own mesh: the pipeline's every-point audit); the printed cases keep both",
+    )
+    p.add_argument(
+        "--no-case-multistart",
+        action="store_true",
+        help="cases: collocation from the STO record (warm) only, no default multistart "
+        "(the CI-sized runs of the pipeline, config crosscheck.case_multistart: false; a "
+        "lower minimum elsewhere, Fig. 12 beside Fig. 11, is then not looked for)",
     )
     p.add_argument(
         "--sweep-every",

@@ -618,16 +618,34 @@ def _bad_rows(df: pd.DataFrame, agree_tol: float) -> pd.DataFrame:
     ]
 
 
-def _crosscheck_intro(N_txt: str, meta: Mapping[str, str], warm_only: bool = False) -> list[str]:
+def _crosscheck_intro(
+    N_txt: str, meta: Mapping[str, str], warm_only: bool = False, cases_warm_only: bool = False
+) -> list[str]:
+    """The section's method paragraph; ``warm_only`` / ``cases_warm_only``: the sweep
+    points / the cases were solved from the STO record only (no multistart in any row)."""
     from sto.paper.crosscheck import FLAG_TOL
 
-    starts = "from the STO record (warm) and from the default multistart; the better is kept. "
-    if warm_only:
+    if not warm_only and not cases_warm_only:
+        starts = "from the STO record (warm) and from the default multistart; the better is kept. "
+    elif warm_only and not cases_warm_only:
         starts = (
             "from the STO record (warm) and, for the cases, from the default multistart; the "
             "better is kept. The sweep points are solved warm only: the collocation audit "
             '(section "Sweeps linked and audited") runs the default multistart at every '
             "sweep point, on its own mesh. "
+        )
+    else:
+        starts = (
+            "from the STO record (warm) only: this run's config has no multistart for the "
+            + ("cases or the sweep points" if warm_only else "cases")
+            + " (`crosscheck: case_multistart: false`, the CI-sized runs), so a lower "
+            "minimum elsewhere (Fig. 12 beside Fig. 11) is not looked for here"
+            + (
+                ""
+                if warm_only
+                else "; the sweep points also from the default multistart, the better kept"
+            )
+            + ". "
         )
 
     return [
@@ -740,7 +758,8 @@ def crosscheck_section(crosscheck: pd.DataFrame, meta: Mapping[str, str] | None 
     N_txt = ", ".join(map(str, Ns)) or meta.get("N", "?")
     sweep_rows = crosscheck[crosscheck["figure"].isna()] if len(crosscheck) else crosscheck
     warm_only = bool(len(sweep_rows)) and bool(sweep_rows["tf_colloc_multistart"].isna().all())
-    lines = _crosscheck_intro(N_txt, meta, warm_only)
+    cases_warm_only = meta.get("case_multistart") == "false"  # sto crosscheck --no-case-...
+    lines = _crosscheck_intro(N_txt, meta, warm_only, cases_warm_only)
     cases = _by_figure(crosscheck[crosscheck["figure"].notna()])
     sweeps = crosscheck[crosscheck["figure"].isna()].sort_values(["mu", "us_max", "ue_max", "D"])
     if len(cases):
