@@ -1,9 +1,12 @@
-# CI-sized run for the regression tests (tests/regression): every case, every rule, and
-# sweeps coarse enough to be quick (D/L = 0.2 to 4.0 in steps of 0.2) but fine enough to
-# check the paper's claims on Figs 4, 10 and 13 (each regime has points in it).
+# CI-sized run for the regression tests (tests/regression): every case, and sweeps coarse
+# enough to be quick (D/L = 0.2 to 4.0 in steps of 0.2) but fine enough to check the
+# paper's claims on Figs 4, 10 and 13 (each regime has points in it).
 #
-#   snakemake -j2 --configfile config/ci.yaml
+#   snakemake -j2 --configfile config/ci.yaml                       # every rule
+#   snakemake -j2 --configfile config/ci.yaml results/cases.parquet results/sweeps.parquet
 #
+# The regression tests build the second: the two tables they read (tests/regression/
+# conftest.py), in a copy of the smoke run's directory, whose cases are the same jobs.
 # Merged over config/config.yaml: the cases of the full run are kept.
 
 sweeps:

@@ -1,16 +1,29 @@
-"""Shared fixtures: the paper's printed cases, solved once per session."""
+"""Shared fixtures: the paper's printed cases, solved once per session; the Snakemake
+workflows, each run once per session even on several workers.
+
+The suite runs on two pytest-xdist workers (``addopts`` in pyproject.toml; ``-n 0`` runs it
+in one process). A workflow run (:func:`pipeline_run`, :func:`slurm_smoke_run`) is made
+once for all workers: the first worker that needs it runs it under a file lock in the
+session's shared temporary directory and leaves its outcome there; the others wait on the
+lock and read it. The modules are scheduled whole (``--dist loadscope``) in the order of
+:data:`MODULE_ORDER`: the SLURM chain (smoke run, then SLURM run) starts first, the unit
+tests fill the other worker while it runs.
+"""
 
 from __future__ import annotations
 
+import json
 import os
 import shutil
 import signal
 import subprocess
 import sys
 import time
+from collections.abc import Callable
 from pathlib import Path
 
 import pytest
+from filelock import FileLock
 
 import sto
 from sto.paper.published import published_case
@@ -62,25 +75,112 @@ def copy_workflow(dest: Path) -> Path:
     return dest
 
 
+# -- scheduling and sharing across xdist workers -----------------------------------------
+# Modules in this order (stable within a rank); with --dist loadscope each module goes to
+# one worker whole. The SLURM test first: its chain (the smoke run, then the SLURM run, about
+# half of the suite's time) is the longest; the reproducibility test second (it compares
+# the two runs of that chain: one scheduling unit with it, :data:`CHAIN`); then the unit
+# tests (they need no workflow and run beside the smoke run), the regression tests (the
+# CI-sized run) and the other end-to-end tests.
+MODULE_ORDER = ("e2e/test_slurm.py", "e2e/test_reproducible.py", "unit/", "regression/", "e2e/")
+
+
+def _module_rank(item) -> int:
+    path = item.path.resolve().relative_to(REPO / "tests").as_posix()
+    return next((i for i, p in enumerate(MODULE_ORDER) if path.startswith(p)), len(MODULE_ORDER))
+
+
+def pytest_collection_modifyitems(config, items):
+    items.sort(key=_module_rank)  # list.sort is stable: the order inside a module is kept
+
+
+# the two modules of the SLURM chain are one scheduling unit: the reproducibility test
+# waits for the SLURM run, so on another worker it would hold that worker idle
+CHAIN = ("tests/e2e/test_slurm.py", "tests/e2e/test_reproducible.py")
+
+
+def pytest_xdist_make_scheduler(config, log):
+    """--dist loadscope, with the modules of :data:`CHAIN` as one scope."""
+    if config.getoption("dist") != "loadscope":
+        return None
+    from xdist.scheduler import LoadScopeScheduling
+
+    class Scheduling(LoadScopeScheduling):
+        def _split_scope(self, nodeid: str) -> str:
+            return "slurm chain" if nodeid.startswith(CHAIN) else super()._split_scope(nodeid)
+
+    return Scheduling(config, log)
+
+
+def shared_dir(tmp_path_factory) -> Path:
+    """A directory every worker of this session sees: the parent of the worker's own
+    base temporary directory under xdist, the session's base directory without it."""
+    base = tmp_path_factory.getbasetemp()
+    return base.parent if os.environ.get("PYTEST_XDIST_WORKER") else base
+
+
+def run_once(shared: Path, name: str, make: Callable[[Path], dict]) -> dict:
+    """``make(dir)`` once per session for all workers; every caller gets its (JSON) result.
+
+    The first caller runs it under ``<shared>/<name>.lock`` in the new directory
+    ``<shared>/<name>`` and writes the result to ``<name>.json``; later callers, on any
+    worker, wait for the lock and read that file. A failure is recorded in the result (not
+    raised), so that each caller reports it without running the workflow again.
+    """
+    marker = shared / f"{name}.json"
+    with FileLock(str(shared / f"{name}.lock")):
+        if not marker.is_file():
+            work = shared / name
+            work.mkdir()
+            marker.write_text(json.dumps(make(work)))
+        return json.loads(marker.read_text())
+
+
+# -- the Snakemake workflow, run once per config in a temporary copy of the repo ---------
+# The CI-sized run starts from a copy of the smoke run's work directory: the two configs
+# share every case (both merge over config/config.yaml), so Snakemake's rerun triggers
+# (parameters, inputs, code) leave the seeds, cases and histories as they are and rerun
+# every job whose parameters differ (the sweeps, the cross-check, the tables with their
+# config hash, and what depends on them). The smoke run's cases are those a clean run of
+# the CI config makes: two clean runs are byte-identical (tests/e2e/test_reproducible.py).
+STARTS_FROM = {"config/ci.yaml": "config/smoke.yaml"}
+
+
 @pytest.fixture(scope="session")
 def pipeline_run(tmp_path_factory):
-    """``pipeline_run("config/ci.yaml")`` -> (work dir, wall seconds), run once a session."""
-    runs: dict[str, tuple[Path, float]] = {}
+    """``pipeline_run("config/ci.yaml", targets)`` -> (work dir, wall seconds), run once a
+    session (per config: the first call's targets, default every target, are the run's)."""
+    shared = shared_dir(tmp_path_factory)
 
-    def get(configfile: str) -> tuple[Path, float]:
-        if configfile not in runs:
-            work = copy_workflow(tmp_path_factory.mktemp(Path(configfile).stem))
+    def get(configfile: str, targets: tuple[str, ...] = ()) -> tuple[Path, float]:
+        start = STARTS_FROM.get(configfile)
+        base = get(start)[0] if start else None
+
+        def make(parent: Path) -> dict:
+            work = parent / "work"
+            if base is not None:
+                shutil.copytree(base, work, symlinks=True)
+            else:
+                work.mkdir()
+                copy_workflow(work)
             t0 = time.perf_counter()
-            res = run_snakemake(
-                work, "-j2", "--configfile", configfile, "--quiet", timeout=PIPELINE_TIMEOUT_S
-            )
+            args = ("-j2", "--configfile", configfile, "--quiet")
+            args += ("--", *targets) if targets else ()
+            res = run_snakemake(work, *args, timeout=PIPELINE_TIMEOUT_S)
             elapsed = time.perf_counter() - t0
             logs = "\n".join(
                 f"== {p}\n{p.read_text()[-1500:]}" for p in (work / "logs").rglob("*.log")
             )
-            assert res.returncode == 0, f"{res.stderr[-3000:]}\n{logs[-6000:]}"
-            runs[configfile] = (work, elapsed)
-        return runs[configfile]
+            return {
+                "work": str(work),
+                "elapsed": elapsed,
+                "returncode": res.returncode,
+                "message": f"{res.stderr[-3000:]}\n{logs[-6000:]}",
+            }
+
+        out = run_once(shared, Path(configfile).stem, make)
+        assert out["returncode"] == 0, out["message"]
+        return Path(out["work"]), out["elapsed"]
 
     return get
 
@@ -131,27 +231,39 @@ def slurm_smoke_run(pipeline_run, tmp_path_factory):
     if why is not None:
         pytest.skip(why)
     local, _ = pipeline_run("config/smoke.yaml")
-    work = tmp_path_factory.mktemp("slurm") / "work"
-    env = dict(os.environ)
-    env["PATH"] = str(Path(sys.executable).parent) + os.pathsep + env.get("PATH", "")
-    env["STO_PYTHON"] = sys.executable
-    env["STO_SLURM_WORKDIR"] = str(work)
-    proc = subprocess.Popen(
-        ["bash", str(SLURM_SCRIPT), str(local)],
-        cwd=REPO,
-        env=env,
-        stdout=subprocess.PIPE,
-        stderr=subprocess.PIPE,
-        text=True,
-        start_new_session=True,
-    )
-    try:
-        out, err = proc.communicate(timeout=SLURM_TIMEOUT_S)
-    except subprocess.TimeoutExpired:
-        # SIGTERM to the script's process group, not subprocess.run's SIGKILL of the
-        # script alone: Snakemake cancels its SLURM jobs, and the script's trap stops
-        # the daemons it started (by process id) before it exits
-        os.killpg(proc.pid, signal.SIGTERM)
-        out, err = proc.communicate(timeout=120)
-        err += f"\ntests/slurm/run.sh: stopped after {SLURM_TIMEOUT_S} s"
-    return work, subprocess.CompletedProcess(proc.args, proc.returncode, out, err)
+
+    def make(parent: Path) -> dict:
+        work = parent / "work"
+        env = dict(os.environ)
+        env["PATH"] = str(Path(sys.executable).parent) + os.pathsep + env.get("PATH", "")
+        env["STO_PYTHON"] = sys.executable
+        env["STO_SLURM_WORKDIR"] = str(work)
+        proc = subprocess.Popen(
+            ["bash", str(SLURM_SCRIPT), str(local)],
+            cwd=REPO,
+            env=env,
+            stdout=subprocess.PIPE,
+            stderr=subprocess.PIPE,
+            text=True,
+            start_new_session=True,
+        )
+        try:
+            out, err = proc.communicate(timeout=SLURM_TIMEOUT_S)
+        except subprocess.TimeoutExpired:
+            # SIGTERM to the script's process group, not subprocess.run's SIGKILL of the
+            # script alone: Snakemake cancels its SLURM jobs, and the script's trap stops
+            # the daemons it started (by process id) before it exits
+            os.killpg(proc.pid, signal.SIGTERM)
+            out, err = proc.communicate(timeout=120)
+            err += f"\ntests/slurm/run.sh: stopped after {SLURM_TIMEOUT_S} s"
+        return {
+            "work": str(work),
+            "args": proc.args,
+            "returncode": proc.returncode,
+            "stdout": out,
+            "stderr": err,
+        }
+
+    r = run_once(shared_dir(tmp_path_factory), "slurm", make)
+    res = subprocess.CompletedProcess(r["args"], r["returncode"], r["stdout"], r["stderr"])
+    return Path(r["work"]), res
