@@ -200,7 +200,7 @@ properties:
         default: true
         description: >
           Solve the cases also from the default collocation multistart (true), not only
-          warm from the STO record. false (the CI-sized runs, config/smoke.yaml): warm only,
+          warm from the STO record. false (the smoke runs, config/smoke.yaml): warm only,
           about 90 % less cross-check time; a lower minimum elsewhere (Fig. 12 beside
           Fig. 11) is then not looked for, and the report says so.
       mesh_study_N:

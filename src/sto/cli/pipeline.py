@@ -583,7 +583,7 @@ def _add_crosscheck(sub, fmt) -> None:
         "--no-case-multistart",
         action="store_true",
         help="cases: collocation from the STO record (warm) only, no default multistart "
-        "(the CI-sized runs of the pipeline, config crosscheck.case_multistart: false; a "
+        "(the pipeline's smoke runs, config crosscheck.case_multistart: false; a "
         "lower minimum elsewhere, Fig. 12 beside Fig. 11, is then not looked for)",
     )
     p.add_argument(

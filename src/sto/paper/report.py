@@ -635,16 +635,12 @@ def _crosscheck_intro(
             "sweep point, on its own mesh. "
         )
     else:
+        sweeps = "and the sweep points " if warm_only else ""
         starts = (
-            "from the STO record (warm) only: this run's config has no multistart for the "
-            + ("cases or the sweep points" if warm_only else "cases")
-            + " (`crosscheck: case_multistart: false`, the CI-sized runs), so a lower "
-            "minimum elsewhere (Fig. 12 beside Fig. 11) is not looked for here"
-            + (
-                ""
-                if warm_only
-                else "; the sweep points also from the default multistart, the better kept"
-            )
+            f"from the STO record (warm) only for the cases {sweeps}(this run's config: "
+            "`crosscheck: case_multistart: false`, the smoke runs), so a lower minimum "
+            "elsewhere (Fig. 12 beside Fig. 11) is not looked for here"
+            + ("" if warm_only else "; the sweep points also from the default multistart")
             + ". "
         )
 
@@ -758,7 +754,7 @@ def crosscheck_section(crosscheck: pd.DataFrame, meta: Mapping[str, str] | None 
     N_txt = ", ".join(map(str, Ns)) or meta.get("N", "?")
     sweep_rows = crosscheck[crosscheck["figure"].isna()] if len(crosscheck) else crosscheck
     warm_only = bool(len(sweep_rows)) and bool(sweep_rows["tf_colloc_multistart"].isna().all())
-    cases_warm_only = meta.get("case_multistart") == "false"  # sto crosscheck --no-case-...
+    cases_warm_only = meta.get("case_multistart") == "false"  # --no-case-multistart
     lines = _crosscheck_intro(N_txt, meta, warm_only, cases_warm_only)
     cases = _by_figure(crosscheck[crosscheck["figure"].notna()])
     sweeps = crosscheck[crosscheck["figure"].isna()].sort_values(["mu", "us_max", "ue_max", "D"])
