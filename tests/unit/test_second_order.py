@@ -135,6 +135,36 @@ def test_double_integrator_hessian_is_analytic():
     assert np.allclose(so.hess, 0.3 * hx, atol=1e-12)
 
 
+def test_step_kernels_compile_one_library_per_function_at_its_own_level(tmp_path, monkeypatch):
+    """A model's ``compile_opt`` may give a level per step function (the singular-arc
+    Hessian at -O0): one library per function, each built at its level, and the
+    compiled derivatives are those of CasADi's virtual machine."""
+    import sto.core.second_order as so
+
+    monkeypatch.setenv("STO_CACHE", str(tmp_path))
+    built = []
+    build = so._build
+    monkeypatch.setattr(
+        so, "_build", lambda src, lib, c, opt: (built.append(opt), build(src, lib, c, opt))
+    )
+    system = RestToRest(1.0).system
+    monkeypatch.setattr(system, "compile_opt", {"sto_step_ww": "-O0"}, raising=False)
+    steps = so._Steps(system)
+    if steps.compiled is None:
+        pytest.skip("no C compiler")
+    assert sorted(built) == ["-O0", "-O2"] and len(list(tmp_path.glob("sto_steps_*.so"))) == 2
+    rng = np.random.default_rng(3)
+    M = 7
+    X, U = rng.normal(size=(M, system.n)), rng.choice([-1.0, 1.0], size=(M, system.m))
+    H, L = rng.uniform(0.01, 0.1, M), rng.normal(size=(M, system.n))
+    vm = so._Steps.__new__(so._Steps)
+    vm.__dict__.update(steps.__dict__, compiled=None)
+    assert np.allclose(steps.jacobians(X, U, H), vm.jacobians(X, U, H), rtol=1e-14, atol=1e-15)
+    assert np.allclose(steps.hessians(X, U, H, L), vm.hessians(X, U, H, L), rtol=1e-14, atol=1e-15)
+    so._Steps(system)  # a second model of the same code: loaded, not built again
+    assert len(built) == 2
+
+
 # -- a stationary point that is a maximum: the SSC must fail -----------------------------
 class SwitchTimeCircle(RestToRest):
     """x'' = u from rest, u = +1 then -1 after t1, and one terminal condition that puts

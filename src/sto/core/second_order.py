@@ -122,19 +122,29 @@ int {name}_many(long M, const double* X, const double* U, const double* H,
 """
 
 
-def _compile(functions, n: int, m: int, opt: str = "-O2"):
-    """C code of the CasADi ``functions`` plus a loop over the steps, compiled once and
-    cached on disk (keyed by the hash of the code); None where no C compiler works."""
+def _compile(functions, n: int, m: int, opt: dict | str = "-O2"):
+    """C code of each CasADi function of ``functions`` plus a loop over the steps,
+    compiled once and cached on disk, one library per function (keyed by the hash of its
+    code and its optimisation level); None where no C compiler works.
+
+    ``opt``: the gcc optimisation level, or a dict from function name to level (default
+    -O2 for a name it does not give). One library per function lets a model compile its
+    largest function at a lower level: the singular-arc Hessian (``sto_step_ww``, ~74k
+    lines) takes gcc 28-40 s at -O1 and 2-3 s at -O0 (register allocation is most of it),
+    while its step and Jacobian stay at -O1 (sto.core.singular_arc). The level changes the
+    speed only: no flag here allows floating-point contraction or reassociation."""
     import ctypes
 
     import casadi as ca
 
-    cg = ca.CodeGenerator("sto_steps.c", {"with_header": False})
+    cache = Path(os.environ.get("STO_CACHE", Path.home() / ".cache" / "sto"))
+    ptr = np.ctypeslib.ndpointer(dtype=np.float64, flags="C_CONTIGUOUS")
+    out = []
     for fn in functions:
+        level = opt.get(fn.name(), "-O2") if isinstance(opt, dict) else opt
+        cg = ca.CodeGenerator("sto_steps.c", {"with_header": False})
         cg.add(fn)
-    src = cg.dump() + (f"/* {opt} */\n" if opt != "-O2" else "")
-    for fn in functions:
-        src += (_FLOW if fn.name() == "sto_step" else _WRAPPER).format(
+        src = cg.dump() + (_FLOW if fn.name() == "sto_step" else _WRAPPER).format(
             name=fn.name(),
             sz_arg=max(fn.sz_arg(), 4),
             sz_res=max(fn.sz_res(), 1),
@@ -144,21 +154,18 @@ def _compile(functions, n: int, m: int, opt: str = "-O2"):
             m=m,
             nout=fn.size1_out(0),
         )
-    key = hashlib.sha1(src.encode()).hexdigest()[:16]
-    cache = Path(os.environ.get("STO_CACHE", Path.home() / ".cache" / "sto"))
-    lib = cache / f"sto_steps_{key}.so"
-    try:
-        if not lib.exists():
-            cache.mkdir(parents=True, exist_ok=True)
-            with _lock(cache / f".sto_steps_{key}.lock"):  # one compile, others wait
-                if not lib.exists():
-                    _build(src, lib, cache, opt)
-        dll = ctypes.CDLL(str(lib))
-    except (OSError, subprocess.CalledProcessError):
-        return None
-    ptr = np.ctypeslib.ndpointer(dtype=np.float64, flags="C_CONTIGUOUS")
-    out = []
-    for fn in functions:
+        src += f"/* {level} */\n"
+        key = hashlib.sha1(src.encode()).hexdigest()[:16]
+        lib = cache / f"sto_steps_{key}.so"
+        try:
+            if not lib.exists():
+                cache.mkdir(parents=True, exist_ok=True)
+                with _lock(cache / f".sto_steps_{key}.lock"):  # one compile, others wait
+                    if not lib.exists():
+                        _build(src, lib, cache, level)
+            dll = ctypes.CDLL(str(lib))
+        except (OSError, subprocess.CalledProcessError):
+            return None
         c = getattr(dll, f"{fn.name()}_many")
         c.argtypes = [ctypes.c_long, ptr, ptr, ptr, ptr, ptr]
         c.restype = ctypes.c_int
@@ -211,8 +218,8 @@ class _Steps:
     def __init__(self, system):
         self.n, self.m = system.n, system.m
         self.fw, self.fww = _step_expressions(system)
-        # a model may ask for a cheaper optimisation level: the singular-arc steps
-        # (sto.core.singular_arc) are ~100k lines of C that gcc -O2 takes minutes on
+        # a model may ask for cheaper optimisation levels, per function: the singular-arc
+        # Hessian step (sto.core.singular_arc) is ~74k lines of C
         opt = getattr(system, "compile_opt", "-O2")
         fns = [self.fw, self.fww]
         self.fstep = _step_function(system) if getattr(system, "compile_flow", False) else None
