@@ -77,8 +77,9 @@ def test_table_schemas_and_metadata(smoke):
     meta = tables.table_metadata(path)
     assert meta["table"] == "crosscheck" and meta["config_hash"] == h and meta["sto_version"]
     assert (meta["N"], meta["sweep_every"], meta["mesh_error_method"]) == ("40", "3", "doubling")
-    # config/smoke.yaml: the cases warm only (crosscheck.case_multistart: false)
-    assert meta["case_multistart"] == "false"
+    # config/smoke.yaml: the cases warm only (crosscheck.case_multistart: false); the
+    # sweep points also from the multistart (no every-point audit in this config)
+    assert meta["case_multistart"] == "false" and meta["sweep_multistart"] == "true"
 
 
 def test_crosscheck_covers_every_case(smoke):

@@ -146,6 +146,7 @@ def test_cli_writes_the_table_with_metadata(tmp_path, records):
     assert meta["table"] == "crosscheck" and meta["config_hash"] == "h1" and meta["sto_version"]
     assert meta["N"] == str(N_TEST) and meta["mesh_error_method"] == "doubling"
     assert meta["skipped"] == "" and meta["case_multistart"] == "true"
+    assert meta["sweep_multistart"] == "true"
     df = tables.read_table(out, tables.CROSSCHECK_SCHEMA)
     assert list(df["figure"].fillna("-")) == ["5", "-", "-"]
     assert [s[-3:] for s in df["source"][1:]] == ["[0]", "[2]"]  # every 2nd sweep point
@@ -204,6 +205,33 @@ def fake_table(rows):
     return tables.crosscheck_table(rows, "h", {"N": 40, "sweep_every": 5}).to_pandas()
 
 
+def test_merge_keeps_what_the_parts_say_of_their_starts(tmp_path):
+    """`sto crosscheck --merge` (the workflow's parts: the cases, one per sweep set) keeps
+    the rows in order and the parts' ``case_multistart`` / ``sweep_multistart``; sweep
+    parts that differ in ``sweep_multistart`` are refused, naming the part."""
+    base = {"N": 40, "sweep_every": 5, "mesh_error_method": "doubling", "flag_tol": 1e-3}
+    parts = {
+        "cases": ([fake_row("5", 2.1589, 2.15891)], {"case_multistart": "false"}),
+        "a": ([fake_row(None, 2.0, 2.00001)], {"sweep_multistart": "false"}),
+        "b": ([fake_row(None, 3.0, 3.00001)], {"sweep_multistart": "false"}),
+        "c": ([fake_row(None, 1.0, 1.00001)], {"sweep_multistart": "true"}),
+    }
+    for name, (rows, extra) in parts.items():
+        table = tables.crosscheck_table(rows, "h", {**base, **extra, "skipped": ""})
+        tables.write_table(table, tmp_path / f"{name}.parquet")
+    out = tmp_path / "merged.parquet"
+    merge = ["crosscheck", "--config-hash", "h", "--out", str(out), "-q", "--merge"]
+    assert run([*merge, *(str(tmp_path / f"{n}.parquet") for n in ("cases", "a", "b"))]) == 0
+    meta = tables.table_metadata(out)
+    assert meta["case_multistart"] == "false" and meta["sweep_multistart"] == "false"
+    df = tables.read_table(out, tables.CROSSCHECK_SCHEMA)
+    assert list(df["tf_sto"]) == [2.1589, 2.0, 3.0]
+    with pytest.raises(
+        InputError, match=r"c\.parquet.*sweep_multistart|sweep_multistart.*c\.parquet"
+    ):
+        run([*merge, str(tmp_path / "a.parquet"), str(tmp_path / "c.parquet")])
+
+
 def test_report_agreement_sentence():
     df = fake_table([fake_row("5", 2.1589, 2.15891), fake_row("9", 2.9139, 2.91391)])
     text = "\n".join(crosscheck_section(df, {"sweep_every": "5"}))
@@ -228,6 +256,20 @@ def test_report_says_when_the_cases_were_solved_warm_only():
     both = "\n".join(crosscheck_section(one, {"case_multistart": "true"}))
     assert "and from the default multistart; the better is kept" in both
     assert "warm) only" not in both
+
+
+def test_report_reads_the_sweep_multistart_from_the_metadata():
+    """`sto crosscheck` records whether the sweep points had the multistart
+    (``sweep_multistart``): a set whose every multistart failed (NaN in every row) is not
+    described as solved warm only, and a warm-only set is, whatever its rows hold."""
+    failed = dict(tf_colloc_multistart=math.nan, colloc_seconds_multistart=3.0)
+    df = fake_table([fake_row("5", 2.1589, 2.15891), fake_row(None, 2.0, 2.00001, **failed)])
+    ran = "\n".join(crosscheck_section(df, {"sweep_multistart": "true"}))
+    assert "The sweep points are solved warm only" not in ran
+    warm = "\n".join(crosscheck_section(df, {"sweep_multistart": "false"}))
+    assert "The sweep points are solved warm only" in warm
+    older = "\n".join(crosscheck_section(df, {}))  # a table from before the key
+    assert "The sweep points are solved warm only" in older
 
 
 def test_report_never_hides_a_flagged_row():

@@ -28,7 +28,7 @@ rule crosscheck_part:
         # sweep points: warm only where the every-point audit (sweeps.smk) already ran
         # the default collocation multistart at every point
         # cases: also from the default multistart unless the config says warm only
-        # (crosscheck.case_multistart: false, the CI-sized runs)
+        # (crosscheck.case_multistart: false, the smoke runs)
         flag=lambda w: (
             ("--cases" if CASE_MULTISTART else "--no-case-multistart --cases")
             if w.part == "cases"

@@ -298,8 +298,12 @@ def cmd_crosscheck(a) -> int:
         "flag_tol": FLAG_TOL,
         "skipped": "; ".join(skipped),
     }
-    if records:  # the report says whether the cases had the multistart
+    # the report says whether the cases / the sweep points had the multistart (not
+    # inferred from the rows: a point whose multistart failed has NaN there too)
+    if records:
         extra["case_multistart"] = "false" if a.no_case_multistart else "true"
+    if points:
+        extra["sweep_multistart"] = "false" if a.no_sweep_multistart else "true"
     table = tables.crosscheck_table(rows, a.config_hash, extra)
     tables.write_table(table, a.out)
     if not a.quiet:
@@ -330,6 +334,12 @@ def _merge_crosscheck(a) -> int:
             extra[key] = meta.get(key)
         if "case_multistart" in meta:  # from the part with the cases
             extra["case_multistart"] = meta["case_multistart"]
+        if "sweep_multistart" in meta:  # from the parts with sweep points: they agree
+            if (
+                extra.setdefault("sweep_multistart", meta["sweep_multistart"])
+                != meta["sweep_multistart"]
+            ):
+                raise InputError("--merge", "parts differ in sweep_multistart", path)
         skipped = meta.get("skipped", "")
         extra["skipped"] = "; ".join(x for x in (extra.get("skipped", ""), skipped) if x)
         rows += pq.read_table(path).to_pylist()

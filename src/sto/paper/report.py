@@ -753,7 +753,10 @@ def crosscheck_section(crosscheck: pd.DataFrame, meta: Mapping[str, str] | None 
     Ns = sorted({int(n) for n in crosscheck["N"]}) if len(crosscheck) else []
     N_txt = ", ".join(map(str, Ns)) or meta.get("N", "?")
     sweep_rows = crosscheck[crosscheck["figure"].isna()] if len(crosscheck) else crosscheck
-    warm_only = bool(len(sweep_rows)) and bool(sweep_rows["tf_colloc_multistart"].isna().all())
+    if "sweep_multistart" in meta:  # --no-sweep-multistart, recorded by sto crosscheck
+        warm_only = bool(len(sweep_rows)) and meta["sweep_multistart"] == "false"
+    else:  # a table written before the key: no multistart tf in any sweep row
+        warm_only = bool(len(sweep_rows)) and bool(sweep_rows["tf_colloc_multistart"].isna().all())
     cases_warm_only = meta.get("case_multistart") == "false"  # --no-case-multistart
     lines = _crosscheck_intro(N_txt, meta, warm_only, cases_warm_only)
     cases = _by_figure(crosscheck[crosscheck["figure"].notna()])
