@@ -19,26 +19,15 @@ FIGURES = ["5", "7", "11", "12", "14"]
 
 @pytest.mark.parametrize("figure", FIGURES)
 def test_newton_reaches_the_slsqp_solution_in_fewer_evaluations(figure):
-    """Both methods end at the same minimum; Newton-KKT converges, and on the
-    near-singular cases with fewer evaluations. On Fig. 7 whether SLSQP also converges
-    (meets its ftol of 1e-13) is chance: after the inserted switch pair its BFGS model
-    wobbles at the minimum by ~1e-12 in tf, and it converged or stopped at its
-    iteration limit depending on the pulse's width (0, 0.1, 0.2, 0.35 of the run from
-    each end: converged; 0.15, 0.25 (the rule), 0.3: limit; 2026-12-21). There it must
-    end at the same minimum, converged or at its limit."""
     case = published_case(figure)
     problem, guess = case.build_problem(), case.guess()
     newton = sto.solve(problem, guess, method="newton")
     slsqp = sto.solve(problem, guess, method="slsqp")
-    assert newton.converged
-    if figure == "7" and not slsqp.converged:
-        assert slsqp.message == "Iteration limit reached"
-        assert slsqp.status.startswith("not converged") and newton.status.startswith("extremal")
-    else:
-        assert slsqp.converged and newton.status == slsqp.status
+    assert newton.converged and slsqp.converged
     assert newton.structure == slsqp.structure
     assert newton.tf <= slsqp.tf + 1e-9
     assert np.max(np.abs(newton.z - slsqp.z)) < 1e-6
+    assert newton.status == slsqp.status
     if figure in ("7", "12", "14"):
         assert newton.evaluations < slsqp.evaluations
 
