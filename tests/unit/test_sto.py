@@ -145,7 +145,7 @@ def test_missing_switch_pair_is_inserted():
 @pytest.mark.parametrize(
     ("bad", "pulse"),
     [
-        ((2.0, 3.0), (2.25, 2.75)),  # an interior run of Eq. (21) violation: its middle half
+        ((2.0, 3.0), (2.0, 3.0)),  # an interior run of Eq. (21) violation: the pulse itself
         ((6.0, 10.0), (7.0, 9.0)),  # a run reaching tf: its middle half
         ((0.0, 0.8), (0.2, 0.6)),  # ... or t = 0
     ],

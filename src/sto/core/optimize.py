@@ -555,15 +555,13 @@ def insert_pairs(
 
     For each control, the longest run of nodes with sign(u_i) H_ui > tol max|H_ui| that
     lies inside one of its arcs, and lasts at least ``min_length`` tf, becomes a pulse of
-    the opposite sign on the middle half of the run (one pair per control and round: the
-    solve that follows moves it). Not the whole run: a pulse reaching t = 0 or t = tf
-    would change the initial or final sign, a different structure; the optimal pulse can
-    be much narrower than the run (mu = 2.412, us_max = 1.04, D = 2.467: Eq. (21) fails
-    on the last 20% of tf, the minimum has a shoulder pulse of 0.5% of tf at 0.97 tf);
-    and a pulse filling an interior run leaves slivers of a few thousandths of tf beside
-    the switches around it (Fig. 7's second round: 14 Newton-KKT iterations from the
-    whole run, 10 from its middle half, to the same tf). Shorter runs are left to the
-    certificate: in a singular region they would only add ever narrower pulses.
+    the opposite sign (one pair per control and round: the solve that follows moves it).
+    An interior run becomes the pulse itself. A run that reaches t = 0 or t = tf becomes
+    a pulse on its middle half: a pulse reaching the end would change the initial or
+    final sign, a different structure, and the optimal pulse can be much narrower than
+    the run (mu = 2.412, us_max = 1.04, D = 2.467: Eq. (21) fails on the last 20% of tf,
+    the minimum has a shoulder pulse of 0.5% of tf at 0.97 tf). Shorter runs are left
+    to the certificate: in a singular region they would only add ever narrower pulses.
     Returns (structure, z, number of pairs inserted).
     """
     switches, p0, tf = structure.split(z)
@@ -580,7 +578,10 @@ def insert_pairs(
             inside = not any(ta - 1e-9 <= t <= tb + 1e-9 for t in s)
             if not inside or tb - ta < min_length * tf:
                 continue
-            pulse = (ta + 0.25 * (tb - ta), tb - 0.25 * (tb - ta))
+            if ta <= MERGE_TOL or tb >= tf - MERGE_TOL:  # the run reaches an end
+                pulse = (ta + 0.25 * (tb - ta), tb - 0.25 * (tb - ta))
+            else:
+                pulse = (ta, tb)
             if best is None or tb - ta > best[2]:
                 best = (*pulse, tb - ta)
         if best is not None:
