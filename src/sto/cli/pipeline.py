@@ -334,12 +334,11 @@ def _merge_crosscheck(a) -> int:
             extra[key] = meta.get(key)
         if "case_multistart" in meta:  # from the part with the cases
             extra["case_multistart"] = meta["case_multistart"]
-        if "sweep_multistart" in meta:  # from the parts with sweep points: they agree
-            if (
-                extra.setdefault("sweep_multistart", meta["sweep_multistart"])
-                != meta["sweep_multistart"]
-            ):
+        sweep_ms = meta.get("sweep_multistart")  # from the parts with sweep points
+        if sweep_ms is not None:
+            if extra.get("sweep_multistart", sweep_ms) != sweep_ms:
                 raise InputError("--merge", "parts differ in sweep_multistart", path)
+            extra["sweep_multistart"] = sweep_ms
         skipped = meta.get("skipped", "")
         extra["skipped"] = "; ".join(x for x in (extra.get("skipped", ""), skipped) if x)
         rows += pq.read_table(path).to_pylist()
