@@ -360,6 +360,51 @@ def _backward(lamN, Sx):
     return lam
 
 
+@nb.njit(cache=True)
+def _forward_w(D0, Sw, dh):
+    """:func:`_forward` on the step Jacobians as they come, Sw[j, a, i] = d S_i / d w_a
+    (no transposed copies), writing W_j = d(x_j, h_j)/dz (M, n + 1, nz) for the Hessian
+    sum; returns (W, D_M). The same products in the same order as :func:`_forward`."""
+    M, n1, n = Sw.shape
+    nz = D0.shape[1]
+    W = np.empty((M, n1, nz))
+    D = D0.copy()
+    Dn = np.empty((n, nz))
+    for j in range(M):
+        for i in range(n):
+            for c in range(nz):
+                W[j, i, c] = D[i, c]
+        for c in range(nz):
+            W[j, n, c] = dh[j, c]
+        for i in range(n):
+            # c innermost: independent sums the compiler vectorises; each is still
+            # S_h dh + S_x[0] D[0] + S_x[1] D[1] + ..., in that order
+            for c in range(nz):
+                Dn[i, c] = Sw[j, n, i] * dh[j, c]
+            for a in range(n):
+                s = Sw[j, a, i]
+                for c in range(nz):
+                    Dn[i, c] += s * D[a, c]
+        D, Dn = Dn, D
+    return W, D
+
+
+@nb.njit(cache=True)
+def _backward_w(lamN, Sw):
+    """:func:`_backward` on Sw[j, a, i] = d S_i / d w_a: lambda_j = S_x^T lambda_{j+1},
+    the same products in the same order."""
+    M, n = Sw.shape[0], Sw.shape[2]
+    lam = np.empty((M + 1, n))
+    lam[M] = lamN
+    for j in range(M - 1, -1, -1):
+        for a in range(n):
+            acc = 0.0
+            for i in range(n):
+                acc += Sw[j, a, i] * lam[j + 1, i]
+            lam[j, a] = acc
+    return lam
+
+
 @dataclass
 class SecondOrder:
     """Exact derivatives of the discrete map at one z (all times in time units).
@@ -382,22 +427,43 @@ class SecondOrder:
 def _node_derivatives(structure: Structure, sched, T, arc, tf: float, nz: int):
     """dh_j/dz (M, nz) of the step lengths: each node is a switch time, tf or m tf / N."""
     K = len(sched.times) - 1
-    dtimes = np.zeros((K + 1, nz))
-    dtimes[K, -1] = 1.0
-    for k in range(1, K):
-        dtimes[k, sched.event_z[k - 1]] = 1.0
-    M = len(T) - 1
-    a = arc[1:]
-    first = np.ones(M, bool)
-    first[1:] = arc[1:-1] != a[1:]
-    end_is_b = T[1:] == sched.times[a + 1]
-    d_end = np.zeros((M, nz))
-    d_end[end_is_b] = dtimes[a[end_is_b] + 1]
-    d_end[~end_is_b, -1] = T[1:][~end_is_b] / tf  # a grid node m tf / N
-    d_start = np.zeros((M, nz))
-    d_start[1:] = d_end[:-1]
-    d_start[first] = dtimes[a[first]]
-    return d_end - d_start
+    # dtimes[k]: d(arc boundary k)/dz as the index of the z entry it equals (-1: none,
+    # t = 0); boundary K is tf, the last entry
+    dtimes = np.full(K + 1, -1, dtype=np.int64)
+    dtimes[K] = nz - 1
+    dtimes[1:K] = sched.event_z
+    return _node_derivatives_kernel(dtimes, np.asarray(sched.times, float), T, arc, tf, nz)
+
+
+@nb.njit(cache=True)
+def _node_derivatives_kernel(dtimes, times, T, arc, tf, nz):
+    """The loop of :func:`_node_derivatives`: step j runs from node j to node j + 1 of arc
+    ``arc[j + 1]``; a node is an arc boundary (its z entry, or none at t = 0) or a grid
+    node m tf / N (d/dtf = T / tf)."""
+    M = T.shape[0] - 1
+    dh = np.zeros((M, nz))
+    prev = -1  # the node before step 0 is t = 0
+    prev_grid = 0.0  # its d/dtf when it is a grid node (prev == -2)
+    for j in range(M):
+        a = arc[j + 1]
+        if j == 0 or arc[j] != a:  # the first step of an arc starts on its boundary
+            start, start_grid = dtimes[a], 0.0
+        else:
+            start, start_grid = prev, prev_grid
+        if T[j + 1] == times[a + 1]:  # ends on the arc's end
+            end, end_grid = dtimes[a + 1], 0.0
+        else:  # on a grid node m tf / N
+            end, end_grid = -2, T[j + 1] / tf
+        if end >= 0:
+            dh[j, end] = 1.0
+        elif end == -2:
+            dh[j, nz - 1] = end_grid
+        if start >= 0:
+            dh[j, start] -= 1.0
+        elif start == -2:
+            dh[j, nz - 1] -= start_grid
+        prev, prev_grid = end, end_grid
+    return dh
 
 
 def derivatives(
@@ -438,33 +504,30 @@ def derivatives(
     Us = np.ascontiguousarray(U[a], dtype=float)
     Hs = np.ascontiguousarray(np.diff(T))
     Sw = steps.jacobians(Xs, Us, Hs)  # [j, a, i] = dS_i / dw_a
-    Sx = np.ascontiguousarray(Sw[:, :n, :].transpose(0, 2, 1))
-    Sh = np.ascontiguousarray(Sw[:, n, :])
     D0 = np.zeros((n, nz))
     D0[:, nsw : nsw + k1] = dx0
-    D = _forward(D0, Sx, Sh, dh)
+    W, DM = _forward_w(D0, Sw, dh)  # W_j = d(x_j, h_j)/dz, D_M = dx_M/dz
     dp = np.zeros((k1, nz))
     dp[:, nsw : nsw + k1] = np.eye(k1)
     term, _ = _terminal_function(problem)
     psi, Px, Pp = problem.terminal(X[-1], p0)  # Eq. (8)
-    A = Px @ D[-1] + Pp @ dp
+    A = Px @ DM + Pp @ dp
     e = np.zeros(nz)
     e[-1] = 1.0
     if nu is None:
         nu = np.linalg.lstsq(A.T, -e, rcond=None)[0]
     nu = np.asarray(nu, float)
-    lam = _backward(np.ascontiguousarray(Px.T @ nu), Sx)
+    lam = _backward_w(np.ascontiguousarray(Px.T @ nu), Sw)
     Hv, H0 = term(X[-1], p0, nu, lam[0])
-    W = np.concatenate([D[:-1], dh[:, None, :]], axis=1)  # (M, n + 1, nz)
     Hw = steps.hessians(Xs, Us, Hs, np.ascontiguousarray(lam[1:]))  # lambda_{j+1}^T S_ww
     HW = np.matmul(Hw, W)  # (M, n + 1, nz)
     hess = W.reshape(-1, nz).T @ HW.reshape(-1, nz)  # sum_j W_j^T Hw_j W_j
-    V = np.concatenate([D[-1], dp])
+    V = np.concatenate([DM, dp])
     hess += V.T @ Hv @ V
     if k1:
         hess += dp.T @ H0 @ dp
     hess = 0.5 * (hess + hess.T)
-    return SecondOrder(z, psi, A, nu, e + A.T @ nu, hess, D[-1], M)
+    return SecondOrder(z, psi, A, nu, e + A.T @ nu, hess, DM, M)
 
 
 @dataclass
