@@ -238,9 +238,10 @@ def test_fixed_endpoints_fig3b():
 
 
 def test_compiled_solver_is_the_same_solver_and_is_built_once(tmp_path, monkeypatch):
-    """The audit's compiled solver (CasADi JIT, kept in a directory): the same tf and
-    controls as the uncompiled one, loaded (not compiled again) by a later process, and
-    rebuilt when its key no longer matches (another model or CasADi version)."""
+    """The audit's compiled solver (CasADi JIT of the MX graph, kept in a directory): the
+    same tf and controls as the uncompiled expanded one to rounding (the two graphs sum
+    in other orders), loaded (not compiled again) by a later process, and rebuilt when
+    its key no longer matches (another model or CasADi version)."""
     import casadi as ca
 
     from sto.arm.problems import GivenDistance
@@ -253,7 +254,8 @@ def test_compiled_solver_is_the_same_solver_and_is_built_once(tmp_path, monkeypa
     problem = GivenDistance(TwoLinkArm(), 1.4)
     plain = col.broad_multistart(problem, N=4, n=0)[0]
     fast = col.broad_multistart(problem, N=4, n=0, compiled=tmp_path)[0]
-    assert fast.tf == plain.tf and np.array_equal(fast.u, plain.u)
+    assert fast.tf == pytest.approx(plain.tf, rel=1e-13, abs=0)
+    assert np.max(np.abs(fast.u - plain.u)) < 1e-9
     files = sorted(p.name for p in tmp_path.iterdir())
     assert files == ["sto_distance_4_s2.casadi", "sto_distance_4_s2.json"]
 
@@ -267,7 +269,7 @@ def test_compiled_solver_is_the_same_solver_and_is_built_once(tmp_path, monkeypa
 
     monkeypatch.setattr(col.ca, "nlpsol", spy)
     again = col.broad_multistart(problem, N=4, n=0, compiled=tmp_path)[0]
-    assert again.tf == plain.tf and not compiled_again  # loaded from the file
+    assert again.tf == fast.tf and not compiled_again  # loaded from the file
 
     col._build_solver.cache_clear()
     (tmp_path / "sto_distance_4_s2.json").write_text('{"key": "stale"}\n')

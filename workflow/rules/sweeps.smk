@@ -46,7 +46,7 @@ rule sweep_link:
 # The compiled file lives in the user's cache ($STO_CACHE, default ~/.cache/sto, beside
 # the compiled RK4 step kernels of sto.core.second_order), keyed by a hash of the NLP, the
 # options and the CasADi version (sto.arm.collocation._compiled_solver): a clean rerun
-# loads it (milliseconds) instead of compiling it again (about 80 s of gcc); any change
+# loads it (milliseconds) instead of compiling it again (about 8 s of gcc); any change
 # of the NLP rebuilds it. results/solvers/audit.json records which files were used.
 AUDIT_N = config["sweep_link"]["audit_N"]
 AUDIT_COMPILED = AUDIT_N > 0 and config["sweep_link"].get("compiled", True)

@@ -168,8 +168,9 @@ properties:
         default: true
         description: >
           Compile the audit's IPOPT solver to machine code once (rule audit_solver, sto
-          compile-solvers: CasADi's JIT with the system C compiler, about 80 s of gcc for
-          audit_N = 40), loaded by every audit job: the same tf, about 3x faster solves.
+          compile-solvers: CasADi's JIT with the system C compiler, about 8 s of gcc for
+          audit_N = 40), loaded by every audit job: the same tf to rounding, about 3x
+          faster solves.
           false: the uncompiled solver (no C compiler needed).
   crosscheck:
     type: object

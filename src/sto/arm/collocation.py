@@ -255,8 +255,8 @@ def _build_solver(
     then solves faster (measured: a 16-start multistart at N = 50, 2.9 s -> 1.6 s per
     problem; N = 200 warm, 0.9 s -> 0.7 s per solve): worth it only where one solver is
     reused for many solves (:func:`broad_multistart`: the sweep audit, the random check).
-    ``compiled``: a directory; the expanded solver compiled to machine code and kept
-    there (:func:`_compiled_solver`).
+    ``compiled``: a directory; the solver compiled to machine code and kept there
+    (:func:`_compiled_solver`: the MX graph, not expanded).
     """
     tf = ca.MX.sym("tf")
     X = ca.MX.sym("X", NX, N + 1)  # column j = state at node j
@@ -296,16 +296,21 @@ JIT_OPTIONS: dict[str, Any] = {  # CasADi's just-in-time compilation of the NLP 
 
 
 def _compiled_solver(name: str, nlp: dict, options: dict, cache: Path) -> ca.Function:
-    """The expanded IPOPT solver with its NLP functions compiled to machine code by
-    CasADi's JIT (``JIT_OPTIONS``), kept in the directory ``cache``.
+    """The IPOPT solver with its NLP functions compiled to machine code by CasADi's JIT
+    (``JIT_OPTIONS``), kept in the directory ``cache``.
 
-    Measured (N = 40, 16 starts at three points): 2.8x faster solves, the same tf to all
-    digits, for about 80 s of gcc -O1 once. So the solver is compiled once, saved with
-    the binary embedded (``Function.save``) as ``<name>.casadi`` and loaded by every
-    later process (milliseconds). A sidecar ``<name>.json`` holds a key (sha256 of the
-    serialized NLP graph, the options and the CasADi version): a stale file is rebuilt.
-    Without a working C compiler the uncompiled solver is used, with a warning."""
-    opts = dict(options, expand=True)
+    The NLP is compiled as built, an MX graph with the interval integrator mapped over
+    the N intervals (``expand=False``): the generated C holds the interval function and
+    its derivatives once, with a loop over the intervals. The expanded SX graph, one
+    block of C for all N intervals, took 91-123 s of gcc -O1 for N = 40; this one takes
+    8 s and solves faster still (the audit's starts at eight points, mu 0.5-2 and D
+    0.5-3.8, twice each: 16.2 s expanded, 13.6 s MX), with the same tf to 1e-15. The
+    solver is compiled once, saved with the binary embedded (``Function.save``) as
+    ``<name>.casadi`` and loaded by every later process (milliseconds). A sidecar
+    ``<name>.json`` holds a key (sha256 of the serialized NLP graph, the options and the
+    CasADi version): a stale file is rebuilt. Without a working C compiler the
+    uncompiled solver is used, with a warning."""
+    opts = dict(options, expand=False)
     graph = ca.Function("nlp", [nlp["x"], nlp["p"]], [nlp["f"], nlp["g"]]).serialize()
     key = hashlib.sha256(
         "|".join((graph, repr(sorted(opts.items())), repr(JIT_OPTIONS), ca.__version__)).encode()
@@ -321,7 +326,7 @@ def _compiled_solver(name: str, nlp: dict, options: dict, cache: Path) -> ca.Fun
             except RuntimeError as exc:  # no compiler, or it failed
                 msg = f"{name}: JIT compilation failed, solving uncompiled ({exc})"
                 warnings.warn(msg, stacklevel=2)
-                return ca.nlpsol(name, "ipopt", nlp, opts)
+                return ca.nlpsol(name, "ipopt", nlp, options)  # as asked (expanded)
             cache.mkdir(parents=True, exist_ok=True)
             tmp = path.with_suffix(f".tmp{os.getpid()}")
             solver.save(str(tmp))
@@ -828,9 +833,9 @@ def solve_given_distance(
     substeps : RK4 steps per mesh interval.
     expand : build the solver as one SX graph (:func:`_build_solver`): slower to build,
         faster to solve; for many solves of one size.
-    compiled : a directory: the expanded solver compiled to machine code, built once
-        and kept there (:func:`_compiled_solver`); for many solves of one size across
-        processes (the sweep audit).
+    compiled : a directory: the solver compiled to machine code, built once and kept
+        there (:func:`_compiled_solver`); for many solves of one size across processes
+        (the sweep audit).
     max_iter : IPOPT's iteration limit per start (default 1000); a start that needs
         more fails.
 

@@ -243,7 +243,7 @@ def _add_sweep_link_parser(sub) -> None:
         description="Build the solver that `sto sweep-audit --audit-N N --compiled-solvers "
         "DIR` uses (the broad collocation multistart on N intervals), compiled to machine "
         "code by CasADi's JIT and saved in DIR with the binary embedded, so that parallel "
-        "audit jobs load it instead of each compiling it (about 80 s of gcc for N = 40). "
+        "audit jobs load it instead of each compiling it (about 8 s of gcc for N = 40). "
         "A stale solver (another model or CasADi version) is rebuilt.",
     )
     s.add_argument("--audit-N", required=True, help="collocation intervals of the audit")
