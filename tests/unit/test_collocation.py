@@ -257,7 +257,12 @@ def test_compiled_solver_is_the_same_solver_and_is_built_once(tmp_path, monkeypa
     assert fast.tf == pytest.approx(plain.tf, rel=1e-13, abs=0)
     assert np.max(np.abs(fast.u - plain.u)) < 1e-9
     files = sorted(p.name for p in tmp_path.iterdir())
-    assert files == ["sto_distance_4_s2.casadi", "sto_distance_4_s2.json"]
+    # the solver, its key, and the lock that parallel jobs wait on (left in place)
+    assert files == [
+        ".sto_distance_4_s2.lock",
+        "sto_distance_4_s2.casadi",
+        "sto_distance_4_s2.json",
+    ]
 
     col._build_solver.cache_clear()  # as a new process
     real = ca.nlpsol
@@ -277,6 +282,48 @@ def test_compiled_solver_is_the_same_solver_and_is_built_once(tmp_path, monkeypa
     assert compiled_again == [True]  # rebuilt
     col._build_solver.cache_clear()
     assert list(work.iterdir()) == []  # no JIT sources or objects left behind
+
+
+def test_compiled_solver_waits_for_a_parallel_compile(tmp_path, monkeypatch):
+    """A job that needs the compiled solver while another job compiles it waits on the
+    lock and then loads that job's file: one compile, not one per job."""
+    import shutil
+    import threading
+    import time
+
+    import casadi as ca
+    from filelock import FileLock
+
+    from sto.arm.problems import GivenDistance
+
+    monkeypatch.setitem(col.JIT_OPTIONS, "jit_options", {"flags": ["-O0"], "verbose": False})
+    monkeypatch.chdir(tmp_path)
+    problem = GivenDistance(TwoLinkArm(), 1.4)
+    first, other = tmp_path / "first", tmp_path / "other"
+    col.broad_multistart(problem, N=4, n=0, compiled=first)  # "the other job's" compile
+    col._build_solver.cache_clear()
+    real = ca.nlpsol
+    jit_calls = []
+
+    def spy(name, plugin, nlp, opts):
+        jit_calls.append(opts.get("jit", False))
+        return real(name, plugin, nlp, opts)
+
+    monkeypatch.setattr(col.ca, "nlpsol", spy)
+    other.mkdir()
+    out = []
+    with FileLock(other / ".sto_distance_4_s2.lock"):  # the other job is compiling
+        job = threading.Thread(
+            target=lambda: out.append(col.broad_multistart(problem, N=4, n=0, compiled=other))
+        )
+        job.start()
+        time.sleep(1.0)  # the job reaches the lock and waits
+        assert job.is_alive() and not jit_calls
+        for f in ("sto_distance_4_s2.casadi", "sto_distance_4_s2.json"):
+            shutil.copy(first / f, other / f)  # the other job's result appears
+    job.join(timeout=120)
+    col._build_solver.cache_clear()
+    assert out and out[0] and not any(jit_calls)  # loaded, not compiled again
 
 
 def test_iteration_limit_per_start():

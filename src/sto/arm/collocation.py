@@ -74,6 +74,7 @@ from typing import Any
 
 import casadi as ca
 import numpy as np
+from filelock import FileLock
 
 from sto.arm.geometry import D_MAX
 from sto.errors import InputError, check_number
@@ -306,7 +307,8 @@ def _compiled_solver(name: str, nlp: dict, options: dict, cache: Path) -> ca.Fun
     8 s and solves faster still (the audit's starts at eight points, mu 0.5-2 and D
     0.5-3.8, twice each: 16.2 s expanded, 13.6 s MX), with the same tf to 1e-15. The
     solver is compiled once, saved with the binary embedded (``Function.save``) as
-    ``<name>.casadi`` and loaded by every later process (milliseconds). A sidecar
+    ``<name>.casadi`` and loaded by every later process (milliseconds); processes that
+    need it at the same time compile it once, the others wait on a file lock. A sidecar
     ``<name>.json`` holds a key (sha256 of the serialized NLP graph, the options and the
     CasADi version): a stale file is rebuilt. Without a working C compiler the
     uncompiled solver is used, with a warning."""
@@ -316,23 +318,29 @@ def _compiled_solver(name: str, nlp: dict, options: dict, cache: Path) -> ca.Fun
         "|".join((graph, repr(sorted(opts.items())), repr(JIT_OPTIONS), ca.__version__)).encode()
     ).hexdigest()
     path, meta = (cache / f"{name}.casadi").resolve(), (cache / f"{name}.json").resolve()
+
+    def fresh() -> bool:
+        return path.exists() and meta.exists() and json.loads(meta.read_text()).get("key") == key
+
     # CasADi's JIT writes its C source and objects to the working directory and removes
     # them when the function is destroyed (not always at interpreter exit): compile and
     # load inside a temporary directory, destroy the compiled object there, keep the loaded
     with tempfile.TemporaryDirectory(prefix="sto-jit-") as tmpdir, contextlib.chdir(tmpdir):
-        if not (path.exists() and meta.exists() and json.loads(meta.read_text()).get("key") == key):
-            try:
-                solver = ca.nlpsol(name, "ipopt", nlp, {**opts, **JIT_OPTIONS})
-            except RuntimeError as exc:  # no compiler, or it failed
-                msg = f"{name}: JIT compilation failed, solving uncompiled ({exc})"
-                warnings.warn(msg, stacklevel=2)
-                return ca.nlpsol(name, "ipopt", nlp, options)  # as asked (expanded)
+        if not fresh():
             cache.mkdir(parents=True, exist_ok=True)
-            tmp = path.with_suffix(f".tmp{os.getpid()}")
-            solver.save(str(tmp))
-            del solver
-            os.replace(tmp, path)  # atomic: a parallel job sees the old or the whole new file
-            meta.write_text(json.dumps({"key": key, "casadi": ca.__version__}) + "\n")
+            with FileLock(cache / f".{name}.lock"):  # parallel jobs: one compiles, others wait
+                if not fresh():
+                    try:
+                        solver = ca.nlpsol(name, "ipopt", nlp, {**opts, **JIT_OPTIONS})
+                    except RuntimeError as exc:  # no compiler, or it failed
+                        msg = f"{name}: JIT compilation failed, solving uncompiled ({exc})"
+                        warnings.warn(msg, stacklevel=2)
+                        return ca.nlpsol(name, "ipopt", nlp, options)  # as asked (expanded)
+                    tmp = path.with_suffix(f".tmp{os.getpid()}")
+                    solver.save(str(tmp))
+                    del solver
+                    os.replace(tmp, path)  # atomic: a reader sees the old or the whole new file
+                    meta.write_text(json.dumps({"key": key, "casadi": ca.__version__}) + "\n")
         return ca.Function.load(str(path))
 
 

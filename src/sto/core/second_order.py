@@ -36,6 +36,7 @@ from pathlib import Path
 
 import numba as nb
 import numpy as np
+from filelock import FileLock
 from scipy.linalg import null_space
 
 from sto.core.problem import Problem
@@ -160,7 +161,7 @@ def _compile(functions, n: int, m: int, opt: dict | str = "-O2"):
         try:
             if not lib.exists():
                 cache.mkdir(parents=True, exist_ok=True)
-                with _lock(cache / f".sto_steps_{key}.lock"):  # one compile, others wait
+                with FileLock(cache / f".sto_steps_{key}.lock"):  # one compile, others wait
                     if not lib.exists():
                         _build(src, lib, cache, level)
             dll = ctypes.CDLL(str(lib))
@@ -171,26 +172,6 @@ def _compile(functions, n: int, m: int, opt: dict | str = "-O2"):
         c.restype = ctypes.c_int
         out.append(c)
     return out
-
-
-class _lock:
-    """An exclusive lock on a file (fcntl), so that parallel jobs compile a kernel once."""
-
-    def __init__(self, path: Path):
-        self.path = path
-
-    def __enter__(self):
-        import fcntl
-
-        self.fh = open(self.path, "w")  # noqa: SIM115 (closed in __exit__)
-        fcntl.flock(self.fh, fcntl.LOCK_EX)
-        return self
-
-    def __exit__(self, *exc):
-        import fcntl
-
-        fcntl.flock(self.fh, fcntl.LOCK_UN)
-        self.fh.close()
 
 
 def _build(src: str, lib: Path, cache: Path, opt: str) -> None:
