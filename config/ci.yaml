@@ -21,6 +21,7 @@ crosscheck:
   N: 100
   sweep_every: 5
   mesh_study_N: 50  # the regression tests do not read the mesh study
+  compiled: false  # a fresh machine each run: six solver compiles (~50 s) would cost more than they save
 
 sweep_link:  # the every-point collocation audit only in the full run (config/config.yaml)
   audit_N: 0

@@ -56,4 +56,5 @@ sweep_link:  # continuation across the sweep sets and the cases; collocation aud
 crosscheck:  # every case and every 5th sweep point by direct collocation (sto crosscheck)
   N: 200
   sweep_every: 5
+  compiled: true  # the collocation solvers compiled once per machine (CasADi JIT, needs gcc)
 

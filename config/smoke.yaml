@@ -19,6 +19,7 @@ crosscheck:  # coarse mesh; the first distance of each sweep set; the cases warm
   sweep_every: 3
   mesh_study_N: 40
   case_multistart: false  # the multistart of the cases: tests/unit/test_crosscheck.py
+  compiled: false  # a fresh machine each run: six solver compiles (~50 s) would cost more than they save
 
 sweep_link:  # the every-point collocation audit only in the full run (config/config.yaml)
   audit_N: 0

@@ -350,3 +350,24 @@ def test_warm_only_skips_the_multistart(records, rows):
     assert math.isnan(r["tf_colloc_multistart"]) and r["colloc_start"] == "warm"
     assert r["colloc_seconds_multistart"] == 0.0
     assert r["tf_colloc"] == pytest.approx(rows["5"]["tf_colloc_warm"], abs=1e-12)
+
+
+def test_compiled_solvers_give_the_same_row(records, tmp_path, monkeypatch):
+    """``compiled`` (config crosscheck.compiled, ``--compiled-solvers``): every solve of a
+    row, the mesh error's re-solve on 2N included, with solvers compiled into the
+    directory; the same tf, mesh error and controls as uncompiled, to rounding."""
+    from sto.arm import collocation as col
+
+    monkeypatch.setitem(col.JIT_OPTIONS, "jit_options", {"flags": ["-O0"], "verbose": False})
+    monkeypatch.chdir(tmp_path)  # CasADi's JIT writes beside the working directory
+    plain = crosscheck_record(records["5"], N_TEST, multistart=False)
+    fast = crosscheck_record(records["5"], N_TEST, multistart=False, compiled=tmp_path / "s")
+    assert fast["colloc_success"] and fast["colloc_start"] == "warm"
+    assert fast["tf_colloc"] == pytest.approx(plain["tf_colloc"], rel=1e-12, abs=0)
+    assert fast["mesh_error"] == pytest.approx(plain["mesh_error"], rel=1e-6, abs=1e-12)
+    assert np.max(np.abs(np.subtract(fast["u_s_colloc"], plain["u_s_colloc"]))) < 1e-8
+    solvers = sorted(p.name for p in (tmp_path / "s").glob("*.casadi"))
+    assert solvers == [
+        f"sto_distance_{2 * N_TEST}_s2_warm.casadi",
+        f"sto_distance_{N_TEST}_s2_warm.casadi",
+    ]

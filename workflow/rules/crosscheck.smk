@@ -6,6 +6,9 @@
 
 CROSSCHECK_PARTS = ["cases", *SWEEPS]  # one job for the cases, one per sweep set
 CASE_MULTISTART = config["crosscheck"].get("case_multistart", True)
+# the collocation solvers compiled by CasADi's JIT once per machine, kept beside the
+# audit's (SOLVER_DIR, sweeps.smk); parallel parts compile each solver once (a file lock)
+XC_COMPILED = config["crosscheck"].get("compiled", True)
 
 
 rule crosscheck_part:
@@ -24,6 +27,7 @@ rule crosscheck_part:
     params:
         N=config["crosscheck"]["N"],
         sweep_every=config["crosscheck"]["sweep_every"],
+        compiled=f"--compiled-solvers {SOLVER_DIR}" if XC_COMPILED else "",
         config_hash=CONFIG_HASH,
         # sweep points: warm only where the every-point audit (sweeps.smk) already ran
         # the default collocation multistart at every point
@@ -41,7 +45,7 @@ rule crosscheck_part:
         runtime=30,
     shell:
         "sto crosscheck {params.flag} {input}"
-        " --sweep-every {params.sweep_every} --N {params.N}"
+        " --sweep-every {params.sweep_every} --N {params.N} {params.compiled}"
         " --config-hash {params.config_hash} --out {output} 2> {log}"
 
 

@@ -196,6 +196,15 @@ properties:
         description: >
           Cross-check every K-th point of each sweep set (the 1st, (K+1)-th, ...); 1 checks
           every point.
+      compiled:
+        type: boolean
+        default: true
+        description: >
+          Solve with IPOPT solvers compiled to machine code (sto crosscheck
+          --compiled-solvers: CasADi's JIT with the system C compiler, about 8 s of gcc per
+          solver, six solvers, once per machine, kept beside the audit's), the same tf to
+          rounding and 4-8x faster cross-checks. false: uncompiled (no C compiler needed;
+          the CI and smoke runs, whose meshes are coarse).
       case_multistart:
         type: boolean
         default: true

@@ -925,7 +925,9 @@ def solve_fixed_endpoints(
 
 
 # -- error estimates -----------------------------------------------------------------------
-def mesh_error_estimate(result: CollocationResult, method: str = "halving") -> float:
+def mesh_error_estimate(
+    result: CollocationResult, method: str = "halving", compiled: str | os.PathLike | None = None
+) -> float:
     """Estimate of the discretisation error of ``result``.
 
     Parameters
@@ -950,6 +952,8 @@ def mesh_error_estimate(result: CollocationResult, method: str = "halving") -> f
         of the fine trajectory (rest-to-rest velocities, and distance or end angles). It
         measures only the integration error, i.e. whether ``tf`` is truly achieved by
         the computed controls (then ``tf`` is an upper bound of the continuous optimum).
+    compiled : the re-solve of ``"halving"`` or ``"doubling"`` with the compiled solver
+        of this directory (:func:`_compiled_solver`); None: uncompiled.
 
     Returns
     -------
@@ -972,6 +976,7 @@ def mesh_error_estimate(result: CollocationResult, method: str = "halving") -> f
                 N=N2,
                 guess=warm,
                 substeps=prob["substeps"],
+                compiled=compiled,
             )
         else:
             other = solve_fixed_endpoints(
@@ -983,6 +988,7 @@ def mesh_error_estimate(result: CollocationResult, method: str = "halving") -> f
                 N=N2,
                 guess=warm,
                 substeps=prob["substeps"],
+                compiled=compiled,
             )
         return abs(result.tf - other.tf) if other.success else math.nan
     if method == "resimulate":

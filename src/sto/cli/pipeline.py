@@ -284,11 +284,12 @@ def cmd_crosscheck(a) -> int:
         def say(msg: str) -> None:
             print(f"[sto crosscheck] {msg}", file=sys.stderr, flush=True)
 
+    compiled = a.compiled_solvers
     rows, skipped = crosscheck_records(
-        records, int(N), progress=say, multistart=not a.no_case_multistart
+        records, int(N), progress=say, multistart=not a.no_case_multistart, compiled=compiled
     )
     more, skip2 = crosscheck_records(
-        points, int(N), progress=say, multistart=not a.no_sweep_multistart
+        points, int(N), progress=say, multistart=not a.no_sweep_multistart, compiled=compiled
     )
     rows, skipped = rows + more, skipped + skip2
     extra = {
@@ -606,6 +607,13 @@ def _add_crosscheck(sub, fmt) -> None:
         default=str(DEFAULT_COLLOC_N),
         metavar="N",
         help=f"collocation mesh intervals ({DEFAULT_COLLOC_N}; mesh error: a solve on 2N)",
+    )
+    p.add_argument(
+        "--compiled-solvers",
+        metavar="DIR",
+        help="solve with IPOPT solvers compiled to machine code (CasADi JIT, the system C "
+        "compiler), each compiled once (~8 s) and kept in DIR for later runs: the same tf "
+        "to rounding, 4-8x faster cross-checks; default: uncompiled",
     )
     p.add_argument("--config-hash", default="", metavar="H", help="stored in the file metadata")
     p.add_argument("--out", metavar="PARQUET", help="the table (required but with --mesh-study)")

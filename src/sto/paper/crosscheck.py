@@ -117,10 +117,13 @@ def warm_guess(record: Mapping) -> dict:
     return g
 
 
-def _solve(problem: Mapping, N: int, guess: dict | None) -> CollocationResult | None:
+def _solve(
+    problem: Mapping, N: int, guess: dict | None, compiled: str | None = None
+) -> CollocationResult | None:
     from sto.arm import collocation as col
 
     kw = {"mu": problem["mu"], "us_max": problem["us_max"], "ue_max": problem["ue_max"]}
+    kw["compiled"] = compiled
     if problem["kind"] == "distance":
         return col.solve_given_distance(problem["D"], N=N, guess=guess, **kw)
     return col.solve_fixed_endpoints(problem["theta0"], problem["thetaf"], N=N, guess=guess, **kw)
@@ -138,7 +141,9 @@ def flag_lower(tf_sto: float, tf_colloc: float, mesh_error: float, success: bool
     return bool(tf_sto - tf_colloc > err + FLAG_TOL)
 
 
-def crosscheck_record(record: Mapping, N: int = DEFAULT_N, multistart: bool = True) -> dict | None:
+def crosscheck_record(
+    record: Mapping, N: int = DEFAULT_N, multistart: bool = True, compiled: str | None = None
+) -> dict | None:
     """One row of :data:`sto.io.tables.CROSSCHECK_SCHEMA` for a record, or None (no standard
     problem; see :func:`colloc_problem`).
 
@@ -149,6 +154,9 @@ def crosscheck_record(record: Mapping, N: int = DEFAULT_N, multistart: bool = Tr
     multistart : also solve from the default multistart (False: the warm start only, for
         sweep points where the every-point audit of ``sto sweep-audit`` already ran a
         multistart of the same default starts; ``tf_colloc_multistart`` is then NaN).
+    compiled : a directory of compiled IPOPT solvers (CasADi JIT,
+        :func:`sto.arm.collocation._compiled_solver`), for every solve here including the
+        mesh error's; None: uncompiled (the same tf to rounding, several times slower).
 
     Returns
     -------
@@ -173,7 +181,7 @@ def crosscheck_record(record: Mapping, N: int = DEFAULT_N, multistart: bool = Tr
             continue
         t0 = time.perf_counter()
         try:
-            results[start] = _solve(problem, N, guess)
+            results[start] = _solve(problem, N, guess, compiled)
         except (ValueError, RuntimeError) as err:  # bad data or a CasADi failure: a row
             results[start] = None
             errors[start] = f"{type(err).__name__}: {err}"
@@ -198,7 +206,7 @@ def crosscheck_record(record: Mapping, N: int = DEFAULT_N, multistart: bool = Tr
         try:
             from sto.arm.collocation import mesh_error_estimate
 
-            mesh_error = mesh_error_estimate(best, MESH_ERROR_METHOD)
+            mesh_error = mesh_error_estimate(best, MESH_ERROR_METHOD, compiled=compiled)
         except (ValueError, RuntimeError):
             mesh_error = math.nan
     tf_colloc = best.tf if best is not None else math.nan
@@ -244,9 +252,10 @@ def crosscheck_records(
     N: int = DEFAULT_N,
     progress: Callable[[str], None] | None = None,
     multistart: bool = True,
+    compiled: str | None = None,
 ) -> tuple[list[dict], list[str]]:
-    """Rows of :func:`crosscheck_record` for ``records`` (``multistart`` passed on), and
-    the records skipped.
+    """Rows of :func:`crosscheck_record` for ``records`` (``multistart`` and ``compiled``
+    passed on), and the records skipped.
 
     Returns
     -------
@@ -263,7 +272,7 @@ def crosscheck_records(
             skipped.append(f"{name}: {why}")
             say(f"{name}: skipped ({why})")
             continue
-        row = crosscheck_record(rec, N, multistart=multistart)
+        row = crosscheck_record(rec, N, multistart=multistart, compiled=compiled)
         rows.append(row)
         say(
             f"{name}: tf_sto = {row['tf_sto']:.6f}, tf_colloc = {row['tf_colloc']:.6f} "
