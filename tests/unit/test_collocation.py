@@ -246,7 +246,9 @@ def test_compiled_solver_is_the_same_solver_and_is_built_once(tmp_path, monkeypa
 
     from sto.arm.problems import GivenDistance
 
-    monkeypatch.setitem(col.JIT_OPTIONS, "jit_options", {"flags": ["-O0"], "verbose": False})
+    monkeypatch.setitem(
+        col.JIT_OPTIONS, "jit_options", {**col.JIT_OPTIONS["jit_options"], "flags": ["-O0"]}
+    )
     work = tmp_path / "work"
     work.mkdir()
     monkeypatch.chdir(work)  # CasADi's JIT litters the working directory unless told
@@ -296,7 +298,9 @@ def test_compiled_solver_waits_for_a_parallel_compile(tmp_path, monkeypatch):
 
     from sto.arm.problems import GivenDistance
 
-    monkeypatch.setitem(col.JIT_OPTIONS, "jit_options", {"flags": ["-O0"], "verbose": False})
+    monkeypatch.setitem(
+        col.JIT_OPTIONS, "jit_options", {**col.JIT_OPTIONS["jit_options"], "flags": ["-O0"]}
+    )
     monkeypatch.chdir(tmp_path)
     problem = GivenDistance(TwoLinkArm(), 1.4)
     first, other = tmp_path / "first", tmp_path / "other"

@@ -358,7 +358,9 @@ def test_compiled_solvers_give_the_same_row(records, tmp_path, monkeypatch):
     directory; the same tf, mesh error and controls as uncompiled, to rounding."""
     from sto.arm import collocation as col
 
-    monkeypatch.setitem(col.JIT_OPTIONS, "jit_options", {"flags": ["-O0"], "verbose": False})
+    monkeypatch.setitem(
+        col.JIT_OPTIONS, "jit_options", {**col.JIT_OPTIONS["jit_options"], "flags": ["-O0"]}
+    )
     monkeypatch.chdir(tmp_path)  # CasADi's JIT writes beside the working directory
     plain = crosscheck_record(records["5"], N_TEST, multistart=False)
     fast = crosscheck_record(records["5"], N_TEST, multistart=False, compiled=tmp_path / "s")

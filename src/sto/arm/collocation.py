@@ -291,7 +291,12 @@ def _solver_name(kind: str, N: int, substeps: int, warm: bool, max_iter: int | N
 JIT_OPTIONS: dict[str, Any] = {  # CasADi's just-in-time compilation of the NLP functions
     "jit": True,
     "compiler": "shell",  # the system C compiler (gcc)
-    "jit_options": {"flags": ["-O1"], "verbose": False},
+    # cleanup False (the shell compiler's objects) and jit_cleanup False (the C source):
+    # they are written to the temporary directory of _compiled_solver, which removes
+    # them; CasADi's own removal ran when the functions were destroyed, after that
+    # directory was gone, and only printed "Failed to remove" warnings into the logs
+    "jit_options": {"flags": ["-O1"], "verbose": False, "cleanup": False},
+    "jit_cleanup": False,
     "jit_serialize": "embed",  # Function.save keeps the binary: loading needs no compiler
 }
 
