@@ -559,7 +559,7 @@ def reduced_hessian(A: np.ndarray, hess: np.ndarray) -> tuple[np.ndarray, np.nda
         return np.eye(nz), hess
     Q, Rq = np.linalg.qr(A.T, mode="complete")
     d = np.abs(np.diag(Rq))
-    rank = int(np.sum(d > 1e-12 * max(float(np.max(d, initial=0.0)), 1e-300)))
+    rank = int(np.count_nonzero(d > 1e-12 * max(float(d.max()), 1e-300)))  # d: not empty
     if rank < min(A.shape):  # rank-deficient Jacobian: the SVD decides the kernel
         Z = null_space(A)
     else:
