@@ -550,9 +550,9 @@ def broad_multistart(
     then refined on ``N`` intervals) for an STO problem object; ``[]`` if none succeeded.
     The same :func:`solve_given_distance` / :func:`solve_fixed_endpoints` as the
     cross-check, only with more and random starts, and with the expanded (SX) solver:
-    one solver serves every start; ``compiled``: a directory of compiled solvers
-    (:func:`_compiled_solver`); ``max_iter``: IPOPT's iteration limit per start (a start
-    that needs more fails; default IPOPT's 1000 of ``_IPOPT_OPTIONS``)."""
+    one solver serves every start; ``compiled``: a directory of compiled solvers (the MX
+    graph compiled, :func:`_compiled_solver`); ``max_iter``: IPOPT's iteration limit per
+    start (a start that needs more fails; default IPOPT's 1000 of ``_IPOPT_OPTIONS``)."""
     kind, args = _problem_args(problem)
     factor = math.sqrt((4.0 / 3.0 + args["mu"]) / (7.0 / 3.0) / max(args["us_max"], args["ue_max"]))
     if kind == "distance":
