@@ -310,42 +310,10 @@ class _Buffered:
 
 # -- recursions through the steps (compiled: a few hundred small products) -------------
 @nb.njit(cache=True)
-def _forward(D0, Sx, Sh, dh):
-    """D_{j+1} = S_x D_j + S_h dh_j: (M + 1, n, nz) sensitivities of the step nodes."""
-    M, n = Sh.shape
-    nz = D0.shape[1]
-    D = np.empty((M + 1, n, nz))
-    D[0] = D0
-    for j in range(M):
-        for i in range(n):
-            for c in range(nz):
-                acc = Sh[j, i] * dh[j, c]
-                for a in range(n):
-                    acc += Sx[j, i, a] * D[j, a, c]
-                D[j + 1, i, c] = acc
-    return D
-
-
-@nb.njit(cache=True)
-def _backward(lamN, Sx):
-    """lambda_j = S_x^T lambda_{j+1}: (M + 1, n) adjoints of the step nodes."""
-    M, n = Sx.shape[0], Sx.shape[1]
-    lam = np.empty((M + 1, n))
-    lam[M] = lamN
-    for j in range(M - 1, -1, -1):
-        for a in range(n):
-            acc = 0.0
-            for i in range(n):
-                acc += Sx[j, i, a] * lam[j + 1, i]
-            lam[j, a] = acc
-    return lam
-
-
-@nb.njit(cache=True)
 def _forward_w(D0, Sw, dh):
-    """:func:`_forward` on the step Jacobians as they come, Sw[j, a, i] = d S_i / d w_a
-    (no transposed copies), writing W_j = d(x_j, h_j)/dz (M, n + 1, nz) for the Hessian
-    sum; returns (W, D_M). The same products in the same order as :func:`_forward`."""
+    """D_{j+1} = S_x D_j + S_h dh_j on the step Jacobians as they come, Sw[j, a, i] =
+    d S_i / d w_a (no transposed copies): the sensitivities of the step nodes, written as
+    W_j = d(x_j, h_j)/dz (M, n + 1, nz) for the Hessian sum; returns (W, D_M)."""
     M, n1, n = Sw.shape
     nz = D0.shape[1]
     W = np.empty((M, n1, nz))
@@ -372,8 +340,8 @@ def _forward_w(D0, Sw, dh):
 
 @nb.njit(cache=True)
 def _backward_w(lamN, Sw):
-    """:func:`_backward` on Sw[j, a, i] = d S_i / d w_a: lambda_j = S_x^T lambda_{j+1},
-    the same products in the same order."""
+    """lambda_j = S_x^T lambda_{j+1} on Sw[j, a, i] = d S_i / d w_a: (M + 1, n) adjoints
+    of the step nodes."""
     M, n = Sw.shape[0], Sw.shape[2]
     lam = np.empty((M + 1, n))
     lam[M] = lamN

@@ -54,7 +54,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from sto.core.second_order import _backward, _Buffered, _forward, _steps
+from sto.core.second_order import _backward_w, _Buffered, _forward_w, _steps
 
 __all__ = [
     "HybridProblem",
@@ -556,13 +556,12 @@ def _derivatives(model: _Model, layout: ArcLayout, z, n_grid, bounds, mu=None) -
         Us = model.ext(tr.U[gi])
         if len(Hs):
             Sw = steps.jacobians(Xs, Us, Hs)
-            Sx = np.ascontiguousarray(Sw[:, :n, :].transpose(0, 2, 1))
-            Sh = np.ascontiguousarray(Sw[:, n, :])
-            Dn = _forward(np.ascontiguousarray(D), Sx, Sh, dh)
+            W, DM = _forward_w(np.ascontiguousarray(D), Sw, dh)
+            Dn = np.concatenate([W[:, :n, :], DM[None]])  # the nodes' D_j, then D_M
         else:
-            Sx = np.zeros((0, n, n))
+            Sw = np.zeros((0, n + 1, n))
             Dn = D[None]
-        per.append((steps, Xs, Us, Hs, Sx, Dn, dh, n))
+        per.append((steps, Xs, Us, Hs, Sw, Dn, dh, n))
         D = Dn[-1]
     xf = _xf(tr, nx)
     Dxf = D[:nx]
@@ -594,10 +593,10 @@ def _derivatives(model: _Model, layout: ArcLayout, z, n_grid, bounds, mu=None) -
     lam_next = lam_end
     lams = [None] * len(per)
     for gi in range(len(per) - 1, -1, -1):
-        steps, Xs, Us, Hs, Sx, Dn, dh, n = per[gi]
+        steps, Xs, Us, Hs, Sw, Dn, dh, n = per[gi]
         if len(lam_next) < n:  # leaving the arc backward at b: lambda's adjoint is 0
             lam_next = np.concatenate([lam_next, np.zeros(n - len(lam_next))])
-        lam = _backward(np.ascontiguousarray(lam_next), Sx) if len(Hs) else lam_next[None]
+        lam = _backward_w(np.ascontiguousarray(lam_next), Sw) if len(Hs) else lam_next[None]
         lams[gi] = lam
         lam_next = lam[0]
         if gi == ga:  # the junction conditions act on x(a)
@@ -900,8 +899,7 @@ def arc_certificate(problem: HybridProblem, sol: ArcSolution, d: _Derivs | None 
         Hs = np.ascontiguousarray(np.diff(tr.T[tr.groups[gi][0] : tr.groups[gi][1] + 1]))
         if len(Hs):
             Sw = model.base_steps.jacobians(np.ascontiguousarray(X[:-1]), model.ext(tr.U[gi]), Hs)
-            Sx = np.ascontiguousarray(Sw[:, :nx, :].transpose(0, 2, 1))
-            lam = _backward(np.ascontiguousarray(lam_next), Sx)
+            lam = _backward_w(np.ascontiguousarray(lam_next), Sw)
         else:
             lam = lam_next[None]
         lam_nodes[gi] = lam
