@@ -237,12 +237,25 @@ def test_fixed_endpoints_fig3b():
     assert te[0] == pytest.approx(res.tf / 2, abs=0.01)
 
 
+def _spy_nlpsol(monkeypatch) -> list[bool]:
+    """Record, for every IPOPT solver CasADi builds from here on, whether it is compiled
+    (its ``jit`` option); loading a saved solver builds none."""
+    real = col.ca.nlpsol
+    calls: list[bool] = []
+
+    def spy(name, plugin, nlp, opts):
+        calls.append(opts.get("jit", False))
+        return real(name, plugin, nlp, opts)
+
+    monkeypatch.setattr(col.ca, "nlpsol", spy)
+    return calls
+
+
 def test_compiled_solver_is_the_same_solver_and_is_built_once(tmp_path, monkeypatch):
     """The audit's compiled solver (CasADi JIT of the MX graph, kept in a directory): the
     same tf and controls as the uncompiled expanded one to rounding (the two graphs sum
     in other orders), loaded (not compiled again) by a later process, and rebuilt when
     its key no longer matches (another model or CasADi version)."""
-    import casadi as ca
 
     from sto.arm.problems import GivenDistance
 
@@ -267,14 +280,7 @@ def test_compiled_solver_is_the_same_solver_and_is_built_once(tmp_path, monkeypa
     ]
 
     col._build_solver.cache_clear()  # as a new process
-    real = ca.nlpsol
-    compiled_again = []
-
-    def spy(name, plugin, nlp, opts):
-        compiled_again.append(opts.get("jit", False))
-        return real(name, plugin, nlp, opts)
-
-    monkeypatch.setattr(col.ca, "nlpsol", spy)
+    compiled_again = _spy_nlpsol(monkeypatch)
     again = col.broad_multistart(problem, N=4, n=0, compiled=tmp_path)[0]
     assert again.tf == fast.tf and not compiled_again  # loaded from the file
 
@@ -293,7 +299,6 @@ def test_compiled_solver_waits_for_a_parallel_compile(tmp_path, monkeypatch):
     import threading
     import time
 
-    import casadi as ca
     from filelock import FileLock
 
     from sto.arm.problems import GivenDistance
@@ -306,14 +311,7 @@ def test_compiled_solver_waits_for_a_parallel_compile(tmp_path, monkeypatch):
     first, other = tmp_path / "first", tmp_path / "other"
     col.broad_multistart(problem, N=4, n=0, compiled=first)  # "the other job's" compile
     col._build_solver.cache_clear()
-    real = ca.nlpsol
-    jit_calls = []
-
-    def spy(name, plugin, nlp, opts):
-        jit_calls.append(opts.get("jit", False))
-        return real(name, plugin, nlp, opts)
-
-    monkeypatch.setattr(col.ca, "nlpsol", spy)
+    jit_calls = _spy_nlpsol(monkeypatch)
     other.mkdir()
     out = []
     with FileLock(other / ".sto_distance_4_s2.lock"):  # the other job is compiling
