@@ -493,13 +493,16 @@ def test_animate_writes_the_same_gif_twice(pipeline_tables, tmp_path):
         run([*argv[:1], "fig99", *argv[2:], "--out", str(tmp_path / "c.gif")])
 
 
-def test_case_writes_the_history_of_its_record(tmp_path):
+def test_case_writes_the_history_of_its_record(tmp_path, capsys):
     """`sto case --history` (the pipeline's rule case) writes the bytes that
-    `sto history --case` writes from the same record: one job instead of two."""
+    `sto history --case` writes from the same record: one job instead of two; its
+    messages are the case command's."""
     from sto.cli.app import main
 
     rec, hist = tmp_path / "fig06.json", tmp_path / "a.parquet"
-    assert main(["case", "6", "--out", str(rec), "--history", str(hist), "-q"]) == 0
+    assert main(["case", "6", "--out", str(rec), "--history", str(hist)]) == 0
+    err = capsys.readouterr().err
+    assert "sto case: 6 time history: tf = " in err and "sto history" not in err
     assert run(["history", "--case", str(rec), "--out", str(tmp_path / "b.parquet"), "-q"]) == 0
     assert hist.read_bytes() == (tmp_path / "b.parquet").read_bytes()
     assert len(tables.read_table(hist, tables.HISTORY_SCHEMA)) > 100  # the RK4 nodes

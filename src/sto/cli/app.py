@@ -465,7 +465,7 @@ def cmd_case(a) -> int:
     if a.history:  # from the file just written: the bytes of `sto history --case OUT`
         from sto.cli.pipeline import write_history
 
-        write_history(a.out, a.history, quiet=a.quiet)
+        write_history(a.out, a.history, quiet=a.quiet, prog="sto case")
     if not a.quiet:
         print(
             f"[sto case] figure {a.figure}: tf = {rec['tf']:.5f} ({rec['status']}, "

@@ -190,10 +190,12 @@ def cmd_history(a) -> int:
     return 0
 
 
-def write_history(case: str, out: str, config_hash: str = "", quiet: bool = False) -> None:
+def write_history(
+    case: str, out: str, config_hash: str = "", quiet: bool = False, prog: str = "sto history"
+) -> None:
     """Re-solve the case record in the JSON file ``case`` (warm start from its switch
     times, no switch insertion) and write its time history to ``out`` (parquet); what
-    ``sto history`` and ``sto case --history`` do."""
+    ``sto history`` and ``sto case --history`` do (``prog`` begins their messages)."""
     from sto.api import solve
     from sto.io import tables
 
@@ -207,7 +209,7 @@ def write_history(case: str, out: str, config_hash: str = "", quiet: bool = Fals
     dtf = abs(sol.tf - float(record["tf"]))
     if dtf > HISTORY_TF_TOL:
         print(
-            f"sto history: warning: re-solved tf = {sol.tf:.6f} differs from the recorded "
+            f"{prog}: warning: re-solved tf = {sol.tf:.6f} differs from the recorded "
             f"{float(record['tf']):.6f} of {case} by {dtf:.1e}",
             file=sys.stderr,
         )
@@ -215,7 +217,7 @@ def write_history(case: str, out: str, config_hash: str = "", quiet: bool = Fals
     tables.write_table(table, out)
     if not quiet:
         print(
-            f"sto history: {record.get('figure', '')} tf = {sol.tf:.6f} ({sol.status}, "
+            f"{prog}: {record.get('figure', '')} time history: tf = {sol.tf:.6f} ({sol.status}, "
             f"{sol.seconds * 1e3:.1f} ms), {table.num_rows} nodes -> {out}",
             file=sys.stderr,
         )
