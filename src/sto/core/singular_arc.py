@@ -556,12 +556,12 @@ def _derivatives(model: _Model, layout: ArcLayout, z, n_grid, bounds, mu=None) -
         Us = model.ext(tr.U[gi])
         if len(Hs):
             Sw = steps.jacobians(Xs, Us, Hs)
-            W, DM = _forward_w(np.ascontiguousarray(D), Sw, dh)
+            W, DM = _forward_w(np.ascontiguousarray(D), Sw, dh)  # W_j = d(x_j, h_j)/dz
             Dn = np.concatenate([W[:, :n, :], DM[None]])  # the nodes' D_j, then D_M
         else:
-            Sw = np.zeros((0, n + 1, n))
+            Sw, W = np.zeros((0, n + 1, n)), None
             Dn = D[None]
-        per.append((steps, Xs, Us, Hs, Sw, Dn, dh, n))
+        per.append((steps, Xs, Us, Hs, Sw, Dn, W, n))
         D = Dn[-1]
     xf = _xf(tr, nx)
     Dxf = D[:nx]
@@ -593,7 +593,7 @@ def _derivatives(model: _Model, layout: ArcLayout, z, n_grid, bounds, mu=None) -
     lam_next = lam_end
     lams = [None] * len(per)
     for gi in range(len(per) - 1, -1, -1):
-        steps, Xs, Us, Hs, Sw, Dn, dh, n = per[gi]
+        steps, Xs, Us, Hs, Sw, Dn, _, n = per[gi]
         if len(lam_next) < n:  # leaving the arc backward at b: lambda's adjoint is 0
             lam_next = np.concatenate([lam_next, np.zeros(n - len(lam_next))])
         lam = _backward_w(np.ascontiguousarray(lam_next), Sw) if len(Hs) else lam_next[None]
@@ -602,10 +602,9 @@ def _derivatives(model: _Model, layout: ArcLayout, z, n_grid, bounds, mu=None) -
         if gi == ga:  # the junction conditions act on x(a)
             lam_next = lam_next[:nx] + Cw[:, :nx].T @ kap
     hess = np.zeros((nz, nz))
-    for gi, (steps, Xs, Us, Hs, _, Dn, dh, _) in enumerate(per):
+    for gi, (steps, Xs, Us, Hs, _, _, W, _) in enumerate(per):
         if not len(Hs):
             continue
-        W = np.concatenate([Dn[:-1], dh[:, None, :]], axis=1)
         Hw = steps.hessians(Xs, Us, Hs, np.ascontiguousarray(lams[gi][1:]))
         hess += W.reshape(-1, nz).T @ np.matmul(Hw, W).reshape(-1, nz)
     Hv = model.terminal(xf, tr.p0, nu)[3].reshape(nx + k1, nx + k1, order="F")
