@@ -122,8 +122,7 @@ def _solve(
 ) -> CollocationResult | None:
     from sto.arm import collocation as col
 
-    kw = {"mu": problem["mu"], "us_max": problem["us_max"], "ue_max": problem["ue_max"]}
-    kw["compiled"] = compiled
+    kw = {k: problem[k] for k in ("mu", "us_max", "ue_max")} | {"compiled": compiled}
     if problem["kind"] == "distance":
         return col.solve_given_distance(problem["D"], N=N, guess=guess, **kw)
     return col.solve_fixed_endpoints(problem["theta0"], problem["thetaf"], N=N, guess=guess, **kw)
