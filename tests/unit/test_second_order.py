@@ -234,3 +234,35 @@ def test_a_maximum_is_not_called_a_strict_local_minimum():
     attach_ssc(problem, st, ev, cert, hist)
     assert cert.ssc == "fails" and cert.ssc_min_eigenvalue < 0
     assert status_of(cert) != STRICT_LOCAL_MINIMUM
+
+
+def test_terminal_functions_are_shared_by_symbolic_key():
+    """Problems with the same class and symbolic_key (a sweep builds a new one for every
+    solve) share one set of terminal second derivatives; another key builds its own, a
+    problem without a key keeps its own, and the shared functions give the numbers of
+    functions built for the problem itself."""
+    from sto.core import second_order as so
+
+    a = GivenDistance(sto.TwoLinkArm(1.0), 2.345678)
+    b = GivenDistance(sto.TwoLinkArm(2.0, 0.5, 1.0), 2.345678)  # mu, bounds: not in Psi
+    c = GivenDistance(sto.TwoLinkArm(1.0), 2.345679)
+    assert so._terminal_function(a) is so._terminal_function(b)
+    assert so._terminal_function(c) is not so._terminal_function(a)
+    e1 = FixedEndpoints(sto.TwoLinkArm(1.0), (0.0, 0.1), (1.0, 0.0))
+    e2 = FixedEndpoints(sto.TwoLinkArm(3.0), (0.0, 0.1), (1.0, 0.0))
+    e3 = FixedEndpoints(sto.TwoLinkArm(1.0), (0.0, 0.2), (1.0, 0.0))
+    assert so._terminal_function(e1) is so._terminal_function(e2)
+    assert so._terminal_function(e3) is not so._terminal_function(e1)
+    d1, d2 = RestToRest(1.5), RestToRest(1.5)
+    assert so._terminal_function(d1) is not so._terminal_function(d2)
+    rng = np.random.default_rng(5)
+    for p in (b, e2):
+        own_term, own_check = so._build_terminal(p)
+        term, check = so._terminal_function(p)
+        n, k1, q = p.system.n, p.k1, p.q
+        for _ in range(5):
+            args = [rng.normal(size=s) for s in (n, k1, q, n)]
+            for w, g in zip(own_term(*args), term(*args), strict=True):
+                assert np.array_equal(w, g)
+            for w, g in zip(own_check(*args[:2]), check(*args[:2]), strict=True):
+                assert np.array_equal(np.asarray(w), np.asarray(g))

@@ -120,6 +120,10 @@ class GivenDistance(_ArmProblem):
         d = distance_symbolic(p0[0], xf[THETA_S], xf[THETA_E])  # corrected Eq. (5)
         return ca.vertcat(xf[0], xf[1], d - self.D)
 
+    def symbolic_key(self):
+        """Psi depends on D alone (the arm's mu and torque bounds do not enter it)."""
+        return self.D
+
     def default_free(self):
         """theta_e0 starts at 0 rad."""
         return np.zeros(1)
@@ -178,6 +182,10 @@ class FixedEndpoints(_ArmProblem):
         import casadi as ca
 
         return ca.vertcat(xf[0], xf[1], xf[THETA_E] - self.thetaf[1], xf[THETA_S] - self.thetaf[0])
+
+    def symbolic_key(self):
+        """x0 and Psi depend on the end angles alone."""
+        return (self.theta0, self.thetaf)
 
     def describe(self):
         """The arm's parameters, D and the end angles (degrees), as record keys."""

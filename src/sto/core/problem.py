@@ -60,6 +60,14 @@ class Problem:
         """
         raise NotImplementedError(f"{type(self).__name__} has no terminal_symbolic")
 
+    def symbolic_key(self):
+        """What :meth:`terminal_symbolic` and :meth:`initial_state_symbolic` depend on
+        (hashable): problems of the same class and key share one set of compiled
+        terminal second derivatives (:mod:`sto.core.second_order`), so a sweep that
+        builds a new problem for every solve builds them once per key. Default None: no
+        sharing (built once per instance)."""
+        return None
+
     def default_free(self) -> np.ndarray:
         """Starting values of the free initial quantities, shape (k1,)."""
         return np.zeros(self.k1)

@@ -27,6 +27,7 @@ bang-bang extremal a strict (strong) local minimum.
 
 from __future__ import annotations
 
+import collections
 import hashlib
 import os
 import subprocess
@@ -264,10 +265,32 @@ _STEPS: dict = {}
 def _terminal_function(problem: Problem):
     """CasADi function (xf, p0, nu, lam0) -> (Hessian of nu^T Psi in (xf, p0), Hessian
     of lam0^T x0(p0) in p0), and the symbolic (Psi, Psi_x, Psi_p0) for checks; cached
-    on the problem."""
+    on the problem and, by its ``symbolic_key``, across problems of the same class (a
+    sweep or an atlas builds a new problem for every solve: building these costs ~2 ms,
+    more than a Newton iteration)."""
     cache = problem.__dict__.setdefault("_sto_second_order", {})
     if "terminal" in cache:
         return cache["terminal"]
+    own = problem.symbolic_key()
+    key = None if own is None else (type(problem).__module__, type(problem).__qualname__, own)
+    if key is not None and key in _TERMINALS:
+        _TERMINALS.move_to_end(key)
+        cache["terminal"] = _TERMINALS[key]
+        return cache["terminal"]
+    cache["terminal"] = _build_terminal(problem)
+    if key is not None:
+        _TERMINALS[key] = cache["terminal"]
+        if len(_TERMINALS) > TERMINALS_KEPT:
+            _TERMINALS.popitem(last=False)  # the least recently used
+    return cache["terminal"]
+
+
+TERMINALS_KEPT = 256  # terminal functions shared across problems (a bisection makes many D)
+_TERMINALS: collections.OrderedDict = collections.OrderedDict()
+
+
+def _build_terminal(problem: Problem):
+    """The functions of :func:`_terminal_function`, built from the symbolic Psi and x0."""
     import casadi as ca
 
     n, k1, q = problem.system.n, problem.k1, problem.q
@@ -280,8 +303,7 @@ def _terminal_function(problem: Problem):
     H0 = ca.hessian(ca.dot(lam0, x0), p0)[0] if k1 else ca.SX(0, 0)
     fn = ca.Function("terminal_d2", [xf, p0, nu, lam0], [ca.densify(Hv), ca.densify(H0)])
     check = ca.Function("terminal_d1", [xf, p0], [psi, ca.jacobian(psi, xf), ca.jacobian(psi, p0)])
-    cache["terminal"] = (_Buffered(fn), check)
-    return cache["terminal"]
+    return _Buffered(fn), check
 
 
 class _Buffered:
