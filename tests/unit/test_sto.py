@@ -233,3 +233,38 @@ def test_generic_core_solves_the_double_integrator_without_a_guess(d, u_max):
     assert sol.tf == pytest.approx(tf, abs=1e-9)
     assert [len(s) for s in sol.switches] == [1]
     assert sol.switches[0][0] == pytest.approx(tf / 2, abs=1e-9)
+
+
+def test_compiled_schedule_is_the_numpy_schedule_bit_for_bit():
+    """schedule() builds the arcs by a compiled kernel: the same arc times (clipped to
+    [0, tf], -0.0 made +0.0 as np.maximum does), the same stable order of simultaneous
+    switches (by control) and the same signs as the NumPy reference, for random
+    structures with ties, switches outside [0, tf], signed zeros, infinities and NaN."""
+    from sto.core.simulate import _layout, _schedule_numpy, schedule
+
+    rng = np.random.default_rng(7)
+    specials = [-0.0, 0.0, np.nan, np.inf, -np.inf]
+    for trial in range(3000):
+        m = int(rng.integers(1, 4))
+        counts = tuple(int(c) for c in rng.integers(0, 6, m))
+        signs0 = tuple(int(s) for s in rng.choice([-1, 1], m))
+        st = Structure(signs0, counts, 1)
+        nsw = st.n_switch
+        z = rng.random(nsw + 2) * 4.0 - 0.5
+        if trial % 3 == 1:
+            z[:nsw] = np.round(z[:nsw], 1)  # simultaneous switches
+        if trial % 3 == 2 and nsw:
+            z[rng.integers(0, nsw)] = rng.choice(specials + [3.1])
+        z[-1] = 3.1 if trial % 100 else rng.choice([0.0, np.nan, 1e-300])
+        got = schedule(st, z)
+        ev_c, rows, s0 = _layout(signs0, counts)
+        want = _schedule_numpy(np.asarray(z[:nsw], float), float(z[-1]), ev_c, rows, s0)
+        for g, w in [
+            (got.times, want.times),
+            (got.signs, want.signs),
+            (got.event_control, want.event_control),
+            (got.event_z, want.event_z),
+        ]:
+            assert g.dtype == w.dtype and g.shape == w.shape
+            assert np.array_equal(g, w, equal_nan=True)
+            assert np.array_equal(np.signbit(g), np.signbit(w))

@@ -23,6 +23,7 @@ from __future__ import annotations
 import functools
 from dataclasses import dataclass, field
 
+import numba as nb
 import numpy as np
 
 from sto.core.problem import Problem
@@ -103,8 +104,64 @@ def schedule(structure: Structure, z: np.ndarray) -> Schedule:
     nsw = structure.n_switch
     tf = float(z[-1])
     ev_c, rows, signs0 = _layout(tuple(structure.signs0), tuple(structure.counts))
+    zs = np.asarray(z[:nsw], float)
+    times, signs, ev_i, order = _schedule_kernel(zs, tf, ev_c, signs0)
+    if times.shape[0] == nsw + 2:
+        return Schedule(times, signs, ev_i, order)
+    return _schedule_numpy(zs, tf, ev_c, rows, signs0)  # tf or a switch time is NaN
+
+
+@nb.njit(cache=True)
+def _schedule_kernel(zs, tf, ev_c, signs0):
+    """:func:`_schedule_numpy` compiled, by the same operations (clipping, a stable sort
+    by time and then control, products of +-1: every number is the same), at a tenth of
+    its cost: the arcs are rebuilt at every evaluation of Psi. Returns an empty
+    ``order`` where tf or a switch time is NaN (the NumPy code then decides)."""
+    nsw = zs.shape[0]
+    m = signs0.shape[0]
+    nan = np.empty(0), np.empty((0, m)), np.empty(0, np.int64), np.empty(0, np.int64)
+    if tf != tf:
+        return nan
+    ev_t = np.empty(nsw)
+    for i in range(nsw):
+        v = zs[i]
+        if v != v:
+            return nan
+        if v <= 0.0:  # np.maximum(v, 0.0): -0.0 becomes +0.0
+            v = 0.0
+        if v >= tf:  # np.minimum(v, tf)
+            v = tf
+        ev_t[i] = v
+    order = np.arange(nsw)
+    for i in range(1, nsw):  # insertion sort, stable: np.lexsort((ev_c, ev_t))
+        k = order[i]
+        j = i - 1
+        while j >= 0 and (
+            ev_t[order[j]] > ev_t[k] or (ev_t[order[j]] == ev_t[k] and ev_c[order[j]] > ev_c[k])
+        ):
+            order[j + 1] = order[j]
+            j -= 1
+        order[j + 1] = k
+    times = np.empty(nsw + 2)
+    times[0] = 0.0
+    times[nsw + 1] = tf
+    ev_i = np.empty(nsw, np.int64)
+    signs = np.empty((nsw + 1, m))
+    for c in range(m):
+        signs[0, c] = signs0[c]
+    for r in range(nsw):
+        times[r + 1] = ev_t[order[r]]
+        ev_i[r] = ev_c[order[r]]
+        for c in range(m):
+            signs[r + 1, c] = -signs[r, c] if c == ev_i[r] else signs[r, c]
+    return times, signs, ev_i, order
+
+
+def _schedule_numpy(zs, tf, ev_c, rows, signs0) -> Schedule:
+    """The arcs by NumPy operations (the reference of :func:`_schedule_kernel`)."""
+    nsw = zs.shape[0]
     # np.minimum/np.maximum: np.clip's result, at half its cost on these short arrays
-    ev_t = np.minimum(np.maximum(np.asarray(z[:nsw], float), 0.0), tf)
+    ev_t = np.minimum(np.maximum(zs, 0.0), tf)
     order = np.lexsort((ev_c, ev_t))  # by time; simultaneous switches by control
     ev_t, ev_i = ev_t[order], ev_c[order]
     flips = np.ones((nsw + 1, len(signs0)))
