@@ -179,6 +179,25 @@ def _frames(fig5_fig6):
     return df, bd
 
 
+def test_cli_atlas_figure_bytes_are_reproducible(fig5_fig6, tmp_path):
+    """``sto atlas figure`` twice on the same tables: the same PNG and PDF bytes (no
+    creation date in the PDF, as the paper's figures)."""
+    from sto.io import tables
+
+    df, bd = _frames(fig5_fig6)
+    table, bounds = tmp_path / "a.parquet", tmp_path / "b.parquet"
+    tables.write_table(atlas_tables.atlas_table(df.to_dict("records"), "h", "atlas_t"), table)
+    tables.write_table(atlas_tables.boundary_table(bd.to_dict("records"), "h", "atlas_t"), bounds)
+    out = []
+    for k in (1, 2):
+        png = tmp_path / str(k) / "atlas_t.png"
+        args = ["atlas", "figure", "--table", str(table), "--boundaries", str(bounds)]
+        assert main([*args, "--dpi", "40", "--out", str(png)]) == 0
+        out.append((png.read_bytes(), png.with_suffix(".pdf").read_bytes()))
+    assert out[0] == out[1]
+    assert b"CreationDate" not in out[0][1]
+
+
 def test_atlas_figure_and_report_section(fig5_fig6):
     from sto.paper.atlas_figures import atlas_figure
     from sto.paper.report import ATLAS_REGION_TEXT, atlas_section

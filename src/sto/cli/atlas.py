@@ -142,6 +142,7 @@ def cmd_figure(a) -> int:
     """``sto atlas figure``: heat map, regions, boundaries, the paper's lines, glyphs."""
     from sto.io import atlas_tables, tables
     from sto.paper.atlas_figures import atlas_figure
+    from sto.paper.figures import save_figure
 
     df = tables.read_table(a.table, atlas_tables.ATLAS_SCHEMA)
     bd = tables.read_table(a.boundaries, atlas_tables.BOUNDARY_SCHEMA)
@@ -149,8 +150,8 @@ def cmd_figure(a) -> int:
     fig = atlas_figure(df, bd)
     out = Path(a.out)
     out.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(out, dpi=dpi)
-    fig.savefig(out.with_suffix(".pdf"))
+    save_figure(fig, out, dpi)  # deterministic bytes: no creation date in the PDF
+    save_figure(fig, out.with_suffix(".pdf"), dpi)
     return 0
 
 
