@@ -55,6 +55,12 @@ def test_solve_summary_and_plot(capsys, tmp_path):
     text = capsys.readouterr().out
     assert "strict local minimum" in text and "tf" in text
     assert out.stat().st_size > 10_000
+    pdf = tmp_path / "fig.pdf"
+    for k in (1, 2):
+        assert main([*FIG5, "--quiet", "--plot", str(pdf)]) == 0
+        if k == 1:
+            first = pdf.read_bytes()
+    assert pdf.read_bytes() == first and b"CreationDate" not in first  # the same bytes
 
 
 def test_fixed_endpoints(capsys):

@@ -391,9 +391,13 @@ def cmd_solve(a) -> int:
             )
     if a.plot:
         from sto.arm.draw import trajectory_figure
+        from sto.paper.figures import SAVE_METADATA, save_figure
 
         fig = trajectory_figure(sol)
-        fig.savefig(a.plot, dpi=150)
+        if os.path.splitext(a.plot)[1].lower() in SAVE_METADATA:
+            save_figure(fig, a.plot, 150)  # the same bytes on every run
+        else:
+            fig.savefig(a.plot, dpi=150)
     return 0 if sol.converged else EXIT_NOT_CONVERGED
 
 
