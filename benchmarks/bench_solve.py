@@ -10,6 +10,8 @@ case and method (numba compilation, the compiled second-derivative kernels, cach
 - ``ssc ms`` / ``ssc %``: the time spent in the second-order check
   (:func:`sto.core.second_order.attach_ssc`, timed inside the solve) and its share of the
   solve (target <= 20%);
+- ``iters`` / ``evals``: the solve's iterations (Newton-KKT: one exact Hessian each, over
+  all rounds of switch insertion) and evaluations of Psi (with or without its Jacobian);
 - ``colloc ms``: the project's direct collocation (:mod:`sto.arm.collocation`, N = 200,
   warm from the same guess, IPOPT), median of ``--repeat-colloc`` runs after one warm-up,
   and ``ratio`` = colloc / STO (target >= 10x).
@@ -121,7 +123,8 @@ def main() -> None:
         f"load average {load:.1f}, repeat {a.repeat}"
     )
     cols = f"{'figure':>6} {'method':>8} {'median ms':>9} {'cpu ms':>6} {'ssc ms':>6} {'ssc %':>5}"
-    cols += f" {'tf':>9} {'colloc ms':>9} {'colloc tf':>9} {'ratio':>6}  status"
+    cols += f" {'iters':>5} {'evals':>5} {'tf':>9} {'colloc ms':>9} {'colloc tf':>9} {'ratio':>6}"
+    cols += "  status"
     lines = [head, cols]
     print(head)
     print(cols, flush=True)
@@ -131,7 +134,7 @@ def main() -> None:
             med, cpu, ssc, sol = time_sto(problem, guess, method, a.repeat, timer)
             row = (
                 f"{fig:>6} {method:>8} {1e3 * med:9.2f} {1e3 * cpu:6.2f} {1e3 * ssc:6.2f} "
-                f"{100 * ssc / med:5.1f} {sol.tf:9.5f}"
+                f"{100 * ssc / med:5.1f} {sol.iterations:5d} {sol.evaluations:5d} {sol.tf:9.5f}"
             )
             if not a.no_colloc and method == a.method[0]:
                 colloc_cache[fig] = time_colloc(kw, guess, a.repeat_colloc)
