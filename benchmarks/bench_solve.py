@@ -3,7 +3,9 @@
 Warm start: the printed switch times, tf and theta_e0 with the canonical initial signs
 (u_s(0) = -1, u_e(0) = +1; Fig. 3: the guesses below). One process, one warm-up solve per
 case and method (numba compilation, the compiled second-derivative kernels, caches), then
-``--repeat`` timed solves; the median is reported. In the same run:
+``--repeat`` rounds of one timed solve of each case in turn (a machine that changes speed
+during the run slows every case alike); the median is reported, with the machine's
+calibration (:func:`bench_atlas.calibration`) before and after. In the same run:
 
 - ``cpu ms``: the median CPU time of this process for the same solves (on a loaded
   shared machine the wall time also counts the other processes' time slices);
@@ -78,17 +80,27 @@ class SSCTimer:
 
 def time_sto(problem, guess, method: str, repeat: int, timer: SSCTimer):
     """(median wall s, median CPU s, median SSC s, last solution) of ``repeat`` warm
-    solves. The CPU time of this process is the better measure on a shared machine."""
-    sol = sto.solve(problem, guess, method=method)  # warm-up
-    solves, cpus, sscs = [], [], []
+    solves of one case. The CPU time of this process is the better measure on a shared
+    machine."""
+    return time_round_robin([(problem, guess)], method, repeat, timer)[0]
+
+
+def time_round_robin(work: list, method: str, repeat: int, timer: SSCTimer) -> list:
+    """:func:`time_sto` of every (problem, guess) of ``work``, the solves taken in turn
+    (one of each case per round, ``repeat`` rounds, after one warm-up each): a machine
+    that changes speed during the run then slows every case alike, instead of the
+    cases that happen to run in its slow minutes."""
+    sols = [sto.solve(problem, guess, method=method) for problem, guess in work]  # warm-up
+    times = [([], [], []) for _ in work]
     for _ in range(repeat):
-        timer.seconds = 0.0
-        t0, c0 = time.perf_counter(), time.process_time()
-        sol = sto.solve(problem, guess, method=method)
-        solves.append(time.perf_counter() - t0)
-        cpus.append(time.process_time() - c0)
-        sscs.append(timer.seconds)
-    return statistics.median(solves), statistics.median(cpus), statistics.median(sscs), sol
+        for k, (problem, guess) in enumerate(work):
+            timer.seconds = 0.0
+            t0, c0 = time.perf_counter(), time.process_time()
+            sols[k] = sto.solve(problem, guess, method=method)
+            times[k][0].append(time.perf_counter() - t0)
+            times[k][1].append(time.process_time() - c0)
+            times[k][2].append(timer.seconds)
+    return [(*(statistics.median(v) for v in t), sol) for t, sol in zip(times, sols, strict=True)]
 
 
 def time_colloc(kw: dict, guess, repeat: int):
@@ -116,6 +128,10 @@ def main() -> None:
     a = ap.parse_args()
     timer = SSCTimer()
     search.attach_ssc = timer
+    sys.path.insert(0, str(Path(__file__).resolve().parent))
+    from bench_atlas import calibration
+
+    cal0 = calibration()
     load = os.getloadavg()[0] if hasattr(os, "getloadavg") else float("nan")
     head = (
         f"# {platform.node()} {platform.processor() or platform.machine()}, "
@@ -129,9 +145,10 @@ def main() -> None:
     print(head)
     print(cols, flush=True)
     colloc_cache: dict = {}
+    all_cases = list(cases())
     for method in a.method:
-        for fig, problem, guess, kw in cases():
-            med, cpu, ssc, sol = time_sto(problem, guess, method, a.repeat, timer)
+        timed = time_round_robin([(c[1], c[2]) for c in all_cases], method, a.repeat, timer)
+        for (fig, _, guess, kw), (med, cpu, ssc, sol) in zip(all_cases, timed, strict=True):
             row = (
                 f"{fig:>6} {method:>8} {1e3 * med:9.2f} {1e3 * cpu:6.2f} {1e3 * ssc:6.2f} "
                 f"{100 * ssc / med:5.1f} {sol.iterations:5d} {sol.evaluations:5d} {sol.tf:9.5f}"
@@ -146,6 +163,13 @@ def main() -> None:
             row += f"  {sol.status}"
             lines.append(row)
             print(row, flush=True)
+    tail = (
+        f"# the machine's speed: calibration (eight no-guess solves, bench_atlas) "
+        f"{cal0:.2f} s before, {calibration():.2f} s after; the solves taken in turn, "
+        f"one of each case per round"
+    )
+    lines.append(tail)
+    print(tail)
     if a.write:
         write_section(lines)
 
