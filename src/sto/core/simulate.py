@@ -119,14 +119,13 @@ def _schedule_kernel(zs, tf, ev_c, signs0):
     ``order`` where tf or a switch time is NaN (the NumPy code then decides)."""
     nsw = zs.shape[0]
     m = signs0.shape[0]
-    nan = np.empty(0), np.empty((0, m)), np.empty(0, np.int64), np.empty(0, np.int64)
     if tf != tf:
-        return nan
+        return _no_schedule(m)
     ev_t = np.empty(nsw)
     for i in range(nsw):
         v = zs[i]
         if v != v:
-            return nan
+            return _no_schedule(m)
         if v <= 0.0:  # np.maximum(v, 0.0): -0.0 becomes +0.0
             v = 0.0
         if v >= tf:  # np.minimum(v, tf)
@@ -155,6 +154,12 @@ def _schedule_kernel(zs, tf, ev_c, signs0):
         for c in range(m):
             signs[r + 1, c] = -signs[r, c] if c == ev_i[r] else signs[r, c]
     return times, signs, ev_i, order
+
+
+@nb.njit(cache=True)
+def _no_schedule(m):
+    """The empty result of :func:`_schedule_kernel` (built only where it is returned)."""
+    return np.empty(0), np.empty((0, m)), np.empty(0, np.int64), np.empty(0, np.int64)
 
 
 def _schedule_numpy(zs, tf, ev_c, rows, signs0) -> Schedule:
