@@ -10,7 +10,7 @@ import pytest
 import sto
 from sto.arm.problems import GivenDistance
 from sto.core.optimize import gradient_method, insert_pairs, newton_method, prune
-from sto.core.pontryagin import certify, costates, multipliers
+from sto.core.pontryagin import certify, costates, multipliers, runs
 from sto.core.simulate import Structure, evaluate, grid_count
 from sto.examples.double_integrator import RestToRest
 
@@ -164,6 +164,27 @@ def test_insert_pairs_places_the_pulse_inside_the_violation(bad, pulse):
     st2, z2, added = insert_pairs(st, z, hist, 1e-3)
     assert added == 1 and st2.counts == (3,)
     assert sorted(set(np.round(z2[:3], 6)) - {5.0}) == pytest.approx(pulse, abs=1e-9)
+
+
+def test_runs_are_the_maximal_blocks_of_true_entries():
+    assert runs(np.array([], bool)) == []
+    assert runs(np.array([False, False])) == []
+    assert runs(np.array([True, True, True])) == [(0, 2)]
+    assert runs(np.array([True, False, True, True, False, False, True])) == [
+        (0, 0),
+        (2, 3),
+        (6, 6),
+    ]
+    rng = np.random.default_rng(7)
+    for _ in range(200):  # against the definition
+        mask = rng.random(int(rng.integers(1, 30))) < 0.5
+        blocks = runs(mask)
+        covered = np.zeros(len(mask), bool)
+        for i0, i1 in blocks:
+            assert mask[i0 : i1 + 1].all()
+            assert (i0 == 0 or not mask[i0 - 1]) and (i1 == len(mask) - 1 or not mask[i1 + 1])
+            covered[i0 : i1 + 1] = True
+        assert np.array_equal(covered, mask)
 
 
 def test_one_switch_local_minimum_at_d15_is_certified():

@@ -24,7 +24,14 @@ import numpy as np
 from sto.core.problem import Problem
 from sto.core.simulate import Evaluation, Structure
 
-__all__ = ["Certificate", "Tolerances", "certify", "costates", "multipliers"]
+__all__ = [
+    "Certificate",
+    "Tolerances",
+    "certify",
+    "costates",
+    "multipliers",
+    "switching_conditions",
+]
 
 
 @dataclass(frozen=True)
@@ -112,19 +119,53 @@ def hamiltonian(problem: Problem, X, L, U) -> np.ndarray:
     return 1.0 + np.einsum("kn,kn->k", L, problem.system.rhs_many(X, U))
 
 
-def runs(mask: np.ndarray):
-    """Index ranges [i0, i1] of consecutive True entries."""
-    out, i, n = [], 0, len(mask)
-    while i < n:
-        if mask[i]:
-            j = i
-            while j + 1 < n and mask[j + 1]:
-                j += 1
-            out.append((i, j))
-            i = j + 1
-        else:
-            i += 1
-    return out
+def runs(mask: np.ndarray) -> list[tuple[int, int]]:
+    """Index ranges [i0, i1] of consecutive True entries (in order)."""
+    edges = np.diff(np.concatenate(([0], np.asarray(mask, dtype=np.int8), [0])))
+    starts, ends = np.flatnonzero(edges == 1), np.flatnonzero(edges == -1) - 1
+    return [(int(i0), int(i1)) for i0, i1 in zip(starts, ends, strict=True)]
+
+
+def switching_conditions(
+    control_names, switches, tf: float, n_grid: int, T, Hu, signs, tol: Tolerances
+) -> tuple[list, float, float]:
+    """Eq. (21) and the singular candidates from switching functions on nodes.
+
+    ``switches``: each control's switch times; ``T`` (M,) node times, ``Hu`` (M, m) the
+    switching functions there, ``signs`` (M, m) the signs of the controls. Returns the
+    singular candidates [(control, t_start, t_end)] (|H_ui| below ``tol.singular`` of its
+    maximum for at least ``tol.singular_min_length`` tf), the largest violation of
+    Eq. (21) away from the switches and outside the candidates, and the largest inside
+    them (both relative to max |H_ui|).
+    """
+    singular = []
+    for i, name in enumerate(control_names):
+        scale = max(np.max(np.abs(Hu[:, i])), 1e-300)
+        for i0, i1 in runs(np.abs(Hu[:, i]) < tol.singular * scale):
+            if T[i1] - T[i0] >= tol.singular_min_length * tf:
+                singular.append((name, float(T[i0]), float(T[i1])))
+
+    # Eq. (21) away from the switches of each control, sign(u_i) H_ui <= 0. Inside the
+    # singular candidates, where |H_ui| ~ 0, the violation is reported separately
+    # (singular_violation); above the switching tolerance the solution is a bang-bang
+    # approximation of a singular arc, and its status says so (sto.core.status).
+    margin = 2.0 * tf / n_grid
+    viol = sing_viol = 0.0
+    for i, name in enumerate(control_names):
+        scale = max(np.max(np.abs(Hu[:, i])), 1e-300)
+        far = np.ones(len(T), bool)
+        for ts in switches[i]:
+            far &= np.abs(T - ts) > margin
+        in_sing = np.zeros(len(T), bool)
+        for c, t0, t1 in singular:
+            if c == name:
+                in_sing |= (T >= t0) & (T <= t1)
+        v = np.maximum(signs[:, i] * Hu[:, i], 0.0) / scale
+        if np.any(far & ~in_sing):
+            viol = max(viol, float(np.max(v[far & ~in_sing])))
+        if np.any(far & in_sing):
+            sing_viol = max(sing_viol, float(np.max(v[far & in_sing])))
+    return singular, viol, sing_viol
 
 
 def certify(
@@ -138,40 +179,15 @@ def certify(
     system = problem.system
     nu, _ = multipliers(ev)
     T, X, L, arc = costates(problem, ev, nu)
-    tf = ev.tf
     signs = ev.sched.signs[arc]
     Uk = signs * system.bounds
     Hu = switching_functions(problem, X, L, Uk)
     H = hamiltonian(problem, X, L, Uk)
 
-    singular = []
-    for i in range(system.m):
-        scale = max(np.max(np.abs(Hu[:, i])), 1e-300)
-        for i0, i1 in runs(np.abs(Hu[:, i]) < tol.singular * scale):
-            if T[i1] - T[i0] >= tol.singular_min_length * tf:
-                singular.append((system.control_names[i], float(T[i0]), float(T[i1])))
-
-    # Eq. (21) away from the switches of each control, sign(u_i) H_ui <= 0. Inside the
-    # singular candidates, where |H_ui| ~ 0, the violation is reported separately
-    # (singular_violation); above the switching tolerance the solution is a bang-bang
-    # approximation of a singular arc, and its status says so (sto.core.status).
     switches, p0, tf = structure.split(ev.z)
-    margin = 2.0 * tf / ev.extra["n_grid"]
-    viol = sing_viol = 0.0
-    for i in range(system.m):
-        scale = max(np.max(np.abs(Hu[:, i])), 1e-300)
-        far = np.ones(len(T), bool)
-        for ts in switches[i]:
-            far &= np.abs(T - ts) > margin
-        in_sing = np.zeros(len(T), bool)
-        for name, t0, t1 in singular:
-            if name == system.control_names[i]:
-                in_sing |= (T >= t0) & (T <= t1)
-        v = np.maximum(signs[:, i] * Hu[:, i], 0.0) / scale
-        if np.any(far & ~in_sing):
-            viol = max(viol, float(np.max(v[far & ~in_sing])))
-        if np.any(far & in_sing):
-            sing_viol = max(sing_viol, float(np.max(v[far & in_sing])))
+    singular, viol, sing_viol = switching_conditions(
+        system.control_names, switches, tf, ev.extra["n_grid"], T, Hu, signs, tol
+    )
 
     # H_ui at the switch times: the switch-time gradient, Eq. (27), = 0 at an optimum.
     sw_grad = 0.0
