@@ -123,3 +123,22 @@ def test_phase1_gives_up_unrestorable_starts_without_slsqp():
         assert quick.message == "restoration failed" and not getattr(quick, "note", "")
         assert "SLSQP fallback" in full.note and full.evaluations > quick.evaluations
     assert failed, "no start of this sample fails its restoration"
+
+
+def test_the_restoration_starts_from_the_jacobian_it_was_handed():
+    """Newton-KKT's exact restoration starts from the damped restoration's last
+    Evaluation (with its Jacobian) instead of evaluating that point again: the same
+    point, bit for bit, one evaluation fewer."""
+    from sto.core.simulate import evaluate
+
+    case = published_case("12")
+    problem, guess = case.build_problem(), case.guess()
+    st = Structure((guess.us0, guess.ue0), (len(guess.ts), len(guess.te)), problem.k1)
+    z0 = Structure.pack([guess.ts, guess.te], [guess.theta_e0], guess.tf)
+    n = grid_count(z0[-1])
+    z, _, _, ev = opt.restore(problem, st, z0, n)
+    assert ev.A is not None and np.array_equal(ev.z, z)
+    assert np.array_equal(ev.psi, evaluate(problem, st, z, n).psi)
+    again = opt._restore_exactly(problem, st, z, n, 1e-12)
+    handed = opt._restore_exactly(problem, st, z, n, 1e-12, ev=ev)
+    assert np.array_equal(again[0], handed[0]) and handed[1] == again[1] - 1

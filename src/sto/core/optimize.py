@@ -267,7 +267,8 @@ def restore(
     yet on Psi = 0. The full step, usually accepted near a solution (a warm start), is
     evaluated with its Jacobian. Measured in the no-guess search: three trials in four
     are refused (mu = 1, D = 2.6: 1303 of 1740). ``evaluations`` counts trial points,
-    each once.
+    each once. Returns (z, iterations, evaluations, the Evaluation at z), its Jacobian
+    None where z was a halved trial.
     """
     G = ordering_matrix(structure)
     z = np.array(z0, float)
@@ -277,7 +278,7 @@ def restore(
     for it in range(maxiter):
         r0 = float(np.linalg.norm(ev.psi))
         if r0 < tol:
-            return z, it, nev
+            return z, it, nev, ev
         if ev.A is None:  # the accepted point's Jacobian (same z, same psi)
             ev = evaluate(problem, structure, z, n_grid)
         dz = -np.linalg.lstsq(ev.A, ev.psi, rcond=None)[0]
@@ -292,9 +293,9 @@ def restore(
                 break
             lam *= 0.5
         else:
-            return z, it, nev
+            return z, it, nev, ev
         z, ev = z + lam * dz, ev1
-    return z, maxiter, nev
+    return z, maxiter, nev, ev
 
 
 def newton_method(
@@ -308,7 +309,8 @@ def newton_method(
 ) -> StepResult:
     """SQP (SLSQP) on min tf s.t. Psi(z) = 0, G z >= 0, with exact Jacobians.
 
-    ``restored``: the result (z, iterations, evaluations) of :func:`restore` from ``z0``,
+    ``restored``: the result (z, iterations, evaluations, evaluation) of :func:`restore`
+    from ``z0``,
     if already computed (:func:`newton_with_fallback` shares it with Newton-KKT)."""
     # the last point evaluated: SLSQP asks for Psi at every line-search trial and for its
     # Jacobian only at the accepted ones (mu = 1, D = 2.6, no-guess search: 3392 and 769
@@ -330,7 +332,7 @@ def newton_method(
         return cache[key]
 
     counter = [0]
-    z0, it0, nev0 = restored or restore(problem, structure, z0, n_grid)
+    z0, it0, nev0, _ = restored or restore(problem, structure, z0, n_grid)
     G = ordering_matrix(structure)
     g = np.zeros(structure.nz)
     g[-1] = 1.0
@@ -400,15 +402,21 @@ def _min_norm(A: np.ndarray, r: np.ndarray) -> np.ndarray:
         return np.linalg.lstsq(A, r, rcond=None)[0]
 
 
-def _restore_exactly(problem, structure, z, n_grid, tol: float, A=None, maxiter: int = 8):
+def _restore_exactly(problem, structure, z, n_grid, tol: float, A=None, maxiter: int = 8, ev=None):
     """Minimum-norm Newton steps z <- z - A^+ Psi back onto Psi = 0: chord steps with a
     fixed ``A`` (the exact Jacobian at the point the step started from) or, without it
     or where the chord stalls, Gauss-Newton with the Jacobian of
-    :func:`sto.core.simulate.evaluate`. Returns (z, evaluations, Psi(z)); z is None if
-    |Psi| does not fall below ``tol`` within ``maxiter`` steps."""
+    :func:`sto.core.simulate.evaluate`. ``ev``: the Evaluation at z with its Jacobian,
+    if already computed (Gauss-Newton starts from it; not counted again). Returns
+    (z, evaluations, Psi(z)); z is None if |Psi| does not fall below ``tol`` within
+    ``maxiter`` steps."""
     chord = A is not None
-    ev = evaluate(problem, structure, z, n_grid, jacobian=not chord)
-    nev, r_old = 1, np.inf
+    if ev is None or chord or ev.A is None:
+        ev = evaluate(problem, structure, z, n_grid, jacobian=not chord)
+        nev = 1
+    else:
+        nev = 0
+    r_old = np.inf
     for _ in range(maxiter):
         r = float(np.max(np.abs(ev.psi)))
         if r < tol:
@@ -457,8 +465,9 @@ def newton_kkt_method(
     :func:`newton_method`.
     """
     G = ordering_matrix(structure)
-    z, _, nev = restored or restore(problem, structure, z0, n_grid)  # damped, keeps the ordering
-    z, k, _ = _restore_exactly(problem, structure, z, n_grid, tol_psi)
+    # damped, keeps the ordering; then Gauss-Newton from its last Jacobian
+    z, _, nev, ev = restored or restore(problem, structure, z0, n_grid)
+    z, k, _ = _restore_exactly(problem, structure, z, n_grid, tol_psi, ev=ev)
     nev += k
     if z is None:
         return StepResult(np.array(z0, float), 0, nev, "restoration failed")
