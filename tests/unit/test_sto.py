@@ -143,14 +143,16 @@ def test_missing_switch_pair_is_inserted():
 
 
 @pytest.mark.parametrize(
-    ("bad", "pulse"),
+    ("bad", "whole", "pulse"),
     [
-        ((2.0, 3.0), (2.0, 3.0)),  # an interior run of Eq. (21) violation: the pulse itself
-        ((6.0, 10.0), (7.0, 9.0)),  # a run reaching tf: its middle half
-        ((0.0, 0.8), (0.2, 0.6)),  # ... or t = 0
+        ((2.0, 3.0), False, (2.25, 2.75)),  # a run of Eq. (21) violation: its middle half
+        ((2.0, 3.0), True, (2.0, 3.0)),  # ... or, asked for (an interior run), the run
+        ((6.0, 10.0), False, (7.0, 9.0)),  # a run reaching tf: its middle half
+        ((6.0, 10.0), True, (7.0, 9.0)),  # ... even when the whole run is asked for
+        ((0.0, 0.8), False, (0.2, 0.6)),  # ... or t = 0
     ],
 )
-def test_insert_pairs_places_the_pulse_inside_the_violation(bad, pulse):
+def test_insert_pairs_places_the_pulse_inside_the_violation(bad, whole, pulse):
     """One control, one switch at t = 5 of tf = 10, u = -1 then +1; H_u has the wrong
     sign (sign(u) H_u > 0) on ``bad``: a pair is inserted, at ``pulse``."""
     st = Structure((-1,), (1,), 0)
@@ -161,7 +163,7 @@ def test_insert_pairs_places_the_pulse_inside_the_violation(bad, pulse):
     inside = (t >= bad[0]) & (t <= bad[1])
     hu[inside] *= -1.0  # ... but on the violation run
     hist = {"t": t, "H_u": hu[:, None], "u": u[:, None]}
-    st2, z2, added = insert_pairs(st, z, hist, 1e-3)
+    st2, z2, added = insert_pairs(st, z, hist, 1e-3, whole_interior=whole)
     assert added == 1 and st2.counts == (3,)
     assert sorted(set(np.round(z2[:3], 6)) - {5.0}) == pytest.approx(pulse, abs=1e-9)
 

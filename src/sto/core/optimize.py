@@ -558,20 +558,36 @@ def prune(structure: Structure, z: np.ndarray, tol: float = MERGE_TOL):
 
 
 def insert_pairs(
-    structure: Structure, z: np.ndarray, history: dict, tol: float, min_length: float = 0.01
+    structure: Structure,
+    z: np.ndarray,
+    history: dict,
+    tol: float,
+    min_length: float = 0.01,
+    whole_interior: bool = False,
 ):
     """Insert a switch pair where Eq. (21) is violated on an arc without a switch.
 
     For each control, the longest run of nodes with sign(u_i) H_ui > tol max|H_ui| that
     lies inside one of its arcs, and lasts at least ``min_length`` tf, becomes a pulse of
-    the opposite sign (one pair per control and round: the solve that follows moves it).
-    An interior run becomes the pulse itself. A run that reaches t = 0 or t = tf becomes
-    a pulse on its middle half: a pulse reaching the end would change the initial or
-    final sign, a different structure, and the optimal pulse can be much narrower than
-    the run (mu = 2.412, us_max = 1.04, D = 2.467: Eq. (21) fails on the last 20% of tf,
-    the minimum has a shoulder pulse of 0.5% of tf at 0.97 tf). Shorter runs are left
-    to the certificate: in a singular region they would only add ever narrower pulses.
-    Returns (structure, z, number of pairs inserted).
+    the opposite sign on the run's middle half (one pair per control and round: the
+    solve that follows moves it). Eq. (21) violated on the run says a pulse there lowers
+    the Lagrangian to first order in its width; a wide pulse also moves the end state by
+    more than that. Fig. 7 from its printed guess (run 2.457-2.607, the minimum's pulse
+    2.455-2.585): restored onto Psi = 0, the whole run as the pulse raises tf from
+    3.102720 to 3.111226 and Newton-KKT then needs 9 iterations, its middle half lowers
+    it to 3.102678 and needs 5, to the same minimum. Where the run reaches t = 0 or tf
+    the optimal pulse can be much narrower still (mu = 2.412, us_max = 1.04, D = 2.467:
+    Eq. (21) fails on the last 20% of tf, the minimum has a shoulder pulse of 0.5% of tf
+    at 0.97 tf; a pulse reaching the end would change the initial or final sign, a
+    different structure). ``whole_interior``: an interior run becomes the pulse itself,
+    as before Newton-KKT was given the middle half: in the search's refinement of a
+    singular-arc candidate (:mod:`sto.core.search`; there the middle half left 9 points
+    of the mu atlas, mu = 0.2 and 0.4, D = 2.2-2.6, with two switches fewer and tf up
+    to 1.2e-5 higher) and for the SLSQP and gradient methods (SLSQP from the middle half
+    reaches Fig. 7's minimum to 5e-12 but stops at its iteration limit; from the whole
+    run it converges). Shorter runs are left to the certificate: in a singular
+    region they would only add ever narrower pulses. Returns (structure, z, number of
+    pairs inserted).
     """
     switches, p0, tf = structure.split(z)
     T, Hu, U = history["t"], history["H_u"], history["u"]
@@ -587,10 +603,10 @@ def insert_pairs(
             inside = not any(ta - 1e-9 <= t <= tb + 1e-9 for t in s)
             if not inside or tb - ta < min_length * tf:
                 continue
-            if ta <= MERGE_TOL or tb >= tf - MERGE_TOL:  # the run reaches an end
-                pulse = (ta + 0.25 * (tb - ta), tb - 0.25 * (tb - ta))
-            else:
+            if whole_interior and ta > MERGE_TOL and tb < tf - MERGE_TOL:
                 pulse = (ta, tb)
+            else:
+                pulse = (ta + 0.25 * (tb - ta), tb - 0.25 * (tb - ta))
             if best is None or tb - ta > best[2]:
                 best = (*pulse, tb - ta)
         if best is not None:
@@ -640,7 +656,9 @@ def solve_structure(
         ev = evaluate(problem, st, z, n_grid)
         cert, hist = certify(problem, st, ev, tol)
         if insert and "switching" in cert.failed and np.max(np.abs(ev.psi)) < 1e-6:
-            st2, z2, added = insert_pairs(st, z, hist, tol.switching)
+            st2, z2, added = insert_pairs(
+                st, z, hist, tol.switching, whole_interior=method != "newton"
+            )
             if added:
                 log.append(f"round {rounds}: inserted {added} switch pair(s)")
                 st, z = st2, z2

@@ -510,7 +510,7 @@ def _singular_pairs(problem, r: StructureResult, method, tol, h_max, say) -> lis
         if st0 is not r.structure:
             ev0 = evaluate(problem, st0, z0, grid_count(z0[-1], h_max))
             hist = certify(problem, st0, ev0, tol)[1]
-        st2, z2, added = insert_pairs(st0, z0, hist, tol.switching)
+        st2, z2, added = insert_pairs(st0, z0, hist, tol.switching, whole_interior=True)
         if not added:
             continue
         try:
