@@ -142,3 +142,62 @@ def test_the_restoration_starts_from_the_jacobian_it_was_handed():
     again = opt._restore_exactly(problem, st, z, n, 1e-12)
     handed = opt._restore_exactly(problem, st, z, n, 1e-12, ev=ev)
     assert np.array_equal(again[0], handed[0]) and handed[1] == again[1] - 1
+
+
+def _fig7():
+    case = published_case("7")
+    return case.build_problem(), case.guess()
+
+
+def test_the_probe_inserts_where_the_certificate_would_at_fewer_iterations(monkeypatch):
+    """Fig. 7 from its printed guess: Eq. (21) fails on an arc of the five-switch
+    solution and a pair is inserted. The probe of Newton-KKT (the adjoints of the map)
+    sees it before that structure is converged, and the solve ends on the same minimum
+    (tf to 1e-10, the same structure and status) in fewer iterations than with the probe
+    off (PROBE_KKT = 0: never asked)."""
+    problem, guess = _fig7()
+    probed = sto.solve(problem, guess, use_canonical=False)
+    monkeypatch.setattr(opt, "PROBE_KKT", 0.0)
+    full = sto.solve(problem, guess, use_canonical=False)
+    assert any(opt.PULSE_DUE in line for line in probed.log)
+    assert not any(opt.PULSE_DUE in line for line in full.log)
+    assert probed.structure == full.structure and probed.status == full.status
+    assert abs(probed.tf - full.tf) < 1e-10
+    assert probed.iterations < full.iterations
+
+
+def test_a_false_alarm_of_the_probe_costs_time_not_the_answer(monkeypatch):
+    """A probe that always says "pulse due" on Fig. 5 (a strict local minimum, nothing to
+    insert): the certificate disagrees and the structure is converged after all."""
+    case = published_case("5")
+    problem, guess = case.build_problem(), case.guess()
+    clean = sto.solve(problem, guess, use_canonical=False)
+    monkeypatch.setattr(opt, "pulse_due", lambda *a, **k: True)
+    alarmed = sto.solve(problem, guess, use_canonical=False)
+    assert any(opt.PULSE_DUE in line for line in alarmed.log)
+    assert alarmed.structure == clean.structure and alarmed.status == clean.status
+    assert abs(alarmed.tf - clean.tf) < 1e-12 and np.max(np.abs(alarmed.z - clean.z)) < 1e-8
+
+
+@pytest.mark.parametrize("figure", ["5", "7"])
+def test_the_switching_functions_of_the_probe_are_the_certificates(figure):
+    """The probe's H_u (adjoints of the discrete map at its nodes) against the
+    certificate's (costates integrated backward), at a converged point: the same
+    function to 1e-7 of its scale, on the same nodes."""
+    from sto.core.pontryagin import certify, switching_functions
+    from sto.core.second_order import derivatives
+    from sto.core.simulate import evaluate, schedule
+
+    case = published_case(figure)
+    problem = case.build_problem()
+    sol = sto.solve(problem, case.guess(), use_canonical=False, insert=False)
+    st, z, n = sol.structure, sol.z, sol.n_grid
+    so = derivatives(problem, st, z, n)
+    U = schedule(st, z).signs[so.node_arc] * problem.system.bounds
+    hu = switching_functions(problem, so.states, so.adjoints, U)
+    _, hist = certify(problem, st, evaluate(problem, st, z, n))
+    assert np.allclose(hist["t"], so.nodes, rtol=0, atol=1e-12)
+    scale = np.max(np.abs(hist["H_u"]), axis=0)
+    assert np.max(np.abs(hu - hist["H_u"]) / scale) < 1e-7
+    due = opt.pulse_due(problem, st, so, n, sto.Tolerances())
+    assert due == (figure == "7")  # Fig. 7 without insertion: Eq. (21) fails on an arc

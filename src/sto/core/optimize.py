@@ -33,6 +33,7 @@ removed; where a switching function has the wrong sign on an arc without a switc
 
 from __future__ import annotations
 
+import functools
 import itertools
 import warnings
 from dataclasses import dataclass, field
@@ -40,10 +41,17 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy.optimize import minimize
 
-from sto.core.pontryagin import Certificate, Tolerances, certify, runs
+from sto.core.pontryagin import (
+    Certificate,
+    Tolerances,
+    certify,
+    runs,
+    switching_conditions,
+    switching_functions,
+)
 from sto.core.problem import Problem
 from sto.core.second_order import derivatives, reduced_hessian
-from sto.core.simulate import H_MAX, Evaluation, Structure, evaluate, grid_count
+from sto.core.simulate import H_MAX, Evaluation, Structure, evaluate, grid_count, schedule
 from sto.core.system import BangBangSystem
 
 __all__ = [
@@ -65,6 +73,14 @@ STALL_ITERATIONS = 100  # gradient method: give up when |Psi| has not halved for
 NEWTON_CURVATURE = 1e-6  # Newton-KKT: smallest |reduced curvature| kept, relative to max
 NC_RADIUS = 0.02  # Newton-KKT: step along negative curvature, fraction of tf
 KINK_KKT = 1e-6  # Newton-KKT: KKT residual accepted where tf has stopped decreasing
+# Newton-KKT asks once, when its KKT residual first falls below PROBE_KKT, whether the
+# certificate would insert a switch pair (:func:`pulse_due`); the switching functions are
+# then known to ~1e-4 of their scale, ten times finer than the switching tolerance
+# (1e-3) that decides the insertion, and the iterations that would converge a structure
+# about to change are saved (Fig. 7 from its printed guess: two of ten)
+PROBE_KKT = 1e-4
+INSERT_PSI = 1e-6  # switch pairs are inserted only this close to Psi = 0
+PULSE_DUE = "switch pair due"  # the message of a Newton-KKT run stopped by its probe
 
 
 @dataclass
@@ -447,6 +463,7 @@ def newton_kkt_method(
     tol_kkt: float = 1e-9,
     max_step: float = 0.1,
     restored: tuple | None = None,
+    probe=None,
 ) -> StepResult:
     """Newton's method on the KKT conditions of min tf s.t. Psi(z) = 0, exact Hessian.
 
@@ -462,7 +479,10 @@ def newton_kkt_method(
     "converged" (including "switch ordering reached": a pair of switches about to
     coalesce, or ``ORDERING_PATIENCE`` steps in a row cut by the ordering) makes
     :func:`newton_with_fallback` fall back to SLSQP. ``restored``: as in
-    :func:`newton_method`.
+    :func:`newton_method`. ``probe``: called once with the :class:`SecondOrder` of the
+    first feasible, unconverged iterate whose KKT residual is below :data:`PROBE_KKT`;
+    where it returns True the method stops there with the message :data:`PULSE_DUE`
+    (:func:`solve_structure` then inserts a switch pair).
     """
     G = ordering_matrix(structure)
     # damped, keeps the ordering; then Gauss-Newton from its last Jacobian
@@ -486,6 +506,10 @@ def newton_kkt_method(
         feasible = float(np.max(np.abs(so.psi))) < 1e2 * tol_psi
         if feasible and (kkt < tol_kkt or (kkt < KINK_KKT and z[-1] > tf_prev - noise)):
             return StepResult(z, it, nev, "converged", second=so)
+        if probe is not None and kkt < PROBE_KKT and np.max(np.abs(so.psi)) < INSERT_PSI:
+            if probe(so):
+                return StepResult(z, it, nev, PULSE_DUE, second=so)
+            probe = None  # asked once
         tf_prev = z[-1]
         dz, _ = _kkt_step(so, NC_RADIUS * z[-1])
         size = float(np.max(np.abs(dz))) / (max_step * z[-1])
@@ -617,6 +641,29 @@ def insert_pairs(
     return st, Structure.pack(new, p0, tf), added
 
 
+def pulse_due(problem: Problem, structure: Structure, so, n_grid: int, tol: Tolerances) -> bool:
+    """Would :func:`solve_structure` insert a switch pair at ``so.z``?
+
+    Judged as there (Eq. 21 violated away from the switches and the singular candidates,
+    and :func:`insert_pairs` finding a run to fill), but on the switching functions of the
+    adjoints of the discrete map at its step nodes, which :func:`derivatives` computed
+    with the Hessian (``so``, a :class:`sto.core.second_order.SecondOrder`): no costate
+    integration. :func:`solve_structure` confirms with the certificate before it inserts.
+    """
+    system = problem.system
+    signs = schedule(structure, so.z).signs[so.node_arc]
+    U = signs * system.bounds
+    Hu = switching_functions(problem, so.states, so.adjoints, U)
+    switches, _, tf = structure.split(so.z)
+    _, viol, _ = switching_conditions(
+        system.control_names, switches, tf, n_grid, so.nodes, Hu, signs, tol
+    )
+    if viol <= tol.switching:
+        return False
+    hist = {"t": so.nodes, "H_u": Hu, "u": U}
+    return insert_pairs(structure, so.z, hist, tol.switching)[2] > 0
+
+
 def solve_structure(
     problem: Problem,
     structure: Structure,
@@ -639,12 +686,33 @@ def solve_structure(
     log = []
     msg = ""
     rounds = 0
+    probed = set()  # structures already solved with a probe (no second one: no cycles)
     for rounds in range(1, max_rounds + 1):
         st, z, _ = prune(st, z)
         n_grid = grid_count(z[-1], h_max)
-        r = step(problem, st, z, n_grid, **options)
+        kw = dict(options)
+        if insert and method == "newton" and (st.signs0, st.counts) not in probed:
+            probed.add((st.signs0, st.counts))
+            kw["probe"] = functools.partial(pulse_due, problem, st, n_grid=n_grid, tol=tol)
+        r = step(problem, st, z, n_grid, **kw)
         iters += r.iterations
         nevs += r.evaluations
+        if r.message == PULSE_DUE:
+            # Newton-KKT stopped short of convergence: a pulse is due by the adjoints of
+            # the map; the certificate at that point decides, as below
+            log.append(f"round {rounds}: {st.counts} signs {st.signs0}: {r.message}")
+            ev = evaluate(problem, st, r.z, n_grid)
+            cert, hist = certify(problem, st, ev, tol)
+            if "switching" in cert.failed and np.max(np.abs(ev.psi)) < INSERT_PSI:
+                st2, z2, added = insert_pairs(st, r.z, hist, tol.switching)
+                if added:
+                    log.append(f"round {rounds}: inserted {added} switch pair(s)")
+                    st, z = st2, z2
+                    continue
+            # the certificate disagrees: converge this structure after all
+            r = step(problem, st, r.z, n_grid, **options)
+            iters += r.iterations
+            nevs += r.evaluations
         z, msg = r.z, r.message
         if getattr(r, "note", ""):
             log.append(f"round {rounds}: {r.note}")
@@ -655,7 +723,7 @@ def solve_structure(
             continue
         ev = evaluate(problem, st, z, n_grid)
         cert, hist = certify(problem, st, ev, tol)
-        if insert and "switching" in cert.failed and np.max(np.abs(ev.psi)) < 1e-6:
+        if insert and "switching" in cert.failed and np.max(np.abs(ev.psi)) < INSERT_PSI:
             st2, z2, added = insert_pairs(
                 st, z, hist, tol.switching, whole_interior=method != "newton"
             )
@@ -684,19 +752,23 @@ def newton_with_fallback(
     n_grid: int,
     maxiter: int | None = None,
     unrestored: bool = True,
+    probe=None,
 ) -> StepResult:
     """:func:`newton_kkt_method`; where it does not converge, SLSQP
     (:func:`newton_method`, at most ``maxiter`` iterations, default its own) from the same
     start, so it fails only where SLSQP fails; where SLSQP stops unconverged with
     |Psi| < POLISH_PSI, Newton-KKT once more from where SLSQP stopped. ``unrestored``:
     also fall back where the start could not be restored onto Psi = 0 (the search's
-    phase 1 says False: see :data:`sto.core.search.PHASE1_UNRESTORED`)."""
+    phase 1 says False: see :data:`sto.core.search.PHASE1_UNRESTORED`). ``probe``: that of
+    the first Newton-KKT run (:func:`newton_kkt_method`)."""
     restored = restore(problem, structure, z0, n_grid)  # both methods start from it
     try:
-        r = newton_kkt_method(problem, structure, z0, n_grid, restored=restored)
+        r = newton_kkt_method(problem, structure, z0, n_grid, restored=restored, probe=probe)
     except NotImplementedError as exc:  # no symbolic model: no exact Hessian
         r = StepResult(np.array(z0, float), 0, 0, f"no second derivatives ({exc})")
-    if r.message == "converged" or (r.message == "restoration failed" and not unrestored):
+    if r.message in ("converged", PULSE_DUE) or (
+        r.message == "restoration failed" and not unrestored
+    ):
         return r
     kw = {} if maxiter is None else {"maxiter": maxiter}
     r2 = newton_method(problem, structure, z0, n_grid, restored=restored, **kw)

@@ -382,7 +382,10 @@ class SecondOrder:
 
     ``psi`` (q,), ``A`` (q, nz) dPsi/dz, ``nu`` (q,) the multipliers used, ``grad``
     (nz,) dL/dz and ``hess`` (nz, nz) d^2 L/dz^2 of L = tf + nu^T Psi, ``dxf`` (n, nz)
-    dx(tf)/dz, ``n_steps`` the number of RK4 steps.
+    dx(tf)/dz, ``n_steps`` the number of RK4 steps M; on the M + 1 step nodes:
+    ``nodes`` their times, ``states`` x_j, ``adjoints`` lambda_j (the costates of the
+    discrete map for this nu, Eq. 10 discrete) and ``node_arc`` the arc of the step
+    ending there (node 0: arc 0).
     """
 
     z: np.ndarray
@@ -393,6 +396,10 @@ class SecondOrder:
     hess: np.ndarray
     dxf: np.ndarray
     n_steps: int
+    nodes: np.ndarray | None = None
+    states: np.ndarray | None = None
+    adjoints: np.ndarray | None = None
+    node_arc: np.ndarray | None = None
 
 
 def _node_derivatives(structure: Structure, sched, T, arc, tf: float, nz: int):
@@ -498,7 +505,7 @@ def derivatives(
     if k1:
         hess += dp.T @ H0 @ dp
     hess = 0.5 * (hess + hess.T)
-    return SecondOrder(z, psi, A, nu, e + A.T @ nu, hess, DM, M)
+    return SecondOrder(z, psi, A, nu, e + A.T @ nu, hess, DM, M, T, X, lam, arc)
 
 
 @dataclass
