@@ -28,7 +28,9 @@ drive dJ^1 (Eq. 27) and Psi to zero:
 Around every method, :func:`solve_structure` manages the switches (Sec. "Singular
 Regions"): a pair of switches that coalesces, or a switch that leaves [0, tf], is
 removed; where a switching function has the wrong sign on an arc without a switch
-(Eq. 21 violated), a pair of switches is inserted there and the solve goes on.
+(Eq. 21 violated), a pair of switches is inserted there (:func:`insert_pairs`) and the
+solve goes on. Newton-KKT asks once per structure, before it converges, whether such a
+pair is due (:func:`pulse_due`), so a structure about to change is not converged first.
 """
 
 from __future__ import annotations
@@ -59,6 +61,9 @@ __all__ = [
     "solve_structure",
     "gradient_method",
     "newton_method",
+    "newton_kkt_method",
+    "insert_pairs",
+    "pulse_due",
     "METHODS",
     "DEFAULT_METHOD",
 ]
