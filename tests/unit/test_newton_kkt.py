@@ -166,24 +166,12 @@ def test_the_probe_inserts_where_the_certificate_would_at_fewer_iterations(monke
     assert probed.iterations < full.iterations
 
 
-def test_a_false_alarm_of_the_probe_costs_time_not_the_answer(monkeypatch):
-    """A probe that always says "pulse due" on Fig. 5 (a strict local minimum, nothing to
-    insert): the certificate disagrees and the structure is converged after all."""
-    case = published_case("5")
-    problem, guess = case.build_problem(), case.guess()
-    clean = sto.solve(problem, guess, use_canonical=False)
-    monkeypatch.setattr(opt, "pulse_due", lambda *a, **k: True)
-    alarmed = sto.solve(problem, guess, use_canonical=False)
-    assert any(opt.PULSE_DUE in line for line in alarmed.log)
-    assert alarmed.structure == clean.structure and alarmed.status == clean.status
-    assert abs(alarmed.tf - clean.tf) < 1e-12 and np.max(np.abs(alarmed.z - clean.z)) < 1e-8
-
-
 @pytest.mark.parametrize("figure", ["5", "7"])
 def test_the_switching_functions_of_the_probe_are_the_certificates(figure):
     """The probe's H_u (adjoints of the discrete map at its nodes) against the
     certificate's (costates integrated backward), at a converged point: the same
-    function to 1e-7 of its scale, on the same nodes."""
+    function to 1e-7 of its scale, on the same nodes, and the same switch pair to
+    insert (or none)."""
     from sto.core.pontryagin import certify, switching_functions
     from sto.core.second_order import derivatives
     from sto.core.simulate import evaluate, schedule
@@ -200,4 +188,9 @@ def test_the_switching_functions_of_the_probe_are_the_certificates(figure):
     scale = np.max(np.abs(hist["H_u"]), axis=0)
     assert np.max(np.abs(hu - hist["H_u"]) / scale) < 1e-7
     due = opt.pulse_due(problem, st, so, n, sto.Tolerances())
-    assert due == (figure == "7")  # Fig. 7 without insertion: Eq. (21) fails on an arc
+    if figure == "5":  # a strict local minimum: nothing to insert
+        assert due is None
+    else:  # Fig. 7 without insertion: Eq. (21) fails on an arc; the certificate's pulse
+        st2, z2, added = opt.insert_pairs(st, z, hist, sto.Tolerances().switching)
+        assert added == due[2] == 1 and due[0] == st2
+        assert np.max(np.abs(due[1] - z2)) < 1e-12

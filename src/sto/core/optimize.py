@@ -78,11 +78,12 @@ STALL_ITERATIONS = 100  # gradient method: give up when |Psi| has not halved for
 NEWTON_CURVATURE = 1e-6  # Newton-KKT: smallest |reduced curvature| kept, relative to max
 NC_RADIUS = 0.02  # Newton-KKT: step along negative curvature, fraction of tf
 KINK_KKT = 1e-6  # Newton-KKT: KKT residual accepted where tf has stopped decreasing
-# Newton-KKT asks once, when its KKT residual first falls below PROBE_KKT, whether the
-# certificate would insert a switch pair (:func:`pulse_due`); the switching functions are
-# then known to ~1e-4 of their scale, ten times finer than the switching tolerance
-# (1e-3) that decides the insertion, and the iterations that would converge a structure
-# about to change are saved (Fig. 7 from its printed guess: two of ten)
+# Newton-KKT asks once, when its KKT residual first falls below PROBE_KKT, whether a
+# switch pair is due (:func:`pulse_due`, the test of the certificate on the adjoints of
+# the map); the switching functions are then known to ~1e-4 of their scale, ten times
+# finer than the switching tolerance (1e-3) that decides the insertion, and the
+# iterations that would converge a structure about to change are saved (Fig. 7 from its
+# printed guess: two of ten)
 PROBE_KKT = 1e-4
 INSERT_PSI = 1e-6  # switch pairs are inserted only this close to Psi = 0
 PULSE_DUE = "switch pair due"  # the message of a Newton-KKT run stopped by its probe
@@ -97,6 +98,7 @@ class StepResult:
     coalesced: bool = False
     second: object = None  # SecondOrder at the returned z (Newton-KKT only)
     note: str = ""  # e.g. the fallback from Newton-KKT to SLSQP
+    inserted: tuple | None = None  # (structure, z, pairs) of a probe that stopped it
 
 
 @dataclass
@@ -485,9 +487,9 @@ def newton_kkt_method(
     coalesce, or ``ORDERING_PATIENCE`` steps in a row cut by the ordering) makes
     :func:`newton_with_fallback` fall back to SLSQP. ``restored``: as in
     :func:`newton_method`. ``probe``: called once with the :class:`SecondOrder` of the
-    first feasible, unconverged iterate whose KKT residual is below :data:`PROBE_KKT`;
-    where it returns True the method stops there with the message :data:`PULSE_DUE`
-    (:func:`solve_structure` then inserts a switch pair).
+    first unconverged iterate within 1e-6 of Psi = 0 whose KKT residual is below
+    :data:`PROBE_KKT` (:func:`pulse_due`); where it returns switch pairs to insert, the
+    method stops there with the message :data:`PULSE_DUE` and them in ``inserted``.
     """
     G = ordering_matrix(structure)
     # damped, keeps the ordering; then Gauss-Newton from its last Jacobian
@@ -512,8 +514,9 @@ def newton_kkt_method(
         if feasible and (kkt < tol_kkt or (kkt < KINK_KKT and z[-1] > tf_prev - noise)):
             return StepResult(z, it, nev, "converged", second=so)
         if probe is not None and kkt < PROBE_KKT and np.max(np.abs(so.psi)) < INSERT_PSI:
-            if probe(so):
-                return StepResult(z, it, nev, PULSE_DUE, second=so)
+            inserted = probe(so)
+            if inserted is not None:
+                return StepResult(z, it, nev, PULSE_DUE, second=so, inserted=inserted)
             probe = None  # asked once
         tf_prev = z[-1]
         dz, _ = _kkt_step(so, NC_RADIUS * z[-1])
@@ -646,14 +649,17 @@ def insert_pairs(
     return st, Structure.pack(new, p0, tf), added
 
 
-def pulse_due(problem: Problem, structure: Structure, so, n_grid: int, tol: Tolerances) -> bool:
-    """Would :func:`solve_structure` insert a switch pair at ``so.z``?
+def pulse_due(problem: Problem, structure: Structure, so, n_grid: int, tol: Tolerances):
+    """The switch pairs :func:`solve_structure` would insert at ``so.z``, or None.
 
-    Judged as there (Eq. 21 violated away from the switches and the singular candidates,
-    and :func:`insert_pairs` finding a run to fill), but on the switching functions of the
-    adjoints of the discrete map at its step nodes, which :func:`derivatives` computed
-    with the Hessian (``so``, a :class:`sto.core.second_order.SecondOrder`): no costate
-    integration. :func:`solve_structure` confirms with the certificate before it inserts.
+    Decided as there (Eq. 21 violated away from the switches and the singular
+    candidates, and :func:`insert_pairs` finding a run to fill), on the switching
+    functions of the adjoints of the discrete map at its step nodes, which
+    :func:`derivatives` computed with the Hessian (``so``, a
+    :class:`sto.core.second_order.SecondOrder`), instead of the certificate's costates
+    integrated backward: the same nodes, the same function to ~1e-7 of its scale
+    (tests/unit/test_newton_kkt.py), no integration. Returns (structure, z, pairs) of
+    :func:`insert_pairs`.
     """
     system = problem.system
     signs = schedule(structure, so.z).signs[so.node_arc]
@@ -664,9 +670,10 @@ def pulse_due(problem: Problem, structure: Structure, so, n_grid: int, tol: Tole
         system.control_names, switches, tf, n_grid, so.nodes, Hu, signs, tol
     )
     if viol <= tol.switching:
-        return False
+        return None
     hist = {"t": so.nodes, "H_u": Hu, "u": U}
-    return insert_pairs(structure, so.z, hist, tol.switching)[2] > 0
+    inserted = insert_pairs(structure, so.z, hist, tol.switching)
+    return inserted if inserted[2] else None
 
 
 def solve_structure(
@@ -702,22 +709,11 @@ def solve_structure(
         r = step(problem, st, z, n_grid, **kw)
         iters += r.iterations
         nevs += r.evaluations
-        if r.message == PULSE_DUE:
-            # Newton-KKT stopped short of convergence: a pulse is due by the adjoints of
-            # the map; the certificate at that point decides, as below
+        if r.message == PULSE_DUE:  # stopped short of convergence: insert, as below
             log.append(f"round {rounds}: {st.counts} signs {st.signs0}: {r.message}")
-            ev = evaluate(problem, st, r.z, n_grid)
-            cert, hist = certify(problem, st, ev, tol)
-            if "switching" in cert.failed and np.max(np.abs(ev.psi)) < INSERT_PSI:
-                st2, z2, added = insert_pairs(st, r.z, hist, tol.switching)
-                if added:
-                    log.append(f"round {rounds}: inserted {added} switch pair(s)")
-                    st, z = st2, z2
-                    continue
-            # the certificate disagrees: converge this structure after all
-            r = step(problem, st, r.z, n_grid, **options)
-            iters += r.iterations
-            nevs += r.evaluations
+            st, z, added = r.inserted
+            log.append(f"round {rounds}: inserted {added} switch pair(s)")
+            continue
         z, msg = r.z, r.message
         if getattr(r, "note", ""):
             log.append(f"round {rounds}: {r.note}")
