@@ -665,6 +665,9 @@ def pulse_due(problem: Problem, structure: Structure, so, n_grid: int, tol: Tole
     signs = schedule(structure, so.z).signs[so.node_arc]
     U = signs * system.bounds
     Hu = switching_functions(problem, so.states, so.adjoints, U)
+    scale = np.maximum(np.max(np.abs(Hu), axis=0), 1e-300)
+    if np.max(signs * Hu / scale) <= tol.switching:  # Eq. (21) holds at every node
+        return None
     switches, _, tf = structure.split(so.z)
     _, viol, _ = switching_conditions(
         system.control_names, switches, tf, n_grid, so.nodes, Hu, signs, tol
