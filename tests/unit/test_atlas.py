@@ -211,3 +211,28 @@ def test_atlas_figure_and_report_section(fig5_fig6):
     assert ATLAS_REGION_TEXT["one_switch"] in text
     assert "one_switch -> two_shoulder" in text and "kink" in text
     assert "| mu = 1, us_max = 1, ue_max = 1 | 2 | 2/2 |" in text
+
+
+@pytest.mark.parametrize("eps", [-4e-15, 4e-15])
+def test_a_tie_between_the_branches_does_not_move_the_boundary(monkeypatch, eps):
+    """Both branches continued to a mid-point reach one solution (here of a third
+    regime, as between two_shoulder and singular at mu = 1, D = 2.0-2.1); a tf
+    difference of rounding size (the measured 4.4e-15 at D = 2.05) must not decide the
+    side. A model: tf(D) = D, the regime by D alone, each branch off by +-eps."""
+    import sto.arm.atlas as atlas_mod
+
+    def regime(D):
+        return "two_shoulder" if D < 2.02 else ("other" if D < 2.07 else "singular")
+
+    def resolve(target, source, origin):
+        D = target["D"]
+        off = eps if source["D"] < 2.06 else -eps  # the low branch vs the high one
+        return {"D": D, "tf": D + off, "regime": regime(D), "status": "strict local minimum"}
+
+    monkeypatch.setattr(atlas_mod, "_resolve", resolve)
+    monkeypatch.setattr(atlas_mod, "_at", lambda rec, D: {**rec, "D": D})
+    lo = {"D": 2.0, "tf": 2.0, "regime": "two_shoulder", "status": "strict local minimum"}
+    hi = {"D": 2.1, "tf": 2.1, "regime": "singular", "status": "strict local minimum"}
+    b = bisect_boundary(lo, hi)
+    assert b.located
+    assert 2.07 - BISECT_TOL <= b.D_lo < b.D_hi <= 2.07 + BISECT_TOL  # the same for +-eps

@@ -335,7 +335,12 @@ def bisect_boundary(lo: dict, hi: dict, tol: float = BISECT_TOL) -> Boundary:
         R_m = _resolve(_at(hi, m), R_hi, "bisection")
         if L_m is None and R_m is None:
             break
-        left = R_m is None or (L_m is not None and L_m["tf"] <= R_m["tf"])
+        # the faster branch decides; one solution reached from both sides (tf within
+        # SAME_TF) is a tie, decided left: by the tf difference it would be decided by
+        # rounding, and the boundary with it (two runs differing by 1e-15 in tf put the
+        # boundary of mu = 1 at D = 2.0527 and at 2.0004: the solution between is of a
+        # third regime, from both branches)
+        left = R_m is None or (L_m is not None and L_m["tf"] <= R_m["tf"] + SAME_TF * R_m["tf"])
         if left and L_m is not None and L_m["regime"] == hi["regime"]:
             left = False  # the low branch itself has taken the high regime's structure
         if left:
