@@ -189,6 +189,38 @@ def test_runs_are_the_maximal_blocks_of_true_entries():
         assert np.array_equal(covered, mask)
 
 
+def test_compiled_switching_conditions_are_the_numpy_ones_bit_for_bit():
+    """switching_conditions (a numba kernel) against its NumPy reference on random node
+    data with runs of near-zero H_u, switches on and off nodes, signed zeros and NaN."""
+    from sto.core.pontryagin import (
+        Tolerances,
+        _switching_conditions_numpy,
+        switching_conditions,
+    )
+
+    rng = np.random.default_rng(11)
+    tol = Tolerances()
+    for trial in range(400):
+        M, m = int(rng.integers(2, 80)), int(rng.integers(1, 3))
+        tf = float(rng.uniform(0.5, 4.0))
+        T = np.sort(rng.uniform(0.0, tf, M))
+        T[0], T[-1] = 0.0, tf
+        Hu = rng.normal(size=(M, m)) * rng.choice([1e-3, 1.0], size=(M, m))
+        Hu[rng.random((M, m)) < 0.3] *= 1e-4  # runs below the singular threshold
+        Hu[rng.random((M, m)) < 0.05] = rng.choice([0.0, -0.0])
+        if trial % 10 == 0:
+            Hu[rng.integers(M), rng.integers(m)] = np.nan
+        signs = rng.choice([-1.0, 1.0], size=(M, m))
+        switches = [sorted(rng.choice(T, size=int(rng.integers(0, 4))).tolist()) for _ in range(m)]
+        names = ("u_s", "u_e")[:m]
+        n_grid = int(rng.integers(5, 400))
+        got = switching_conditions(names, switches, tf, n_grid, T, Hu, signs, tol)
+        ref = _switching_conditions_numpy(names, switches, tf, n_grid, T, Hu, signs, tol)
+        assert got[0] == ref[0]
+        assert np.array_equal(np.array(got[1:]), np.array(ref[1:]))
+        assert [math.copysign(1.0, v) for v in got[1:]] == [math.copysign(1.0, v) for v in ref[1:]]
+
+
 def test_one_switch_local_minimum_at_d15_is_certified():
     """D = 1.5 with Fig. 5's structure is a genuine (certified) local minimum, slower than
     the two-shoulder-switch optimum of Fig. 6 (2.2371): a reason for the global search."""
