@@ -127,9 +127,15 @@ class StructureResult:
 
 # -- ordering constraints: 0 <= t_i1 <= ... <= t_i,st(i) <= tf -----------------------------
 def ordering_matrix(structure: Structure) -> np.ndarray:
-    """G with G z >= 0 for the ordering of each control's switches within [0, tf]."""
-    rows, off, nz = [], 0, structure.nz
-    for c in structure.counts:
+    """G with G z >= 0 for the ordering of each control's switches within [0, tf]
+    (read-only: built once per switch count and number of unknowns)."""
+    return _ordering_matrix(tuple(structure.counts), structure.nz)
+
+
+@functools.lru_cache(maxsize=256)
+def _ordering_matrix(counts: tuple, nz: int) -> np.ndarray:
+    rows, off = [], 0
+    for c in counts:
         for j in range(c):
             r = np.zeros(nz)
             r[off + j] = 1.0
@@ -145,7 +151,9 @@ def ordering_matrix(structure: Structure) -> np.ndarray:
     r = np.zeros(nz)
     r[-1] = 1.0  # tf >= 0
     rows.append(r)
-    return np.array(rows)
+    G = np.array(rows)
+    G.flags.writeable = False
+    return G
 
 
 def _weights(problem: Problem, structure: Structure, W, V, b) -> np.ndarray:
@@ -254,8 +262,8 @@ def gradient_method(
 def _fraction_to_boundary(G: np.ndarray, z: np.ndarray, dz: np.ndarray) -> float:
     """Largest step fraction <= 1 that keeps G (z + frac dz) >= 0 (switches ordered)."""
     Gz, Gd = G @ z, G @ dz
-    hits = [-Gz[r] / Gd[r] for r in range(len(Gd)) if Gd[r] < 0 and Gz[r] + Gd[r] < 0]
-    return max(min(hits), 0.0) if hits else 1.0
+    hit = (Gd < 0) & (Gz + Gd < 0)
+    return max(float(np.min(-Gz[hit] / Gd[hit])), 0.0) if hit.any() else 1.0
 
 
 def _states_alone(system) -> bool:
