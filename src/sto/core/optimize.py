@@ -341,8 +341,8 @@ def newton_method(
     """SQP (SLSQP) on min tf s.t. Psi(z) = 0, G z >= 0, with exact Jacobians.
 
     ``restored``: the result (z, iterations, evaluations, evaluation) of :func:`restore`
-    from ``z0``,
-    if already computed (:func:`newton_with_fallback` shares it with Newton-KKT)."""
+    from ``z0``, if already computed (:func:`newton_with_fallback` shares it with
+    Newton-KKT)."""
     # the last point evaluated: SLSQP asks for Psi at every line-search trial and for its
     # Jacobian only at the accepted ones (mu = 1, D = 2.6, no-guess search: 3392 and 769
     # calls), so Psi is integrated alone first (the same states by the same operations)
