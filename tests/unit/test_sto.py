@@ -143,16 +143,18 @@ def test_missing_switch_pair_is_inserted():
 
 
 @pytest.mark.parametrize(
-    ("bad", "whole", "pulse"),
+    ("bad", "whole", "narrowing", "pulse"),
     [
-        ((2.0, 3.0), False, (2.25, 2.75)),  # a run of Eq. (21) violation: its middle half
-        ((2.0, 3.0), True, (2.0, 3.0)),  # ... or, asked for (an interior run), the run
-        ((6.0, 10.0), False, (7.0, 9.0)),  # a run reaching tf: its middle half
-        ((6.0, 10.0), True, (7.0, 9.0)),  # ... even when the whole run is asked for
-        ((0.0, 0.8), False, (0.2, 0.6)),  # ... or t = 0
+        ((2.0, 3.0), False, 0, (2.25, 2.75)),  # a run of Eq. (21) violation: its middle half
+        ((2.0, 3.0), True, 0, (2.0, 3.0)),  # ... or, asked for (an interior run), the run
+        ((6.0, 10.0), False, 0, (7.0, 9.0)),  # a run reaching tf: its middle half
+        ((6.0, 10.0), True, 0, (7.0, 9.0)),  # ... even when the whole run is asked for
+        ((0.0, 0.8), False, 0, (0.2, 0.6)),  # ... or t = 0
+        ((2.0, 3.0), False, 1, (2.375, 2.625)),  # a retry: the middle half of the pulse
+        ((2.0, 3.0), True, 2, (2.375, 2.625)),  # ... of the whole run, twice
     ],
 )
-def test_insert_pairs_places_the_pulse_inside_the_violation(bad, whole, pulse):
+def test_insert_pairs_places_the_pulse_inside_the_violation(bad, whole, narrowing, pulse):
     """One control, one switch at t = 5 of tf = 10, u = -1 then +1; H_u has the wrong
     sign (sign(u) H_u > 0) on ``bad``: a pair is inserted, at ``pulse``."""
     st = Structure((-1,), (1,), 0)
@@ -163,7 +165,7 @@ def test_insert_pairs_places_the_pulse_inside_the_violation(bad, whole, pulse):
     inside = (t >= bad[0]) & (t <= bad[1])
     hu[inside] *= -1.0  # ... but on the violation run
     hist = {"t": t, "H_u": hu[:, None], "u": u[:, None]}
-    st2, z2, added = insert_pairs(st, z, hist, 1e-3, whole_interior=whole)
+    st2, z2, added = insert_pairs(st, z, hist, 1e-3, whole_interior=whole, narrowing=narrowing)
     assert added == 1 and st2.counts == (3,)
     assert sorted(set(np.round(z2[:3], 6)) - {5.0}) == pytest.approx(pulse, abs=1e-9)
 
@@ -240,11 +242,15 @@ def test_stationary_point_violating_the_minimum_principle_is_not_certified():
     assert sol.status == "not converged: switching"
     assert sol.certificate.switching_violation > 0.5
     assert sol.certificate.terminal_residual < 1e-10
-    # With switch insertion (the default) the violation, which reaches both ends, gets a
-    # pulse on its middle half and the solve goes on to the minimum of the sweep there.
+    # With switch insertion (the default) the violation gets an elbow pulse on its middle
+    # half; the iterate cannot be restored onto Psi = 0 from that wide pulse, so the pair
+    # is inserted again on the middle quarter, and the solve goes on to the minimum of the
+    # sweep there. Before the retry, the SLSQP fallback from the wide pulse decided the
+    # outcome, differently with the BLAS kernel and thread count (issue 30).
     sol = sto.solve(problem, g)
     assert sol.status == "strict local minimum"
     assert sol.tf < 3.2343 and (len(sol.ts), len(sol.te)) == (1, 3)
+    assert any("inserted again" in line for line in sol.log)
 
 
 def test_certificate_rejects_a_non_optimal_point():

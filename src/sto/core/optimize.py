@@ -43,6 +43,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy.optimize import minimize
 
+from sto.core.blas import one_blas_thread
 from sto.core.pontryagin import (
     Certificate,
     Tolerances,
@@ -86,6 +87,10 @@ KINK_KKT = 1e-6  # Newton-KKT: KKT residual accepted where tf has stopped decrea
 # printed guess: two of ten)
 PROBE_KKT = 1e-4
 INSERT_PSI = 1e-6  # switch pairs are inserted only this close to Psi = 0
+# where the solve that follows an insertion does not converge (typically: the pulse moved
+# the end state too far for the restoration onto Psi = 0), the pair is inserted again,
+# each time on the middle half of the last pulse, at most this many times
+INSERT_RETRIES = 3
 PULSE_DUE = "switch pair due"  # the message of a Newton-KKT run stopped by its probe
 
 
@@ -604,6 +609,7 @@ def insert_pairs(
     tol: float,
     min_length: float = 0.01,
     whole_interior: bool = False,
+    narrowing: int = 0,
 ):
     """Insert a switch pair where Eq. (21) is violated on an arc without a switch.
 
@@ -612,20 +618,16 @@ def insert_pairs(
     the opposite sign on the run's middle half (one pair per control and round: the
     solve that follows moves it). Eq. (21) violated on the run says a pulse there lowers
     the Lagrangian to first order in its width; a wide pulse also moves the end state by
-    more than that. Fig. 7 from its printed guess (run 2.457-2.607, the minimum's pulse
-    2.455-2.585): restored onto Psi = 0, the whole run as the pulse raises tf from
-    3.102720 to 3.111226 and Newton-KKT then needs 9 iterations, its middle half lowers
-    it to 3.102678 and needs 5, to the same minimum. Where the run reaches t = 0 or tf
-    the optimal pulse can be much narrower still (mu = 2.412, us_max = 1.04, D = 2.467:
-    Eq. (21) fails on the last 20% of tf, the minimum has a shoulder pulse of 0.5% of tf
-    at 0.97 tf; a pulse reaching the end would change the initial or final sign, a
-    different structure). ``whole_interior``: an interior run becomes the pulse itself,
-    as before Newton-KKT was given the middle half: in the search's refinement of a
-    singular-arc candidate (:mod:`sto.core.search`; there the middle half left 9 points
-    of the mu atlas, mu = 0.2 and 0.4, D = 2.2-2.6, with two switches fewer and tf up
-    to 1.2e-5 higher) and for the SLSQP and gradient methods (SLSQP from the middle half
-    reaches Fig. 7's minimum to 5e-12 but stops at its iteration limit; from the whole
-    run it converges). Shorter runs are left to the certificate: in a singular
+    more than that, so the middle half, not the whole run, is the default. Where the run
+    reaches t = 0 or tf the optimal pulse can be much narrower still (a pulse reaching
+    the end would change the initial or final sign, a different structure).
+
+    ``whole_interior``: an interior run becomes the pulse itself (the search's refinement
+    of a singular-arc candidate, and the SLSQP and gradient methods, which do better from
+    it; benchmarks/RESULTS.md, "Switch-pair insertion"). ``narrowing``: the pulse is the
+    middle 2^-narrowing of what the rules above give (the retry of
+    :func:`solve_structure` where the solve from the wider pulse did not converge,
+    :data:`INSERT_RETRIES`). Shorter runs are left to the certificate: in a singular
     region they would only add ever narrower pulses. Returns (structure, z, number of
     pairs inserted).
     """
@@ -643,7 +645,11 @@ def insert_pairs(
             inside = not any(ta - 1e-9 <= t <= tb + 1e-9 for t in s)
             if not inside or tb - ta < min_length * tf:
                 continue
-            if whole_interior and ta > MERGE_TOL and tb < tf - MERGE_TOL:
+            whole = whole_interior and ta > MERGE_TOL and tb < tf - MERGE_TOL
+            if narrowing:  # the middle 2^-narrowing of the pulse below
+                half = (0.5 if whole else 0.25) * (tb - ta) * 0.5**narrowing
+                pulse = (0.5 * (ta + tb) - half, 0.5 * (ta + tb) + half)
+            elif whole:
                 pulse = (ta, tb)
             else:
                 pulse = (ta + 0.25 * (tb - ta), tb - 0.25 * (tb - ta))
@@ -666,8 +672,7 @@ def pulse_due(problem: Problem, structure: Structure, so, n_grid: int, tol: Tole
     :func:`derivatives` computed with the Hessian (``so``, a
     :class:`sto.core.second_order.SecondOrder`), instead of the certificate's costates
     integrated backward: the same nodes, the same function to ~1e-7 of its scale
-    (tests/unit/test_newton_kkt.py), no integration. Returns (structure, z, pairs) of
-    :func:`insert_pairs`.
+    (tests/unit/test_newton_kkt.py), no integration. Returns an :class:`Insertion`.
     """
     system = problem.system
     signs = schedule(structure, so.z).signs[so.node_arc]
@@ -683,10 +688,41 @@ def pulse_due(problem: Problem, structure: Structure, so, n_grid: int, tol: Tole
     if viol <= tol.switching:
         return None
     hist = {"t": so.nodes, "H_u": Hu, "u": U}
-    inserted = insert_pairs(structure, so.z, hist, tol.switching)
-    return inserted if inserted[2] else None
+    inserted = Insertion.make(structure, so.z, hist, tol.switching)
+    return inserted if inserted.pairs else None
 
 
+@dataclass(frozen=True)
+class Insertion:
+    """Switch pairs inserted by :func:`insert_pairs`: the new ``structure`` and ``z``, the
+    number of ``pairs``, and what is needed to insert them again narrower (the point
+    before the insertion, its switching functions, the rule's options)."""
+
+    structure: Structure
+    z: np.ndarray
+    pairs: int
+    before: tuple  # (structure, z, history, tol) of insert_pairs
+    whole_interior: bool = False
+    narrowing: int = 0
+
+    def __getitem__(self, k):  # (structure, z, pairs), as insert_pairs returns them
+        return (self.structure, self.z, self.pairs)[k]
+
+    @classmethod
+    def make(cls, structure, z, history, tol, whole_interior=False, narrowing=0):
+        """:func:`insert_pairs` at ``z`` with these options, kept for a narrower retry."""
+        st, z2, added = insert_pairs(
+            structure, z, history, tol, whole_interior=whole_interior, narrowing=narrowing
+        )
+        before = (structure, z, history, tol)
+        return cls(st, z2, added, before, whole_interior, narrowing)
+
+    def narrower(self) -> Insertion:
+        """The same pairs on the middle half of their pulses."""
+        return Insertion.make(*self.before, self.whole_interior, self.narrowing + 1)
+
+
+@one_blas_thread
 def solve_structure(
     problem: Problem,
     structure: Structure,
@@ -710,6 +746,7 @@ def solve_structure(
     msg = ""
     rounds = 0
     probed = set()  # structures already solved with a probe (no second one: no cycles)
+    last = None  # the Insertion that made (st, z), while it can be retried narrower
     for rounds in range(1, max_rounds + 1):
         st, z, _ = prune(st, z)
         n_grid = grid_count(z[-1], h_max)
@@ -717,14 +754,31 @@ def solve_structure(
         if insert and method == "newton" and (st.signs0, st.counts) not in probed:
             probed.add((st.signs0, st.counts))
             kw["probe"] = functools.partial(pulse_due, problem, st, n_grid=n_grid, tol=tol)
+        retry = last is not None and last.narrowing < INSERT_RETRIES
+        if retry and method == "newton":
+            kw["unrestored"] = False  # an unrestorable pulse is retried, not given to SLSQP
         r = step(problem, st, z, n_grid, **kw)
         iters += r.iterations
         nevs += r.evaluations
         if r.message == PULSE_DUE:  # stopped short of convergence: insert, as below
             log.append(f"round {rounds}: {st.counts} signs {st.signs0}: {r.message}")
-            st, z, added = r.inserted
-            log.append(f"round {rounds}: inserted {added} switch pair(s)")
+            last = r.inserted
+            st, z = last.structure, last.z
+            log.append(f"round {rounds}: inserted {last.pairs} switch pair(s)")
             continue
+        if retry and r.message != "converged" and not r.coalesced:
+            # the pulse took the iterate where the method cannot go on from: the same
+            # pair on the middle half of the pulse (a narrower pulse moves the end state
+            # less), instead of an outcome decided by where that method happened to stop
+            ins = last.narrower()
+            log.append(
+                f"round {rounds}: {st.counts} signs {st.signs0}: {r.message}; "
+                f"inserted again on the middle 2^-{ins.narrowing} of the pulse"
+            )
+            last = ins
+            st, z = ins.structure, ins.z
+            continue
+        last = None
         z, msg = r.z, r.message
         if getattr(r, "note", ""):
             log.append(f"round {rounds}: {r.note}")
@@ -736,12 +790,11 @@ def solve_structure(
         ev = evaluate(problem, st, z, n_grid)
         cert, hist = certify(problem, st, ev, tol)
         if insert and "switching" in cert.failed and np.max(np.abs(ev.psi)) < INSERT_PSI:
-            st2, z2, added = insert_pairs(
-                st, z, hist, tol.switching, whole_interior=method != "newton"
-            )
-            if added:
-                log.append(f"round {rounds}: inserted {added} switch pair(s)")
-                st, z = st2, z2
+            ins = Insertion.make(st, z, hist, tol.switching, whole_interior=method != "newton")
+            if ins.pairs:
+                log.append(f"round {rounds}: inserted {ins.pairs} switch pair(s)")
+                last = ins
+                st, z = ins.structure, ins.z
                 continue
         break
     else:

@@ -42,6 +42,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from sto.core.blas import one_blas_thread
 from sto.core.optimize import (
     DEFAULT_METHOD,
     StructureResult,
@@ -262,6 +263,7 @@ def _same(a, b) -> bool:
     return False
 
 
+@one_blas_thread
 def global_search(
     problem: Problem,
     method: str = DEFAULT_METHOD,

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import time
 
+from sto.core.blas import one_blas_thread
 from sto.core.optimize import DEFAULT_METHOD, METHODS, sign_patterns, solve_structure
 from sto.core.pontryagin import Tolerances
 from sto.core.problem import Problem
@@ -15,6 +16,7 @@ from sto.errors import InputError
 __all__ = ["solve"]
 
 
+@one_blas_thread
 def solve(
     problem: Problem,
     guess: Guess | None = None,
