@@ -266,3 +266,16 @@ def test_terminal_functions_are_shared_by_symbolic_key():
                 assert np.array_equal(w, g)
             for w, g in zip(own_check(*args[:2]), check(*args[:2]), strict=True):
                 assert np.array_equal(np.asarray(w), np.asarray(g))
+
+
+@pytest.mark.parametrize(
+    ("v", "text"),
+    [(0.0, "0"), (3.5e-14, "< 1e-12"), (2.8e-14, "< 1e-12"), (3.7e-7, "3.7e-07"), (None, "-")],
+)
+def test_residuals_are_printed_at_the_precision_they_carry(v, text):
+    """Rounding-level residuals print as a bound (the same on every CPU), others with two
+    digits (issue 30: REPORT's |Psi| columns differed in noise digits between machines)."""
+    from sto.core.status import residual_text
+
+    assert residual_text(v) == text
+    assert residual_text(float("nan")) == "-"

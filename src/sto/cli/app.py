@@ -18,7 +18,7 @@ from sto.cli.atlas import HANDLERS as ATLAS_HANDLERS
 from sto.cli.atlas import add_parser as add_atlas_parser
 from sto.cli.pipeline import HANDLERS as PIPELINE_HANDLERS
 from sto.cli.pipeline import add_parsers as add_pipeline_parsers
-from sto.core.status import is_extremal
+from sto.core.status import is_extremal, residual_text
 from sto.errors import InputError, check_number
 from sto.io.records import read_json, write_json
 
@@ -343,11 +343,12 @@ def _summary(sol) -> str:
     for name, s0, sw in (("u_s", sol.us0, sol.ts), ("u_e", sol.ue0, sol.te)):
         times = ", ".join(f"{t:.4f}" for t in sw) or "none"
         lines.append(f"{name}        starts at {s0:+d}; switches at {times}")
+    r = residual_text
     lines.append(
-        f"certificate terminal {c.terminal_residual:.1e}, "
-        f"switching {c.switching_violation:.1e}, |H| {c.hamiltonian_max_abs:.1e}, "
-        f"transversality "
-        f"{c.transversality_residual:.1e}, H_u at switches {c.switch_gradient:.1e}"
+        f"certificate terminal {r(c.terminal_residual)}, "
+        f"switching {r(c.switching_violation)}, |H| {r(c.hamiltonian_max_abs)}, "
+        f"transversality {r(c.transversality_residual)}, "
+        f"H_u at switches {r(c.switch_gradient)}"
     )
     if c.singular_arcs:
         arcs = "; ".join(f"{n} on [{a:.2f}, {b:.2f}]" for n, a, b in c.singular_arcs)

@@ -14,6 +14,8 @@ __all__ = [
     "EXTREMAL_STATUSES",
     "status_of",
     "is_extremal",
+    "RESIDUAL_FLOOR",
+    "residual_text",
 ]
 
 # The status words, the same in Solution, JSON, tables, REPORT and README (issue 13).
@@ -39,6 +41,25 @@ def status_of(cert) -> str:
     if cert.singular_approximated:
         return SINGULAR_APPROXIMATED
     return STRICT_LOCAL_MINIMUM if cert.ssc == "holds" else EXTREMAL
+
+
+#: residuals below this are rounding (a terminal residual of 3e-14 on one CPU is 2e-14 on
+#: another): printed as a bound, not as digits
+RESIDUAL_FLOOR = 1e-12
+
+
+def residual_text(v) -> str:
+    """A residual or violation as printed: ``"0"``, ``"< 1e-12"`` below
+    :data:`RESIDUAL_FLOOR`, else two significant digits (``"3.7e-07"``); ``"-"`` where
+    it is missing (None or NaN)."""
+    if v is None or v != v:
+        return "-"
+    v = float(v)
+    if v == 0.0:
+        return "0"
+    if abs(v) < RESIDUAL_FLOOR:
+        return f"< {RESIDUAL_FLOOR:.0e}"
+    return f"{v:.1e}"
 
 
 def is_extremal(status: str) -> bool:

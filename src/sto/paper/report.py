@@ -22,6 +22,8 @@ from collections.abc import Mapping, Sequence
 import numpy as np
 import pandas as pd
 
+from sto.core.status import residual_text
+
 __all__ = [
     "report_markdown",
     "compare_case",
@@ -109,7 +111,8 @@ def _num(v, fmt: str = ".4f") -> str:
 
 
 def _sci(v) -> str:
-    return f"{float(v):.1e}" if _present(v) else "-"
+    """A residual or an error, at the precision it carries (:func:`residual_text`)."""
+    return residual_text(float(v)) if _present(v) else "-"
 
 
 def _figure_key(fig: str) -> tuple:
