@@ -62,10 +62,10 @@ def _outcome(sol) -> dict:
 def solves(perturb: float = 0.0, seed: int = 30):
     """(name, thunk) of every solve of the harness; ``perturb``: relative change of every
     number of a guess (the searches take no guess and are not perturbed)."""
+    from dataclasses import replace
+
     import sto
     from sto.paper.published import published_cases
-
-    from dataclasses import replace
 
     rng = np.random.default_rng(seed)
     out = []
