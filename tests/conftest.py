@@ -50,9 +50,23 @@ WORKFLOW_FILES = ("Snakefile", "config", "workflow")
 PIPELINE_TIMEOUT_S = 2400  # generous: a loaded machine; CI itself stops at 90 min
 
 
-def run_snakemake(cwd: Path, *args: str, timeout: float = 60) -> subprocess.CompletedProcess:
-    """``snakemake ARGS`` in ``cwd`` with this interpreter, ``sto`` on PATH."""
-    env = dict(os.environ)
+#: another CPU, emulated (issue 30): OpenBLAS's Prescott kernel, one BLAS thread, numba
+#: compiling for a generic x86-64. The second clean smoke run of the session (the SLURM
+#: run, or a local one) runs under it, so tests/e2e/test_reproducible.py's byte-for-byte
+#: comparison is one between two machines as well as two runs.
+OTHER_CPU_ENV = {
+    "OPENBLAS_CORETYPE": "Prescott",
+    "OPENBLAS_NUM_THREADS": "1",
+    "NUMBA_CPU_NAME": "generic",
+}
+
+
+def run_snakemake(
+    cwd: Path, *args: str, timeout: float = 60, env_extra: dict | None = None
+) -> subprocess.CompletedProcess:
+    """``snakemake ARGS`` in ``cwd`` with this interpreter, ``sto`` on PATH, and the
+    variables of ``env_extra`` set."""
+    env = dict(os.environ, **(env_extra or {}))
     env["PATH"] = str(Path(sys.executable).parent) + os.pathsep + env.get("PATH", "")
     env["MPLBACKEND"] = "Agg"
     return subprocess.run(
@@ -186,6 +200,12 @@ def pipeline_run(tmp_path_factory):
 
 
 @pytest.fixture
+def other_cpu():
+    """:data:`OTHER_CPU_ENV`, the environment of an emulated other CPU."""
+    return dict(OTHER_CPU_ENV)
+
+
+@pytest.fixture
 def snakemake_runner():
     """:func:`run_snakemake`, for tests that run their own small workflow."""
     return run_snakemake
@@ -234,7 +254,7 @@ def slurm_smoke_run(pipeline_run, tmp_path_factory):
 
     def make(parent: Path) -> dict:
         work = parent / "work"
-        env = dict(os.environ)
+        env = dict(os.environ, **OTHER_CPU_ENV)  # every SLURM job inherits it (--export=ALL)
         env["PATH"] = str(Path(sys.executable).parent) + os.pathsep + env.get("PATH", "")
         env["STO_PYTHON"] = sys.executable
         env["STO_SLURM_WORKDIR"] = str(work)

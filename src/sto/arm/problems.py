@@ -132,6 +132,13 @@ class GivenDistance(_ArmProblem):
         """Mirror and time reversal (:mod:`sto.arm.symmetry`)."""
         return canonical_given_distance(structure, z, xf)
 
+    def sign_patterns(self):
+        """The canonical signs (u_s(0), u_e(0)) = (-1, +1), then (+1, +1). The mirror maps
+        the start (signs s, theta_e0) onto (-s, -theta_e0), and both are reported in the
+        same canonical form: the patterns with u_e(0) = -1 are the mirror images of these
+        two, their starts taken with -theta_e0."""
+        return [(-1, 1), (1, 1)]
+
     def equivalents(self):
         """At D = 4 the distance condition is degenerate: :func:`stretched_equivalents`."""
         return stretched_equivalents(self) if self.D >= D_MAX else None

@@ -92,6 +92,7 @@ INSERT_PSI = 1e-6  # switch pairs are inserted only this close to Psi = 0
 # each time on the middle half of the last pulse, at most this many times
 INSERT_RETRIES = 3
 PULSE_DUE = "switch pair due"  # the message of a Newton-KKT run stopped by its probe
+RESTORATION_FAILED = "restoration failed"  # Newton-KKT's start not restored onto Psi = 0
 
 
 @dataclass
@@ -510,7 +511,7 @@ def newton_kkt_method(
     z, k, _ = _restore_exactly(problem, structure, z, n_grid, tol_psi, ev=ev)
     nev += k
     if z is None:
-        return StepResult(np.array(z0, float), 0, nev, "restoration failed")
+        return StepResult(np.array(z0, float), 0, nev, RESTORATION_FAILED)
     if np.min(G @ z, initial=np.inf) < MERGE_TOL:
         return StepResult(z, 0, nev, "switch ordering reached")
     noise = 1e-12 * z[-1]  # tf changes below this are rounding
@@ -832,7 +833,7 @@ def newton_with_fallback(
     except NotImplementedError as exc:  # no symbolic model: no exact Hessian
         r = StepResult(np.array(z0, float), 0, 0, f"no second derivatives ({exc})")
     if r.message in ("converged", PULSE_DUE) or (
-        r.message == "restoration failed" and not unrestored
+        r.message == RESTORATION_FAILED and not unrestored
     ):
         return r
     kw = {} if maxiter is None else {"maxiter": maxiter}

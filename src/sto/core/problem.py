@@ -89,6 +89,15 @@ class Problem:
         skips its images, which lead to the images of the same minima. Default: none."""
         return []
 
+    def sign_patterns(self) -> list[tuple[int, ...]]:
+        """The initial sign patterns a guess without signs is solved from, the likeliest
+        first; where a symmetry maps a start (signs, switch times, x0^(k1)) of one pattern
+        onto a start of another that a guess stands for as well, only one of the two is
+        needed. Default: all 2^m patterns."""
+        import itertools
+
+        return [tuple(p) for p in itertools.product((-1, 1), repeat=self.system.m)]
+
     def equivalents(self) -> list[Problem] | None:
         """Problems to solve instead of this one, where its own conditions are degenerate
         (the arm at D = 4); the best of their solutions answers it. Default: None."""

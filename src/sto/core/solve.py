@@ -5,7 +5,7 @@ from __future__ import annotations
 import time
 
 from sto.core.blas import one_blas_thread
-from sto.core.optimize import DEFAULT_METHOD, METHODS, sign_patterns, solve_structure
+from sto.core.optimize import DEFAULT_METHOD, METHODS, RESTORATION_FAILED, solve_structure
 from sto.core.pontryagin import Tolerances
 from sto.core.problem import Problem
 from sto.core.search import best_result, global_search, to_solution
@@ -35,7 +35,11 @@ def solve(
     problem : :class:`sto.GivenDistance`, :class:`sto.FixedEndpoints` or any
         :class:`sto.core.problem.Problem`.
     guess : switch times, tf and optionally theta_e0 and the initial signs. Without
-        initial signs every sign pattern is tried and the best certified result kept.
+        initial signs the patterns of :meth:`Problem.sign_patterns` are tried (for the
+        arm two; the other two are their mirror images) and the best certified result
+        kept; a pattern whose start cannot be restored onto Psi = 0 is not a start of
+        that pattern and is dropped, unless no pattern gives a certified result (then
+        they are solved with the SLSQP fallback from where the restoration stopped).
         Without a guess, the search of :mod:`sto.core.search` runs from the
         problem's own starts (for the arm: Seed + structures, :mod:`sto.arm.search`).
     method : ``"newton"`` (Newton-KKT with the exact Hessian, SLSQP fallback; the
@@ -65,15 +69,29 @@ def solve(
         best.seconds = time.perf_counter() - t0
         return best
     lists, signs, p0, tf = guess.resolve(problem)
-    patterns = [signs] if signs is not None else sign_patterns(problem.system.m)
-    results = []
-    for sg in patterns:
+    z0 = Structure.pack(lists, p0, tf)
+
+    def from_signs(sg, cascade: bool):
         st = Structure(tuple(sg), tuple(len(s) for s in lists), problem.k1)
-        z0 = Structure.pack(lists, p0, tf)
-        results.append(
-            solve_structure(
-                problem, st, z0, method=method, tol=tol, h_max=h_max, insert=insert, options=options
-            )
+        kw = dict(options or {})
+        if not cascade and method == "newton":
+            kw["unrestored"] = False
+        return solve_structure(
+            problem, st, z0, method=method, tol=tol, h_max=h_max, insert=insert, options=kw
         )
+
+    if signs is not None:
+        results = [from_signs(signs, cascade=True)]
+    else:
+        # a wrong pattern's start is far from Psi = 0; where the restoration cannot reach
+        # it, the SLSQP fallback wanders from there to wherever the rounding of the
+        # machine takes it (issue 30): that pattern is dropped while another one succeeds
+        patterns = problem.sign_patterns()
+        results = [from_signs(sg, cascade=False) for sg in patterns]
+        if not any(r.certificate.passed for r in results):
+            results = [
+                from_signs(sg, cascade=True) if r.message == RESTORATION_FAILED else r
+                for sg, r in zip(patterns, results, strict=True)
+            ]
     best = best_result(results)
     return to_solution(best, time.perf_counter() - t0, tol, h_max, use_canonical)
