@@ -29,10 +29,19 @@ UNIT_SOLVES = (
     ("one_switch_d15", 1.0, 1.0, 1.5, dict(ts=[1.1], te=[0.6], tf=2.24, theta_e0=0.08)),
     ("insertion_d39", 1.0, 1.0, 3.9, dict(ts=[1.44], te=[1.46], tf=2.91, theta_e0=-0.21)),
 )
-#: no-guess searches at sweep and atlas points nobody printed: (mu, us_max, D)
-SEARCH_POINTS = ((1.0, 1.0, 2.2), (2.0, 1.0, 3.0), (1.0, 0.5, 2.6), (0.6, 1.0, 3.3))
-#: printed cases also solved from no guess (the search; the others from their guess only)
-NO_GUESS_CASES = ("5", "7", "12", "14")
+#: no-guess searches at sweep and atlas points nobody printed: (mu, us_max, D), over the
+#: regimes of Figs 4, 10 and 13 and the atlas (one switch, two shoulder switches,
+#: symmetric, singular; mu 0.6-3, shoulder bound 0.5-1.5)
+SEARCH_POINTS = (
+    (1.0, 1.0, 0.9),
+    (1.0, 1.0, 2.2),
+    (2.0, 1.0, 3.0),
+    (1.0, 0.5, 2.6),
+    (1.0, 0.5, 3.5),
+    (0.6, 1.0, 3.3),
+    (3.0, 1.0, 1.7),
+    (1.5, 1.5, 2.4),
+)
 
 
 def _perturbed(guess, rel: float, rng):
@@ -65,6 +74,7 @@ def solves(perturb: float = 0.0, seed: int = 30):
     from dataclasses import replace
 
     import sto
+    from sto.paper.cases import case_problem
     from sto.paper.published import published_cases
 
     rng = np.random.default_rng(seed)
@@ -78,7 +88,9 @@ def solves(perturb: float = 0.0, seed: int = 30):
         # without the initial signs (as README's first example): every pattern is tried
         g = replace(g, us0=None, ue0=None)
         out.append((f"fig{case.figure}_no_signs", lambda p=problem, g=g: sto.solve(p, g)))
-        if case.figure in NO_GUESS_CASES and not perturb:
+    if not perturb:  # every printed case from no guess: the search
+        for case in published_cases():
+            problem = case_problem(case.figure)
             out.append((f"fig{case.figure}_no_guess", lambda p=problem: sto.solve(p)))
     for name, mu, us_max, D, fields in UNIT_SOLVES:
         problem = sto.GivenDistance(sto.TwoLinkArm(mu, us_max), D)
