@@ -24,6 +24,7 @@ from PIL import Image  # noqa: E402
 from sto.arm.draw import CONTROL_COLORS  # noqa: E402
 from sto.arm.model import tip_position  # noqa: E402
 from sto.paper.catalog import ANIMATION_FPS, ANIMATION_FRAMES  # noqa: E402
+from sto.paper.precision import quantize_figure, quantum, round_to  # noqa: E402
 
 __all__ = ["case_animation", "case_gif", "DEFAULT_FRAMES", "DEFAULT_FPS"]
 
@@ -80,6 +81,10 @@ def _animated_figure(row: Mapping, history: pd.DataFrame, frames: int):
     cursors = _control_panels((ax_s, ax_e), history, row)
     fig.suptitle(f"Fig. {row['figure']}: tf = {float(row['tf']):.4f}", fontsize=10)
     times = np.linspace(0.0, float(t[-1]), int(frames))
+    # every drawn number at the precision the frames can show (sto.paper.precision): the
+    # still parts here, the moving ones in update()
+    quantize_figure(fig)
+    q_arm, q_t = quantum(2.0 * _REACH), quantum(float(t[-1]))
     # lay the figure out once: the frames move lines only, and constrained layout on
     # every draw was half of the writing time
     fig.canvas.draw()
@@ -90,11 +95,13 @@ def _animated_figure(row: Mapping, history: pd.DataFrame, frames: int):
         s, e = np.interp(tk, t, ths), np.interp(tk, t, the)
         x1, y1 = np.cos(s), np.sin(s)
         xt, yt = tip_position(s, e)
-        links.set_data([0.0, x1, xt], [0.0, y1, yt])
+        links.set_data(round_to([0.0, x1, xt], q_arm), round_to([0.0, y1, yt], q_arm))
         n = int(np.searchsorted(t, tk, side="right"))
-        traced.set_data(np.append(x_tip[:n], xt), np.append(y_tip[:n], yt))
+        traced.set_data(
+            round_to(np.append(x_tip[:n], xt), q_arm), round_to(np.append(y_tip[:n], yt), q_arm)
+        )
         for c in cursors:
-            c.set_xdata([tk, tk])
+            c.set_xdata(round_to([tk, tk], q_t))
         return [links, traced, *cursors]
 
     return fig, update, len(times), [links, traced, *cursors]

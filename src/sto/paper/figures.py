@@ -69,13 +69,18 @@ def save_figure(fig, path, dpi: float) -> None:
     dpi : float
         Resolution of raster output, dots per inch.
 
-    Two runs on the same inputs and library versions give byte-identical files.
+    Two runs on the same inputs and library versions give byte-identical files; the
+    data are drawn rounded to a millionth of their axis (:mod:`sto.paper.precision`),
+    so that inputs that differ in their last digits (another CPU) give them too.
     """
     from pathlib import Path
+
+    from sto.paper.precision import quantize_figure
 
     suffix = Path(path).suffix.lower()
     if suffix not in SAVE_METADATA:
         raise InputError("--out", "must end in .png or .pdf", str(path))
+    quantize_figure(fig)
     fig.savefig(path, dpi=dpi, metadata=SAVE_METADATA[suffix])
 
 
