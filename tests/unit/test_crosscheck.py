@@ -22,7 +22,7 @@ from sto.io import tables
 from sto.paper.crosscheck import (
     AGREE_TOL,
     FLAG_TOL,
-    TIE_TOL,
+    WARM_START_TIE,
     colloc_problem,
     crosscheck_record,
     crosscheck_records,
@@ -66,7 +66,7 @@ def test_collocation_agrees_with_sto(rows, figure):
     assert r["diff"] == pytest.approx(r["tf_sto"] - r["tf_colloc"])
     assert not r["flag_lower"]
     best = min(r["tf_colloc_warm"], r["tf_colloc_multistart"])
-    assert r["tf_colloc"] == pytest.approx(best, abs=TIE_TOL)  # ties go to the warm start
+    assert r["tf_colloc"] == pytest.approx(best, abs=WARM_START_TIE)  # ties go to the warm start
     assert abs(r["tf_colloc_warm"] - r["tf_colloc_multistart"]) < UPPER_TOL  # same minimum
     assert 0.0 <= r["mesh_error"] < UPPER_TOL
     assert len(r["u_s_colloc"]) == len(r["u_e_colloc"]) == N_TEST

@@ -117,3 +117,42 @@ def test_no_import_cycles():
 def test_the_checker_sees_function_level_imports(tmp_path):
     """A known answer for the walker itself: an import inside a function is an edge."""
     assert "sto.arm.collocation" in GRAPH["sto.paper.crosscheck"]  # imported in _solve only
+
+
+def numeric_constants(source: str) -> dict[str, float]:
+    """Module-level ``NAME = <number>`` (upper-case names, literal or signed literal)."""
+    out = {}
+    for node in ast.parse(source).body:
+        if isinstance(node, ast.Assign) and len(node.targets) == 1:
+            target, value = node.targets[0], node.value
+        elif isinstance(node, ast.AnnAssign) and node.value is not None:
+            target, value = node.target, node.value
+        else:
+            continue
+        if isinstance(value, ast.UnaryOp) and isinstance(value.op, ast.USub):
+            value = value.operand
+        if (
+            isinstance(target, ast.Name)
+            and target.id.lstrip("_").isupper()
+            and isinstance(value, ast.Constant)
+            and type(value.value) in (int, float)
+        ):
+            out[target.id.lstrip("_")] = value.value
+    return out
+
+
+def test_no_numeric_constant_is_defined_twice():
+    """One home per fact (issue 32): a numeric constant is defined in one module and
+    imported everywhere else; the same name defined in two modules (often with two values:
+    SAME_TF was 1e-6 in one and 1e-7 in two others) fails here."""
+    homes: dict[str, list[str]] = {}
+    for name, path in MODULES.items():
+        for const in numeric_constants(path.read_text()):
+            homes.setdefault(const, []).append(name)
+    twice = {c: m for c, m in homes.items() if len(m) > 1}
+    assert not twice, twice
+
+
+def test_the_constant_checker_sees_a_second_definition():
+    a = numeric_constants("H_MAX = 0.01\n_TOL: float = -1e-3\nname = 2\nX = 'a'\n")
+    assert a == {"H_MAX": 0.01, "TOL": 1e-3}

@@ -40,7 +40,7 @@ import numpy as np
 
 from sto.arm.model import TwoLinkArm
 from sto.arm.problems import GivenDistance
-from sto.arm.sweep import ANCHOR_STEP, record, sweep
+from sto.arm.sweep import ANCHOR_STEP, SAME_SOLUTION_TF, record, sweep
 from sto.core.solution import Guess
 from sto.core.solve import solve
 from sto.core.status import is_extremal
@@ -61,7 +61,6 @@ __all__ = [
 
 AXES = ("mu", "torque_ratio")  # the row parameter: payload, or us_max / ue_max
 BISECT_TOL = 1e-3  # boundary located to this width in D (link lengths)
-SAME_TF = 1e-7  # relative: two tf this close are one solution (as in the sweeps)
 JUMP_TOL = 5e-4  # best-tf change across the final bracket above this ...
 SHRINK = 0.75  # ... and not below this fraction of the change one bisection step before: a jump
 MAX_CROSS_SOLVES = 20  # cross_rows: at most this many solves per grid point
@@ -178,7 +177,7 @@ def _resolve(target: dict, source: dict, origin: str) -> dict | None:
 def _better(new: dict, old: dict) -> bool:
     if not is_extremal(old["status"]):
         return True
-    return new["tf"] < old["tf"] - SAME_TF * old["tf"]
+    return new["tf"] < old["tf"] - SAME_SOLUTION_TF * old["tf"]
 
 
 def cross_rows(
@@ -288,8 +287,8 @@ def classify(b: Boundary) -> str:
     )
     if both:
         distinct = (
-            abs(b.tf_lo_at_hi - b.tf_hi_at_hi) > SAME_TF * b.tf_hi_at_hi
-            and abs(b.tf_hi_at_lo - b.tf_lo_at_lo) > SAME_TF * b.tf_lo_at_lo
+            abs(b.tf_lo_at_hi - b.tf_hi_at_hi) > SAME_SOLUTION_TF * b.tf_hi_at_hi
+            and abs(b.tf_hi_at_lo - b.tf_lo_at_lo) > SAME_SOLUTION_TF * b.tf_lo_at_lo
         )
         crossing = b.tf_lo_at_lo <= b.tf_hi_at_lo and b.tf_hi_at_hi <= b.tf_lo_at_hi
         if distinct and crossing:
@@ -336,11 +335,13 @@ def bisect_boundary(lo: dict, hi: dict, tol: float = BISECT_TOL) -> Boundary:
         if L_m is None and R_m is None:
             break
         # the faster branch decides; one solution reached from both sides (tf within
-        # SAME_TF) is a tie, decided left: by the tf difference it would be decided by
+        # SAME_SOLUTION_TF) is a tie, decided left: by the tf difference it would be decided by
         # rounding, and the boundary with it (two runs differing by 1e-15 in tf put the
         # boundary of mu = 1 at D = 2.0527 and at 2.0004: the solution between is of a
         # third regime, from both branches)
-        left = R_m is None or (L_m is not None and L_m["tf"] <= R_m["tf"] + SAME_TF * R_m["tf"])
+        left = R_m is None or (
+            L_m is not None and L_m["tf"] <= R_m["tf"] + SAME_SOLUTION_TF * R_m["tf"]
+        )
         if left and L_m is not None and L_m["regime"] == hi["regime"]:
             left = False  # the low branch itself has taken the high regime's structure
         if left:

@@ -747,7 +747,7 @@ class SeedResult:
 # -- driver -----------------------------------------------------------------------------------
 EPS_U0 = 1e-3  # amplitude of the deterministic perturbation of the zero start
 STAGE_TOL = 1e-3  # KKT tolerance of the continuation stages before the last
-TOL_PSI = 1e-9  # terminal tolerance of the last stage
+LAST_STAGE_TOL_PSI = 1e-9  # terminal tolerance of the last stage
 STAGE_TOL_PSI = 1e-6
 N_STAGES = 6  # B * 10^-5, ..., B
 
@@ -975,7 +975,7 @@ def _run_stages(
             w,
             budget,
             tol if last else max(tol, STAGE_TOL),
-            TOL_PSI if last else STAGE_TOL_PSI,
+            LAST_STAGE_TOL_PSI if last else STAGE_TOL_PSI,
             k,
             spectral=method == "fast",
             radius=FAST_RADIUS if method == "fast" else 1.0,

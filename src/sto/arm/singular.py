@@ -40,6 +40,7 @@ from dataclasses import dataclass, field
 import casadi as ca
 import numpy as np
 
+from sto.core.constants import H_MAX
 from sto.core.singular_arc import HybridProblem, singular_feedback
 from sto.core.status import SINGULAR_APPROXIMATED, is_extremal
 
@@ -60,7 +61,6 @@ __all__ = [
 M_START = 25  # piecewise-constant values on the singular interval, first refinement level
 M_MAX = 1600  # ... at most
 REFINE_TOL = 1e-7  # stop when tf changes by less than this (time units) from M/2 to M
-H_MAX = 0.01  # largest RK4 step (time units), the step of sto.core
 #: the status of a solution whose singular arc is resolved by the direct fallback: the NLP's
 #: first-order conditions hold and, on the arc, H_u vanishes and Kelley's condition holds
 SINGULAR_STATUS = "extremal, singular arc"

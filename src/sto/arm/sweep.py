@@ -32,6 +32,7 @@ import numpy as np
 from sto.arm.model import TwoLinkArm
 from sto.arm.problems import GivenDistance
 from sto.arm.regimes import regime
+from sto.core.constants import FLAG_TOL
 from sto.core.search import global_search
 from sto.core.solution import Guess, Solution
 from sto.core.solve import solve
@@ -50,7 +51,9 @@ ANCHOR_STEP = 0.5
 POLISH_PASSES = 3
 BUMP = 0.01  # relative excess over the neighbours' mean that triggers a point search
 MAX_BUMP_SEARCHES = 6
-SAME_TF = 1e-7
+# a tf this close (relative) to the one held at a distance is the same solution: a new
+# solve replaces the held one only where it is faster by more
+SAME_SOLUTION_TF = 1e-7
 
 
 def grid(d_start: float, d_stop: float, d_step: float) -> np.ndarray:
@@ -126,7 +129,8 @@ class _Sweep:
     def known(self, D: float, sol: Solution) -> bool:
         """Whether a certified candidate at D already has the tf of ``sol``."""
         return any(
-            abs(s.tf - sol.tf) < SAME_TF * sol.tf and s.converged for s, _ in self.results[D]
+            abs(s.tf - sol.tf) < SAME_SOLUTION_TF * sol.tf and s.converged
+            for s, _ in self.results[D]
         )
 
     def best(self, D: float) -> tuple[Solution, str] | None:
@@ -184,7 +188,9 @@ class _Sweep:
                     if nb is None:
                         continue
                     sol = self.solve_at(Ds[k], _guess(nb[0]))
-                    if sol.converged and (cur is None or sol.tf < cur[0].tf - SAME_TF * sol.tf):
+                    if sol.converged and (
+                        cur is None or sol.tf < cur[0].tf - SAME_SOLUTION_TF * sol.tf
+                    ):
                         self.results[Ds[k]].append((sol, f"{nb[1]} (polish {sweep_pass + 1})"))
                         improved += 1
             self.say(f"polish pass {sweep_pass + 1}: {improved} points improved")
@@ -258,7 +264,6 @@ def stderr_progress(prefix: str = "[sto sweep]") -> Callable[[str], None]:
 # -- linking the sweep sets: continuation across parameters, cases, audit ------------------
 HOMOTOPY_STEPS = 2  # parameter steps of a continuation from one sweep set to another
 LINK_PASSES = 3  # polish passes along D after the linking
-AUDIT_SLACK = 1e-3  # collocation lower by more than its mesh error + this: flagged
 # IPOPT iterations per audit start. Measured over the 117 audited points of the three
 # sweeps (N = 40, 16 starts each, 1872 starts): 113 starts took more than 100 iterations
 # and 39% of the audit's time; they wander off (tf 3-6x the point's). With this limit
@@ -309,7 +314,7 @@ def homotopy(src: dict, params, steps: int = HOMOTOPY_STEPS) -> Solution | None:
 def _better(new: Solution | None, old: dict) -> bool:
     if new is None:
         return False
-    return not certified(old) or new.tf < float(old["tf"]) * (1.0 - SAME_TF)
+    return not certified(old) or new.tf < float(old["tf"]) * (1.0 - SAME_SOLUTION_TF)
 
 
 def _polish_set(recs: list[dict], say) -> int:
@@ -488,11 +493,11 @@ def _audit(name: str, recs: list[dict], N: int, say, compiled: str | None = None
         n += 1
         problem = GivenDistance(TwoLinkArm(*params), D)
         col = broad_multistart(problem, N=N, n=0, compiled=compiled, max_iter=AUDIT_MAX_ITER)
-        if not col or col[0].tf >= float(rec["tf"]) - AUDIT_SLACK:
+        if not col or col[0].tf >= float(rec["tf"]) - FLAG_TOL:
             continue  # the mesh error only widens the margin: not needed here
         err = mesh_error_estimate(col[0], "halving")
         err = 0.0 if not np.isfinite(err) else float(err)
-        if col[0].tf >= float(rec["tf"]) - err - AUDIT_SLACK:
+        if col[0].tf >= float(rec["tf"]) - err - FLAG_TOL:
             continue
         point = {"set": name, "D": D, "tf": float(rec["tf"]), "tf_colloc": col[0].tf}
         flagged.append(point)

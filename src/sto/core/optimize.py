@@ -44,6 +44,7 @@ import numpy as np
 from scipy.optimize import minimize
 
 from sto.core.blas import one_blas_thread
+from sto.core.constants import MERGE_TOL
 from sto.core.pontryagin import (
     Certificate,
     Tolerances,
@@ -71,7 +72,6 @@ __all__ = [
 
 METHODS = ("newton", "slsqp", "gradient")
 DEFAULT_METHOD = "newton"  # Newton-KKT, SLSQP fallback: fastest on every printed case
-MERGE_TOL = 1e-6  # switches closer than this (time units) coalesce
 POLISH_PSI = 1e-4  # newton_with_fallback polishes an unconverged SLSQP end point this feasible
 ORDERING_PATIENCE = 8  # Newton-KKT gives the ordering to SLSQP after this many cut steps
 MAX_ROUNDS = 25  # rounds of solve -> remove/insert switches -> solve

@@ -43,6 +43,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from sto.core.blas import one_blas_thread
+from sto.core.constants import SAME_MINIMUM_TF
 from sto.core.optimize import (
     DEFAULT_METHOD,
     StructureResult,
@@ -67,7 +68,6 @@ __all__ = [
     "to_solution",
 ]
 
-SAME_TF = 1e-6  # two minima with tf this close (relative) and as many switches are one
 SAME_SINGULAR_TF = 1e-3
 SINGULAR_REFINE = 2  # rounds of phase 3
 REFINE = 3  # candidates (Eq. 21 violated) refined by switch insertion, at most
@@ -254,7 +254,7 @@ def _same(a, b) -> bool:
     (sa, _, ta, sing_a), (sb, _, tb, sing_b) = a, b
     if sing_a and sing_b and sing_a == sing_b and abs(ta - tb) < SAME_SINGULAR_TF * ta:
         return True
-    if abs(ta - tb) > SAME_TF * max(1.0, ta):
+    if abs(ta - tb) > SAME_MINIMUM_TF * max(1.0, ta):
         return False
     if sorted(sa.counts) == sorted(sb.counts):
         # the same tf to 1e-6 and as many switches: one minimum seen through a symmetry
@@ -360,7 +360,7 @@ class _Search:
         minima = self.minima
         for i, m in enumerate(minima):
             if _same(k, m[0]):
-                if r.tf < m[1].tf - SAME_TF * m[1].tf:
+                if r.tf < m[1].tf - SAME_MINIMUM_TF * m[1].tf:
                     # one minimum (e.g. two approximations of a singular arc): keep the faster
                     minima[i] = (k, r, name)
                     self.say(f"{name}: minimum improved to tf = {r.tf:.6f} {r.structure.counts}")
@@ -449,7 +449,7 @@ class _Search:
         for r, name in sorted(self.candidates, key=lambda c: c[0].tf):
             if len(chosen) == REFINE or r.tf > (1.0 + REFINE_MARGIN) * best_tf:
                 break
-            if all(abs(r.tf - c[0].tf) > SAME_TF * r.tf for c in chosen):
+            if all(abs(r.tf - c[0].tf) > SAME_MINIMUM_TF * r.tf for c in chosen):
                 chosen.append((r, name))
         return chosen
 
@@ -467,7 +467,7 @@ class _Search:
             tried_here = _singular_pairs(
                 self.problem, r, self.method, self.tol, self.h_max, self.say
             )
-            better = [r2 for r2 in tried_here if r2.tf < r.tf - SAME_TF * r.tf]
+            better = [r2 for r2 in tried_here if r2.tf < r.tf - SAME_MINIMUM_TF * r.tf]
             if not better:
                 break
             self.record(

@@ -40,13 +40,13 @@ import numpy as np
 from filelock import FileLock
 from scipy.linalg import null_space
 
+from sto.core.constants import MERGE_TOL
 from sto.core.problem import Problem
 from sto.core.simulate import Structure, schedule
 
-__all__ = ["SecondOrder", "SSC", "derivatives", "ssc", "attach_ssc", "SSC_TOL", "SWITCH_GAP"]
+__all__ = ["SecondOrder", "SSC", "derivatives", "ssc", "attach_ssc", "SSC_TOL"]
 
 SSC_TOL = 1e-7  # smallest reduced eigenvalue counted as positive, relative to max |eig|
-SWITCH_GAP = 1e-6  # consecutive switches closer than this (time units) coalesce
 
 
 # -- the RK4 step and its derivatives, by CasADi ------------------------------------------
@@ -609,7 +609,7 @@ def ssc(
         verdict, reason = "fails", "reduced Hessian has a negative eigenvalue"
     else:
         verdict, reason = "undecided", "smallest reduced eigenvalue within tolerance of 0"
-    if gap <= SWITCH_GAP and verdict == "holds":
+    if gap <= MERGE_TOL and verdict == "holds":
         verdict, reason = "undecided", f"switches coalesce (gap {gap:.1e})"
     return SSC(lo, hi, int(R.shape[0]), verdict, reason, kkt, gap)
 

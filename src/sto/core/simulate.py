@@ -26,11 +26,10 @@ from dataclasses import dataclass, field
 import numba as nb
 import numpy as np
 
+from sto.core.constants import H_MAX
 from sto.core.problem import Problem
 
 __all__ = ["Structure", "Schedule", "Evaluation", "evaluate", "schedule", "grid_count", "H_MAX"]
-
-H_MAX = 0.01  # largest RK4 step (time units); see tests/unit/test_simulate.py for accuracy
 
 
 def grid_count(tf: float, h_max: float = H_MAX) -> int:

@@ -54,6 +54,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from sto.core.constants import H_MAX
 from sto.core.second_order import _backward_w, _Buffered, _forward_w, _steps
 
 __all__ = [
@@ -65,7 +66,6 @@ __all__ = [
     "arc_certificate",
 ]
 
-H_MAX = 0.01  # largest RK4 step (time units), the step of sto.core
 TOL_PSI = 1e-12  # constraints satisfied to this
 TOL_KKT = 1e-9  # |dL/dz| at convergence
 MAX_STEP = 0.1  # trust region: |dz| <= MAX_STEP tf (inf-norm)

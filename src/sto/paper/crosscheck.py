@@ -8,7 +8,7 @@ multiple shooting with piecewise constant controls on ``N`` intervals, CasADi + 
 2. **multistart**: from the fixed default starts of :func:`sto.arm.collocation.default_starts`,
    which know nothing of the record.
 
-The better successful one is kept (ties within :data:`TIE_TOL` go to the warm start, so the
+The better successful one is kept (ties within :data:`WARM_START_TIE` go to the warm start, so the
 kept trajectory is the record's twin, not its mirror image). Its discretisation error is
 estimated by mesh doubling, ``|tf_N - tf_2N|`` (:func:`sto.arm.collocation.mesh_error_estimate`,
 ``method="doubling"``: the part of the error of ``tf_N`` that the finer mesh recovers).
@@ -34,6 +34,7 @@ from collections.abc import Callable, Iterable, Mapping, Sequence
 from typing import TYPE_CHECKING, Any
 
 from sto.arm.geometry import D_MAX
+from sto.core.constants import FLAG_TOL
 
 if TYPE_CHECKING:  # CasADi is imported only where a collocation is solved
     from sto.arm.collocation import CollocationResult
@@ -47,17 +48,16 @@ __all__ = [
     "FLAG_TOL",
     "MESH_ERROR_METHOD",
     "AGREE_TOL",
-    "TIE_TOL",
+    "WARM_START_TIE",
     "richardson",
     "mesh_study",
     "MESH_STUDY_N",
 ]
 
-FLAG_TOL = 1e-3  # collocation lower than STO by more than mesh error + this: flagged
 AGREE_TOL = 2e-3  # |tf_sto - tf_colloc| counted as agreement for the printed cases, N = 200
-TIE_TOL = 1e-6  # multistart must beat the warm start by this to be kept
+WARM_START_TIE = 1e-6  # multistart must beat the warm start by this to be kept
 MESH_ERROR_METHOD = "doubling"
-DEFAULT_N = 200
+CROSSCHECK_N = 200
 STANDARD_PROBLEMS = ("given_distance", "fixed_endpoints")
 _ANGLES = ("ths0_deg", "the0_deg", "ths_f_deg", "the_f_deg")
 
@@ -141,7 +141,7 @@ def flag_lower(tf_sto: float, tf_colloc: float, mesh_error: float, success: bool
 
 
 def crosscheck_record(
-    record: Mapping, N: int = DEFAULT_N, multistart: bool = True, compiled: str | None = None
+    record: Mapping, N: int = CROSSCHECK_N, multistart: bool = True, compiled: str | None = None
 ) -> dict | None:
     """One row of :data:`sto.io.tables.CROSSCHECK_SCHEMA` for a record, or None (no standard
     problem; see :func:`colloc_problem`).
@@ -193,7 +193,7 @@ def crosscheck_record(
     ok = [s for s in ("warm", "multistart") if results[s] is not None and results[s].success]
     if ok:
         kept = "warm" if "warm" in ok else "multistart"
-        if len(ok) == 2 and tf_of("multistart") < tf_of("warm") - TIE_TOL:
+        if len(ok) == 2 and tf_of("multistart") < tf_of("warm") - WARM_START_TIE:
             kept = "multistart"
     else:
         tried = [s for s in ("warm", "multistart") if results[s] is not None]
@@ -248,7 +248,7 @@ def crosscheck_record(
 
 def crosscheck_records(
     records: Iterable[Mapping],
-    N: int = DEFAULT_N,
+    N: int = CROSSCHECK_N,
     progress: Callable[[str], None] | None = None,
     multistart: bool = True,
     compiled: str | None = None,

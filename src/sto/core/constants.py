@@ -1,0 +1,18 @@
+"""Numerical constants shared by the modules of the core, one home each.
+
+Each constant that more than one module needs lives here, with a line saying what it
+means; a module's own constants stay beside the code that uses them.
+"""
+
+from __future__ import annotations
+
+__all__ = ["H_MAX", "MERGE_TOL", "SAME_MINIMUM_TF", "FLAG_TOL"]
+
+H_MAX = 0.01  # largest RK4 step (time units); see tests/unit/test_simulate.py for accuracy
+MERGE_TOL = 1e-6  # consecutive switches of one control closer than this (time units) coalesce
+# two minima of the search with tf this close (relative) and as many switches are one (the
+# same minimum computed on two RK4 grids differs by up to ~1e-7 in tf)
+SAME_MINIMUM_TF = 1e-6
+# a direct-collocation tf lower than STO's by more than its mesh error + this is flagged
+# (the sweeps' audit and the cross-check: a collocation tf bounds its minimum from above)
+FLAG_TOL = 1e-3
