@@ -513,6 +513,7 @@ class _Stage:
     k: float
     kkt: float
     trace: list = field(default_factory=list)
+    converged: bool = False  # the KKT and terminal tolerances met (``message`` says it)
 
 
 def _restore(
@@ -603,7 +604,7 @@ def _descent(
     prev = None
     nu_prev = None
     trace: list[tuple] = []
-    msg = "iteration limit"
+    msg, converged = "iteration limit", False
     it = 0
     kkt = math.inf
     while it < maxiter:
@@ -627,7 +628,7 @@ def _descent(
         err = float(np.max(np.abs(psi), initial=0.0))
         trace.append((ev.J, err, kkt, k, int(F.sum())))
         if err < tol_psi and kkt < tol:
-            msg = "converged"
+            msg, converged = "converged", True
             break
         pg = -dirn * w
         if spectral and prev is not None:
@@ -657,7 +658,7 @@ def _descent(
         z, ev = z1, ev1
         if not spectral:
             k *= 1.5
-    return _Stage(z, ev, it, msg, k, kkt, trace)
+    return _Stage(z, ev, it, msg, k, kkt, trace, converged=converged)
 
 
 # -- result ----------------------------------------------------------------------------------
@@ -998,7 +999,7 @@ def _result(
     """The :class:`SeedResult` of the last stage ``st`` of the last discrete problem ``d``."""
     V, tf, p0 = d.split(st.z)
     err = float(np.max(np.abs(st.ev.psi), initial=0.0))
-    converged = st.message == "converged" or (err < 1e-6 and st.kkt < 10 * tol)
+    converged = st.converged or (err < 1e-6 and st.kkt < 10 * tol)
     return SeedResult(
         problem=d.problem,
         t=np.linspace(0.0, tf, d.N + 1),

@@ -35,6 +35,7 @@ pair is due (:func:`pulse_due`), so a structure about to change is not converged
 
 from __future__ import annotations
 
+import enum
 import functools
 import itertools
 import warnings
@@ -91,20 +92,48 @@ INSERT_PSI = 1e-6  # switch pairs are inserted only this close to Psi = 0
 # the end state too far for the restoration onto Psi = 0), the pair is inserted again,
 # each time on the middle half of the last pulse, at most this many times
 INSERT_RETRIES = 3
-PULSE_DUE = "switch pair due"  # the message of a Newton-KKT run stopped by its probe
-RESTORATION_FAILED = "restoration failed"  # Newton-KKT's start not restored onto Psi = 0
+
+
+class Outcome(enum.Enum):
+    """How a method's run ended (branches test these; the value is the log's word)."""
+
+    CONVERGED = "converged"
+    PULSE_DUE = "switch pair due"  # Newton-KKT stopped by its probe: insert a pair
+    RESTORATION_FAILED = "restoration failed"  # the start not restored onto Psi = 0
+    ORDERING_REACHED = "switch ordering reached"  # a pair about to coalesce: SLSQP decides
+    LINE_SEARCH_FAILED = "line search failed"
+    STEP_BELOW_ROUNDING = "step below rounding"
+    ITERATION_LIMIT = "iteration limit"
+    STALLED = "terminal conditions not reached (stalled)"
+    SINGULAR_JACOBIAN = "singular constraint Jacobian (A W^-1 A^T)"
+    COALESCED = "switches coalesced"  # the gradient method: prune and go on
+    NO_SECOND_DERIVATIVES = "no second derivatives"  # no symbolic model: no Newton-KKT
+    STOPPED = "stopped"  # SLSQP unconverged; its own words are the detail
+
+
+# kept for the tests and callers that name the words
+PULSE_DUE = Outcome.PULSE_DUE.value
+RESTORATION_FAILED = Outcome.RESTORATION_FAILED.value
 
 
 @dataclass
 class StepResult:
+    """One run of a method: where it stopped, its counts and its :class:`Outcome`."""
+
     z: np.ndarray
     iterations: int
     evaluations: int
-    message: str
+    outcome: Outcome
+    detail: str = ""  # the words beyond the outcome's (SLSQP's message, an exception)
     coalesced: bool = False
     second: object = None  # SecondOrder at the returned z (Newton-KKT only)
     note: str = ""  # e.g. the fallback from Newton-KKT to SLSQP
     inserted: tuple | None = None  # (structure, z, pairs) of a probe that stopped it
+
+    @property
+    def message(self) -> str:
+        """The outcome in words, as logged."""
+        return self.detail or self.outcome.value
 
 
 @dataclass
@@ -124,6 +153,7 @@ class StructureResult:
     message: str
     log: list = field(default_factory=list)
     second: object = None  # the SecondOrder of the last Newton-KKT iterate, if any
+    outcome: Outcome | None = None  # of the last method run
 
     @property
     def tf(self) -> float:
@@ -219,17 +249,17 @@ def gradient_method(
         if npsi < 0.5 * best_psi:
             best_psi, best_it = npsi, it
         elif it - best_it > STALL_ITERATIONS and npsi > 1e-3:
-            return StepResult(z, it, nev, "terminal conditions not reached (stalled)")
+            return StepResult(z, it, nev, Outcome.STALLED)
         AW = A * winv
         M = AW @ A.T
         try:
             nu0 = -np.linalg.solve(M, AW @ g)
             rest = -winv * (A.T @ np.linalg.solve(M, psi))
         except np.linalg.LinAlgError:
-            return StepResult(z, it, nev, "singular constraint Jacobian (A W^-1 A^T)")
+            return StepResult(z, it, nev, Outcome.SINGULAR_JACOBIAN)
         pg = g + A.T @ nu0  # the gradient of dJ^1, Eq. (27), at the projected nu
         if np.max(np.abs(psi)) < tol_psi and np.max(np.sqrt(winv) * np.abs(pg)) < tol_grad:
-            return StepResult(z, it, nev, "converged")
+            return StepResult(z, it, nev, Outcome.CONVERGED)
         if prev is not None:
             s_, y_ = z - prev[0], pg - prev[1]
             sy = s_ @ y_
@@ -256,13 +286,13 @@ def gradient_method(
                 break
             lam *= 0.5
         if not accepted:
-            return StepResult(z, it, nev, "line search failed")
+            return StepResult(z, it, nev, Outcome.LINE_SEARCH_FAILED)
         alpha *= lam / frac if frac > 0 else 1.0
         prev = (z, pg)
         z, ev = z1, ev1
         if np.min(G @ z, initial=np.inf) < MERGE_TOL:
-            return StepResult(z, it, nev, "switches coalesced", coalesced=True)
-    return StepResult(z, maxiter, nev, "iteration limit")
+            return StepResult(z, it, nev, Outcome.COALESCED, coalesced=True)
+    return StepResult(z, maxiter, nev, Outcome.ITERATION_LIMIT)
 
 
 def _fraction_to_boundary(G: np.ndarray, z: np.ndarray, dz: np.ndarray) -> float:
@@ -394,9 +424,9 @@ def newton_method(
             options={"maxiter": maxiter, "ftol": tol},
         )
     z = np.asarray(res.x, float)
-    return StepResult(
-        z, it0 + int(res.nit), nev0 + counter[0], "converged" if res.success else res.message
-    )
+    if res.success:
+        return StepResult(z, it0 + int(res.nit), nev0 + counter[0], Outcome.CONVERGED)
+    return StepResult(z, it0 + int(res.nit), nev0 + counter[0], Outcome.STOPPED, str(res.message))
 
 
 def _kkt_step(so, radius: float = 0.0) -> tuple[np.ndarray, float]:
@@ -511,9 +541,9 @@ def newton_kkt_method(
     z, k, _ = _restore_exactly(problem, structure, z, n_grid, tol_psi, ev=ev)
     nev += k
     if z is None:
-        return StepResult(np.array(z0, float), 0, nev, RESTORATION_FAILED)
+        return StepResult(np.array(z0, float), 0, nev, Outcome.RESTORATION_FAILED)
     if np.min(G @ z, initial=np.inf) < MERGE_TOL:
-        return StepResult(z, 0, nev, "switch ordering reached")
+        return StepResult(z, 0, nev, Outcome.ORDERING_REACHED)
     noise = 1e-12 * z[-1]  # tf changes below this are rounding
     tf_prev = np.inf
     limited = 0  # consecutive steps cut by the switch ordering
@@ -526,11 +556,11 @@ def newton_kkt_method(
         # small KKT residual left: also convergence.
         feasible = float(np.max(np.abs(so.psi))) < 1e2 * tol_psi
         if feasible and (kkt < tol_kkt or (kkt < KINK_KKT and z[-1] > tf_prev - noise)):
-            return StepResult(z, it, nev, "converged", second=so)
+            return StepResult(z, it, nev, Outcome.CONVERGED, second=so)
         if probe is not None and kkt < PROBE_KKT and np.max(np.abs(so.psi)) < INSERT_PSI:
             inserted = probe(so)
             if inserted is not None:
-                return StepResult(z, it, nev, PULSE_DUE, second=so, inserted=inserted)
+                return StepResult(z, it, nev, Outcome.PULSE_DUE, second=so, inserted=inserted)
             probe = None  # asked once
         tf_prev = z[-1]
         dz, _ = _kkt_step(so, NC_RADIUS * z[-1])
@@ -541,7 +571,7 @@ def newton_kkt_method(
         if ORDERING_PATIENCE and limited >= ORDERING_PATIENCE:
             # the ordering has cut this many steps in a row: the gap closes geometrically
             # towards "switch ordering reached" below, which SLSQP then decides from z0
-            return StepResult(z, it, nev, "switch ordering reached")
+            return StepResult(z, it, nev, Outcome.ORDERING_REACHED)
         lam *= 1.0 if frac >= 1.0 else 0.5 * frac
         # far from the solution the iterates need not sit on Psi = 0 to rounding: the
         # merit tf + nu^T Psi is compared, with Psi restored to ~ |dL/dz|^2
@@ -558,17 +588,17 @@ def newton_kkt_method(
                 break
             lam *= 0.5
         else:
-            return StepResult(z, it, nev, "line search failed")
+            return StepResult(z, it, nev, Outcome.LINE_SEARCH_FAILED)
         if np.max(np.abs(z1 - z)) < 1e-13 * z[-1]:
-            return StepResult(z1, it, nev, "step below rounding")
+            return StepResult(z1, it, nev, Outcome.STEP_BELOW_ROUNDING)
         z = z1
         if np.min(G @ z, initial=np.inf) < MERGE_TOL:
             # a pair of switches meets or one reaches 0 or tf: the equality-constrained
             # Newton step cannot tell a real coalescence from a path along the ordering
             # constraint that leaves it again, so SLSQP (which treats it as an
             # inequality) decides from the same start
-            return StepResult(z, it, nev, "switch ordering reached")
-    return StepResult(z, maxiter, nev, "iteration limit")
+            return StepResult(z, it, nev, Outcome.ORDERING_REACHED)
+    return StepResult(z, maxiter, nev, Outcome.ITERATION_LIMIT)
 
 
 # -- switch management ----------------------------------------------------------------
@@ -745,6 +775,7 @@ def solve_structure(
     iters = nevs = 0
     log = []
     msg = ""
+    outcome = None  # the Outcome of the last method run
     rounds = 0
     probed = set()  # structures already solved with a probe (no second one: no cycles)
     last = None  # the Insertion that made (st, z), while it can be retried narrower
@@ -761,13 +792,13 @@ def solve_structure(
         r = step(problem, st, z, n_grid, **kw)
         iters += r.iterations
         nevs += r.evaluations
-        if r.message == PULSE_DUE:  # stopped short of convergence: insert, as below
+        if r.outcome is Outcome.PULSE_DUE:  # stopped short of convergence: insert, as below
             log.append(f"round {rounds}: {st.counts} signs {st.signs0}: {r.message}")
             last = r.inserted
             st, z = last.structure, last.z
             log.append(f"round {rounds}: inserted {last.pairs} switch pair(s)")
             continue
-        if retry and r.message != "converged" and not r.coalesced:
+        if retry and r.outcome is not Outcome.CONVERGED and not r.coalesced:
             # the pulse took the iterate where the method cannot go on from: the same
             # pair on the middle half of the pulse (a narrower pulse moves the end state
             # less), instead of an outcome decided by where that method happened to stop
@@ -780,7 +811,7 @@ def solve_structure(
             st, z = ins.structure, ins.z
             continue
         last = None
-        z, msg = r.z, r.message
+        z, msg, outcome = r.z, r.message, r.outcome
         if getattr(r, "note", ""):
             log.append(f"round {rounds}: {r.note}")
         log.append(f"round {rounds}: {st.counts} signs {st.signs0}: {msg}, tf={z[-1]:.6f}")
@@ -802,9 +833,11 @@ def solve_structure(
         ev = evaluate(problem, st, z, grid_count(z[-1], h_max))
         cert, hist = certify(problem, st, ev, tol)
         msg = f"{msg}; switch management did not settle in {max_rounds} rounds"
-    if msg != "converged" and "optimizer" not in cert.failed:
+        outcome = Outcome.ITERATION_LIMIT
+    if outcome is not Outcome.CONVERGED and "optimizer" not in cert.failed:
         cert.failed.append("optimizer")
     res = StructureResult(problem, st, z, ev, cert, hist, iters, nevs, rounds, method, msg, log)
+    res.outcome = outcome
     so = r.second
     if so is not None and so.z.shape == z.shape and np.array_equal(so.z, z):
         res.second = so  # the exact Hessian at the solution, reused by the SSC check
@@ -831,9 +864,15 @@ def newton_with_fallback(
     try:
         r = newton_kkt_method(problem, structure, z0, n_grid, restored=restored, probe=probe)
     except NotImplementedError as exc:  # no symbolic model: no exact Hessian
-        r = StepResult(np.array(z0, float), 0, 0, f"no second derivatives ({exc})")
-    if r.message in ("converged", PULSE_DUE) or (
-        r.message == RESTORATION_FAILED and not unrestored
+        r = StepResult(
+            np.array(z0, float),
+            0,
+            0,
+            Outcome.NO_SECOND_DERIVATIVES,
+            f"no second derivatives ({exc})",
+        )
+    if r.outcome in (Outcome.CONVERGED, Outcome.PULSE_DUE) or (
+        r.outcome is Outcome.RESTORATION_FAILED and not unrestored
     ):
         return r
     kw = {} if maxiter is None else {"maxiter": maxiter}
@@ -842,15 +881,15 @@ def newton_with_fallback(
     r2.evaluations += r.evaluations
     r2.note = f"Newton-KKT: {r.message}; SLSQP fallback"
     if (
-        r2.message != "converged"
-        and not r.message.startswith("no second")  # Newton-KKT cannot run here
+        r2.outcome is not Outcome.CONVERGED
+        and r.outcome is not Outcome.NO_SECOND_DERIVATIVES  # Newton-KKT cannot run here
         and np.max(np.abs(evaluate(problem, structure, r2.z, n_grid, jacobian=False).psi))
         < POLISH_PSI
     ):
         # SLSQP stopped on Psi = 0 but unconverged, often beside the minimum after a long
         # path (a pulse narrowing from 10% to 0.5% of tf): Newton-KKT from there, once
         r3 = newton_kkt_method(problem, structure, r2.z, n_grid)
-        if r3.message == "converged":
+        if r3.outcome is Outcome.CONVERGED:
             r3.iterations += r2.iterations
             r3.evaluations += r2.evaluations
             r3.note = f"{r2.note}: {r2.message}; Newton-KKT polish"

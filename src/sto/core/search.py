@@ -487,12 +487,14 @@ class _Search:
             _minimum_record(st, sw, tf, r, name)
             for (st, sw, tf, _), r, name in sorted(minima, key=lambda m: m[0][2])
         ]
-        sol.message = (
-            f"global search: {len(self.all_starts)} starts, {len(self.tried)} solves, "
-            f"{len(minima)} distinct extremals"
-        )
+        # what was found; how many starts and solves it took depends on the path (a
+        # start whose minimum is met first in another image is skipped), so it goes to
+        # the log and the progress line, not into the record
+        sol.message = f"global search: {len(minima)} distinct extremals"
+        runs = f"{len(self.all_starts)} starts, {len(self.tried)} solves"
+        sol.log = [*sol.log, f"global search: {runs}"]
         sol.seconds = time.perf_counter() - t0
-        self.say(f"done in {sol.seconds:.2f} s: tf = {sol.tf:.5f} ({sol.status})")
+        self.say(f"done in {sol.seconds:.2f} s, {runs}: tf = {sol.tf:.5f} ({sol.status})")
         return sol
 
 

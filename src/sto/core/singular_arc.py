@@ -686,7 +686,9 @@ def _kkt_step(d: _Derivs) -> tuple[np.ndarray, np.ndarray]:
     return sol[:nz], sol[nz:]
 
 
-def _arc_solution(layout: ArcLayout, z, it: int, n_grid: int, message: str, **extra):
+def _arc_solution(
+    layout: ArcLayout, z, it: int, n_grid: int, message: str, converged: bool = False, **extra
+):
     """An :class:`ArcSolution` of z (``extra``: mu, reduced_min_eig, t_arc, u_arc)."""
     sw, a, b, p0, lam_a, tf = layout.split(z)
     fields = {"mu": np.zeros(0), "reduced_min_eig": math.nan, **extra}
@@ -699,7 +701,7 @@ def _arc_solution(layout: ArcLayout, z, it: int, n_grid: int, message: str, **ex
         switches=[np.array(s, float) for s in sw],
         p0=np.array(p0, float),
         lam_a=np.array(lam_a, float),
-        converged=message == "converged",
+        converged=converged,
         message=message,
         iterations=it,
         n_grid=n_grid,
@@ -765,7 +767,7 @@ def solve_arc(
     n_grid = max(1, math.ceil(z[-1] / h_max - 1e-9))
     z = _project_costate(model, layout, z, n_grid, bounds)
     G_ord = layout.ordering()
-    message, it, d = "iteration limit", 0, None
+    message, it, d, converged = "iteration limit", 0, None, False
     viols: list[float] = []
     for it in range(1, maxiter + 1):  # noqa: B007 (it is reported)
         try:
@@ -783,7 +785,7 @@ def solve_arc(
         viol = float(np.max(np.abs(d.g)))
         kkt = float(np.max(np.abs(d.grad)))
         if viol < TOL_PSI * max(1.0, z[-1]) * 1e2 and kkt < TOL_KKT:
-            message = "converged"
+            message, converged = "converged", True
             break
         viols.append(viol)
         if stall and len(viols) > stall and viol > 0.5 * viols[-1 - stall]:
@@ -844,6 +846,7 @@ def solve_arc(
         it,
         n_grid,
         message,
+        converged,
         mu=d.mu,
         reduced_min_eig=float(ev.min()) if ev.size else math.nan,
         t_arc=d.tr.T[s0 : s1 + 1].copy(),

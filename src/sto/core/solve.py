@@ -5,7 +5,7 @@ from __future__ import annotations
 import time
 
 from sto.core.blas import one_blas_thread
-from sto.core.optimize import DEFAULT_METHOD, METHODS, RESTORATION_FAILED, solve_structure
+from sto.core.optimize import DEFAULT_METHOD, METHODS, Outcome, solve_structure
 from sto.core.pontryagin import Tolerances
 from sto.core.problem import Problem
 from sto.core.search import best_result, global_search, to_solution
@@ -90,7 +90,7 @@ def solve(
         results = [from_signs(sg, cascade=False) for sg in patterns]
         if not any(r.certificate.passed for r in results):
             results = [
-                from_signs(sg, cascade=True) if r.message == RESTORATION_FAILED else r
+                from_signs(sg, cascade=True) if r.outcome is Outcome.RESTORATION_FAILED else r
                 for sg, r in zip(patterns, results, strict=True)
             ]
     best = best_result(results)

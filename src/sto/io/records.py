@@ -14,13 +14,16 @@ from pathlib import Path
 
 from sto.errors import InputError
 
-__all__ = ["WALL_TIME_KEYS", "read_json", "without_wall_times", "write_json"]
+__all__ = ["RUN_DETAIL_KEYS", "read_json", "without_run_details", "write_json"]
 
-WALL_TIME_KEYS = frozenset({"seconds", "row_seconds"})  # in the job logs, not the results
+#: how a run went rather than what it found, in the job logs, not the results: wall times,
+#: and the image of the reported solution in which a search met it first (two machines
+#: can meet one minimum first in its mirror image and in itself)
+RUN_DETAIL_KEYS = frozenset({"seconds", "row_seconds", "canonical_transform"})
 
 
-def without_wall_times(obj):
-    """A copy of a JSON-able record with every wall-clock entry removed.
+def without_run_details(obj):
+    """A copy of a JSON-able record with every run detail (wall times) removed.
 
     Parameters
     ----------
@@ -29,19 +32,19 @@ def without_wall_times(obj):
 
     Returns
     -------
-    The same structure without the keys of :data:`WALL_TIME_KEYS`, at any depth, so that
+    The same structure without the keys of :data:`RUN_DETAIL_KEYS`, at any depth, so that
     two runs on the same inputs write the same bytes.
     """
     if isinstance(obj, dict):
-        return {k: without_wall_times(v) for k, v in obj.items() if k not in WALL_TIME_KEYS}
+        return {k: without_run_details(v) for k, v in obj.items() if k not in RUN_DETAIL_KEYS}
     if isinstance(obj, list | tuple):
-        return [without_wall_times(v) for v in obj]
+        return [without_run_details(v) for v in obj]
     return obj
 
 
 def write_json(path: str, obj) -> None:
     """Write a record as JSON atomically (a temporary file renamed), so no half-written
-    result; wall-clock times are left out (:func:`without_wall_times`).
+    result; run details (wall times) are left out (:func:`without_run_details`).
 
     Parameters
     ----------
@@ -54,7 +57,7 @@ def write_json(path: str, obj) -> None:
     p.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(dir=p.parent, prefix=f".{p.name}.", suffix=".tmp")
     with os.fdopen(fd, "w") as fh:
-        json.dump(without_wall_times(obj), fh, indent=1, default=float)
+        json.dump(without_run_details(obj), fh, indent=1, default=float)
     os.replace(tmp, p)
 
 

@@ -122,7 +122,6 @@ _SOLUTION_FIELDS = [
     pa.field("iterations", pa.int32(), nullable=False),
     pa.field("method", pa.string()),
     pa.field("message", pa.string()),
-    pa.field("canonical_transform", pa.string()),
     pa.field("n_local_minima", pa.int32(), nullable=False),
     pa.field("local_minima", pa.list_(_LOCAL_MIN)),
     # the singular arc resolved by the direct fallback (sto.arm.singular), null without one
@@ -500,7 +499,7 @@ def validate_record(record: Mapping) -> dict:
     row["iterations"] = int(
         check_number(f"{where}: iterations", record.get("iterations", 0), lo=0.0)
     )
-    for key in ("method", "message", "canonical_transform"):
+    for key in ("method", "message"):
         row[key] = None if record.get(key) is None else str(record[key])
     row["local_minima"] = _local_minima(where, record.get("local_minima"))
     row["n_local_minima"] = len(row["local_minima"])
