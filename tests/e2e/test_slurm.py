@@ -5,8 +5,10 @@ slurmd on this machine, runs the smoke config through the profile and compares i
 with the local ``snakemake -j2`` run of the same config (the e2e smoke run of
 tests/conftest.py, made once per session), then stops every daemon it started by process
 id. Needs root and apt-get (CI has both); skipped otherwise, saying why (the fixture
-``slurm_smoke_run`` of tests/conftest.py). tests/e2e/test_reproducible.py compares the same
-run's outputs with the local run byte for byte.
+``slurm_smoke_run`` of tests/conftest.py). Its jobs run under an emulated other CPU
+(``OTHER_CPU_ENV``), so the comparison is also one across machines;
+tests/e2e/test_reproducible.py compares the same run's figures and report with the local
+run's byte for byte.
 """
 
 from __future__ import annotations

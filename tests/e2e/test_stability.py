@@ -65,6 +65,6 @@ def test_every_solve_gives_the_same_answer_under(variant, default, tmp_path):
         sys.path.pop(0)
     env, args = VARIANTS[variant]
     other = _run(tmp_path, variant, env, args)
-    assert set(other) <= set(default) and len(other) >= 20
+    assert set(other) <= set(default) and len(other) >= 15  # the perturbed run: guesses only
     diffs = compare(default, other)
     assert not diffs, f"{variant}: {len(diffs)} of {len(other)} solves differ:\n" + "\n".join(diffs)

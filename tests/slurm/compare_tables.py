@@ -2,8 +2,10 @@
 
 Compares ``results/{cases,sweeps,crosscheck}.parquet`` of two work directories row by row:
 every column but the wall times (names containing ``seconds``) must agree, numbers within
-:data:`RTOL` (the solvers are deterministic: a SLURM job and a local job run the same
-code on the same machine). Exit 0 when they agree, 1 with one line per difference.
+:data:`RTOL`: the same solutions to well below their accuracy (RK4, ~1e-9 in tf), not the
+same last digits (the suite's SLURM run emulates another CPU, tests/conftest.py
+``OTHER_CPU_ENV``, whose BLAS kernel and numba target round differently by ~1e-15).
+Exit 0 when they agree, 1 with one line per difference.
 """
 
 from __future__ import annotations

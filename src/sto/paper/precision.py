@@ -40,47 +40,71 @@ def round_to(values, step: float) -> np.ndarray:
         return np.round(v / step) * step
 
 
-def _steps(ax) -> tuple[float, float]:
-    """(x step, y step) of ``ax``: 0 on a log axis (left as drawn)."""
-    (x0, x1), (y0, y1) = ax.get_xlim(), ax.get_ylim()
-    sx = quantum(x1 - x0) if ax.get_xscale() == "linear" else 0.0
-    sy = quantum(y1 - y0) if ax.get_yscale() == "linear" else 0.0
-    return sx, sy
+class _AxisGrid:
+    """Rounding on one axis, in the axis's own scale (linear, log, symlog): a value is
+    mapped by the scale's transform, rounded to :func:`quantum` of the transformed
+    limits' span and mapped back."""
+
+    def __init__(self, axis, lims):
+        self.t = axis.get_transform()
+        with np.errstate(all="ignore"):
+            lo, hi = self.t.transform(np.asarray(lims, float).reshape(-1, 1)).ravel()
+        self.step = quantum(hi - lo)
+        self.linear = axis.get_scale() == "linear"
+
+    def __call__(self, v) -> np.ndarray:
+        v = np.asarray(v, float)
+        if self.step <= 0.0 or not v.size:
+            return v
+        if self.linear:
+            return round_to(v, self.step)
+        with np.errstate(all="ignore"):
+            tv = self.t.transform(v.reshape(-1, 1)).ravel()
+            back = self.t.inverted().transform(round_to(tv, self.step).reshape(-1, 1)).ravel()
+        back = back.reshape(v.shape)
+        return np.where(np.isfinite(back), back, v)  # e.g. a zero on a log axis: as drawn
 
 
-def _xy(a, sx: float, sy: float) -> np.ndarray:
+def _xy(a, gx, gy) -> np.ndarray:
     a = np.asarray(a, float)
-    return np.column_stack([round_to(a[:, 0], sx), round_to(a[:, 1], sy)])
+    return np.column_stack([gx(a[:, 0]), gy(a[:, 1])])
 
 
 def quantize_figure(fig) -> None:
-    """Round, in place, the data coordinates of every line, scatter and polygon of
-    ``fig`` and the limits of its linear axes to :func:`quantum` of the axis's span (the
-    limits as they are now, found from the data where the axis scales itself)."""
+    """Round, in place, the data coordinates of every line, scatter, polygon and text of
+    ``fig`` and the limits of its axes to :func:`quantum` of the axis's span in its own
+    scale (the limits as they are now, found from the data where the axis scales
+    itself)."""
     for ax in fig.axes:
-        sx, sy = _steps(ax)
+        xlim, ylim = ax.get_xlim(), ax.get_ylim()
+        gx, gy = _AxisGrid(ax.xaxis, xlim), _AxisGrid(ax.yaxis, ylim)
         data = ax.transData
         for line in ax.lines:
             if line.get_transform() == data:
                 x, y = line.get_xdata(orig=True), line.get_ydata(orig=True)
                 if np.ndim(x) and np.ndim(y):
-                    line.set_data(round_to(x, sx), round_to(y, sy))
+                    line.set_data(gx(x), gy(y))
         for coll in ax.collections:
             if coll.get_offset_transform() == data:
                 off = np.asarray(coll.get_offsets(), float)
                 if off.ndim == 2 and off.shape[1] == 2 and len(off):
-                    coll.set_offsets(_xy(off, sx, sy))
+                    coll.set_offsets(_xy(off, gx, gy))
             if coll.get_transform() == data:
                 for path in coll.get_paths():
                     v = path.vertices
                     if v.ndim == 2 and v.shape[1] == 2 and len(v) and v.flags.writeable:
-                        v[:, 0], v[:, 1] = round_to(v[:, 0], sx), round_to(v[:, 1], sy)
+                        v[:, 0], v[:, 1] = gx(v[:, 0]), gy(v[:, 1])
         for patch in ax.patches:
             if patch.get_transform() == data and hasattr(patch, "get_xy"):
                 xy = np.asarray(patch.get_xy(), float)
                 if xy.ndim == 2 and xy.shape[1] == 2:
-                    patch.set_xy(_xy(xy, sx, sy))
-        if sx:
-            ax.set_xlim(*round_to(ax.get_xlim(), sx))
-        if sy:
-            ax.set_ylim(*round_to(ax.get_ylim(), sy))
+                    patch.set_xy(_xy(xy, gx, gy))
+        for text in ax.texts:  # labels placed at data points (annotations)
+            if getattr(text, "xycoords", None) == "data":
+                text.xy = tuple(float(v) for v in _xy([text.xy], gx, gy)[0])
+            if text.get_transform() == data:
+                text.set_position(tuple(float(v) for v in _xy([text.get_position()], gx, gy)[0]))
+        if gx.step:
+            ax.set_xlim(*gx(xlim))
+        if gy.step:
+            ax.set_ylim(*gy(ylim))
