@@ -84,8 +84,8 @@ KINK_KKT = 1e-6  # Newton-KKT: KKT residual accepted where tf has stopped decrea
 # switch pair is due (:func:`pulse_due`, the test of the certificate on the adjoints of
 # the map); the switching functions are then known to ~1e-4 of their scale, ten times
 # finer than the switching tolerance (1e-3) that decides the insertion, and the
-# iterations that would converge a structure about to change are saved (Fig. 7 from its
-# printed guess: two of ten)
+# iterations that would converge a structure about to change are saved (benchmarks/
+# RESULTS.md, "Measurements behind the solver's rules")
 PROBE_KKT = 1e-4
 INSERT_PSI = 1e-6  # switch pairs are inserted only this close to Psi = 0
 # where the solve that follows an insertion does not converge (typically: the pulse moved
@@ -324,17 +324,15 @@ def restore(
     Brings a poor guess near the constraint surface before the SQP iteration, whose
     quasi-Newton model is only trusted near it. Steps are limited to ``max_step`` tf and
     halved, at most ``max_halvings`` times (a step of 2^-12 of the Newton step that
-    still does not lower |Psi| means the start is stuck; the old limit of 30 halvings
-    spent up to 1000 evaluations on such starts in the search), until |Psi| decreases.
-    Returns (z, iterations, evaluations).
+    still does not lower |Psi| means the start is stuck), until |Psi| decreases.
 
     A halved trial needs Psi alone: where the system integrates its states alone
     (:func:`_states_alone`; the same states by the same operations) it is evaluated
     without the transition matrices, and the Jacobian only where it is accepted and not
     yet on Psi = 0. The full step, usually accepted near a solution (a warm start), is
-    evaluated with its Jacobian. Measured in the no-guess search: three trials in four
-    are refused (mu = 1, D = 2.6: 1303 of 1740). ``evaluations`` counts trial points,
-    each once. Returns (z, iterations, evaluations, the Evaluation at z), its Jacobian
+    evaluated with its Jacobian (most trials of a poor start are refused: benchmarks/
+    RESULTS.md, "Measurements behind the solver's rules"). ``evaluations`` counts trial
+    points, each once. Returns (z, iterations, evaluations, the Evaluation at z), its Jacobian
     None where z was a halved trial.
     """
     G = ordering_matrix(structure)
@@ -380,9 +378,9 @@ def newton_method(
     from ``z0``, if already computed (:func:`newton_with_fallback` shares it with
     Newton-KKT)."""
     # the last point evaluated: SLSQP asks for Psi at every line-search trial and for its
-    # Jacobian only at the accepted ones (mu = 1, D = 2.6, no-guess search: 3392 and 769
-    # calls), so Psi is integrated alone first (the same states by the same operations)
-    # and the Jacobian on demand; a point counts as one evaluation
+    # Jacobian only at the accepted ones, so Psi is integrated alone first (the same
+    # states by the same operations) and the Jacobian on demand; a point counts as one
+    # evaluation
     cache: dict = {}
     alone = _states_alone(problem.system)
 
