@@ -233,9 +233,13 @@ def test_search_skips_the_images_of_solved_starts(monkeypatch):
     monkeypatch.setattr(FixedEndpoints, "start_images", lambda self, st, z: [])
     without = sto.solve(p)
     assert with_images.tf == pytest.approx(without.tf, abs=1e-9)
-    n_with = int(with_images.message.split(" solves")[0].split()[-1])
-    n_without = int(without.message.split(" solves")[0].split()[-1])
-    assert n_with < 0.85 * n_without
+    assert with_images.message == without.message  # what was found (the counts: the log)
+
+    def solves(sol):
+        (line,) = [s for s in sol.log if s.startswith("global search: ")]
+        return int(line.split(" solves")[0].split()[-1])
+
+    assert solves(with_images) < 0.85 * solves(without)
 
 
 @pytest.mark.slow
