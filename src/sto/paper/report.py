@@ -22,7 +22,7 @@ from collections.abc import Mapping, Sequence
 import numpy as np
 import pandas as pd
 
-from sto.core.status import residual_text
+from sto.core.status import RESIDUAL_FLOOR, residual_text
 
 __all__ = [
     "report_markdown",
@@ -108,6 +108,11 @@ def _present(v) -> bool:
 
 def _num(v, fmt: str = ".4f") -> str:
     return format(float(v), fmt) if _present(v) else "-"
+
+
+def _signed(v: float) -> str:
+    """A signed difference at the precision it carries (rounding-level: a bound)."""
+    return residual_text(v) if abs(v) < RESIDUAL_FLOOR else f"{v:+.1e}"
 
 
 def _sci(v) -> str:
@@ -1355,9 +1360,11 @@ def _atlas_vs_sweeps(df: pd.DataFrame, sweeps: pd.DataFrame) -> list[list[str]]:
                 f"mu = {mu:g}, us_max = {us:g}, ue_max = {ue:g}",
                 str(len(g)),
                 f"{n_ok}/{len(g)}",
-                f"{diff.max():.1e} (D = {worst['D']:g})",
-                f"{(g['best'] - g['best_sweep']).min():+.1e}",
-                f"{(g['tf'] - g['tf_sweep']).abs().max():.1e}",
+                # where the largest difference is rounding, so is its place: not shown
+                residual_text(diff.max())
+                + ("" if diff.max() < RESIDUAL_FLOOR else f" (D = {worst['D']:g})"),
+                _signed(float((g["best"] - g["best_sweep"]).min())),
+                residual_text(float((g["tf"] - g["tf_sweep"]).abs().max())),
             ]
         )
     return out
