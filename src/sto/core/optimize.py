@@ -42,7 +42,6 @@ import warnings
 from dataclasses import dataclass, field
 
 import numpy as np
-from scipy.optimize import minimize
 
 from sto.core.blas import one_blas_thread
 from sto.core.constants import MERGE_TOL
@@ -395,6 +394,8 @@ def newton_method(
             counter[0] += 1
         cache[key] = evaluate(problem, structure, z, n_grid, jacobian=jacobian)
         return cache[key]
+
+    from scipy.optimize import minimize  # imported where SLSQP runs: ~0.5 s a process
 
     counter = [0]
     z0, it0, nev0, _ = restored or restore(problem, structure, z0, n_grid)
