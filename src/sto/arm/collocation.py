@@ -253,9 +253,9 @@ def _build_solver(
     The interval integrator is an SX function mapped over the N intervals inside an MX
     graph: the solver is built in a fraction of a second. ``expand``: CasADi's
     ``expand`` option inlines it into one SX graph, which takes 1-2 s more to build and
-    then solves faster (measured: a 16-start multistart at N = 50, 2.9 s -> 1.6 s per
-    problem; N = 200 warm, 0.9 s -> 0.7 s per solve): worth it only where one solver is
-    reused for many solves (:func:`broad_multistart`: the sweep audit, the random check).
+    then solves faster: worth it only where one solver is reused for many solves
+    (:func:`broad_multistart`: the sweep audit, the random check; benchmarks/RESULTS.md,
+    "Measurements behind the solver's rules").
     ``compiled``: a directory; the solver compiled to machine code and kept there
     (:func:`_compiled_solver`: the MX graph, not expanded).
     """

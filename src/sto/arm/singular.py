@@ -703,12 +703,9 @@ def arc_start(sol, arc: tuple | None = None, end: bool = False, skip: int = 0):
 INDIRECT_STATUS = f"{SINGULAR_STATUS} (costates on the arc, certificate passed)"
 TRY_ITERATIONS = 20  # Newton iterations per start of the singular-arc element
 # ... and a start whose constraint violation has not halved in this many iterations is
-# given up as stalled. Measured on the 183 candidates of the two atlases (a run from
-# nothing at a0bc008): the starts that ran to TRY_ITERATIONS sat on a plateau (max |g|
-# 1e-2 to 8 for all 20 iterations), while the slowest start that converged spent 8
-# iterations on one (17 iterations in all). With 12 every candidate resolves as with no
-# rule (81 of 183, the same tf) and the singular forms take 29% less time (56 -> 40 s);
-# with 8 two resolutions were lost, with 4 four.
+# given up as stalled: the starts that run to TRY_ITERATIONS sit on a plateau, a start
+# that converges spends fewer on one (benchmarks/RESULTS.md, "Measurements behind the
+# solver's rules")
 TRY_STALL = 12
 
 

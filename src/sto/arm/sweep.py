@@ -264,11 +264,9 @@ def stderr_progress(prefix: str = "[sto sweep]") -> Callable[[str], None]:
 # -- linking the sweep sets: continuation across parameters, cases, audit ------------------
 HOMOTOPY_STEPS = 2  # parameter steps of a continuation from one sweep set to another
 LINK_PASSES = 3  # polish passes along D after the linking
-# IPOPT iterations per audit start. Measured over the 117 audited points of the three
-# sweeps (N = 40, 16 starts each, 1872 starts): 113 starts took more than 100 iterations
-# and 39% of the audit's time; they wander off (tf 3-6x the point's). With this limit
-# every point's best collocation tf is the same as with IPOPT's 1000 (at 100: one point
-# 6e-8 higher); the audit takes about 23% less time.
+# IPOPT iterations per audit start: the starts that take more wander off (tf several
+# times the point's), and every point's best collocation tf is the same as with IPOPT's
+# 1000 (benchmarks/RESULTS.md, "Measurements behind the solver's rules")
 AUDIT_MAX_ITER = 150
 
 

@@ -117,12 +117,11 @@ def cmd_merge(a) -> int:
     name = rows[0][0].get("atlas", "atlas")
     say = None if a.quiet else _say(f"merge {name}")
     grid, _ = cross_rows(rows, progress=say)
-    # the singular form of every point with a singular-arc candidate (issue 11): the
-    # bang-bang approximations of one arc differ by path, its optimum not. The element
-    # with the costates on the arc only: the direct fallback of the sweeps costs 1-12 s
-    # per candidate, mostly on candidates that are no arc (measured on the payload atlas:
-    # 512 s of the merge with it, about 40 s without; 3 of its 110 candidates lost a
-    # singular form that lowered tf by 1e-6 to 9e-6); such points keep their bang-bang tf
+    # the singular form of every point with a singular-arc candidate: the bang-bang
+    # approximations of one arc differ by path, its optimum not. The element with the
+    # costates on the arc only: the sweeps' direct fallback costs seconds per candidate,
+    # mostly on candidates that are no arc (benchmarks/RESULTS.md, "Measurements behind
+    # the solver's rules"); such points keep their bang-bang tf
     from sto.arm.singular import singular_forms
 
     n_sing = singular_forms(name, [r for row in grid for r in row], say, direct=False)

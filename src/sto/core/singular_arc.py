@@ -70,10 +70,10 @@ TOL_PSI = 1e-12  # constraints satisfied to this
 TOL_KKT = 1e-9  # |dL/dz| at convergence
 MAX_STEP = 0.1  # trust region: |dz| <= MAX_STEP tf (inf-norm)
 #: pass mark of the certificate's residuals (proportionality of the costates, Eq. 21,
-#: the spread of H, transversality). They are the RK4 error of the discrete adjoint:
-#: measured at mu = 1, D = 2.1 (a short arc), 3.0e-5 / 1.9e-6 / 1.3e-7 / 7.5e-9 for the
-#: costate proportionality at h = 0.02 / 0.01 / 0.005 / 0.0025 (4th order), and 1e-1 for
-#: a start that converged to the wrong arc (the arc ended at tf instead of before it)
+#: the spread of H, transversality). They are the RK4 error of the discrete adjoint,
+#: fourth order in h, far below this at H_MAX and far above it for a start that
+#: converged to the wrong arc (benchmarks/RESULTS.md, "Measurements behind the solver's
+#: rules")
 CERT_TOL = 1e-4
 
 
