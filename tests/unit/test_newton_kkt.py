@@ -159,8 +159,8 @@ def test_the_probe_inserts_where_the_certificate_would_at_fewer_iterations(monke
     probed = sto.solve(problem, guess, use_canonical=False)
     monkeypatch.setattr(opt, "PROBE_KKT", 0.0)
     full = sto.solve(problem, guess, use_canonical=False)
-    assert any(opt.PULSE_DUE in line for line in probed.log)
-    assert not any(opt.PULSE_DUE in line for line in full.log)
+    assert any(opt.Outcome.PULSE_DUE.value in line for line in probed.log)
+    assert not any(opt.Outcome.PULSE_DUE.value in line for line in full.log)
     assert probed.structure == full.structure and probed.status == full.status
     assert abs(probed.tf - full.tf) < 1e-10
     assert probed.iterations < full.iterations
@@ -192,5 +192,5 @@ def test_the_switching_functions_of_the_probe_are_the_certificates(figure):
         assert due is None
     else:  # Fig. 7 without insertion: Eq. (21) fails on an arc; the certificate's pulse
         st2, z2, added = opt.insert_pairs(st, z, hist, sto.Tolerances().switching)
-        assert added == due[2] == 1 and due[0] == st2
-        assert np.max(np.abs(due[1] - z2)) < 1e-12
+        assert added == due.pairs == 1 and due.structure == st2
+        assert np.max(np.abs(due.z - z2)) < 1e-12

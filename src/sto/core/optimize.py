@@ -37,7 +37,6 @@ from __future__ import annotations
 
 import enum
 import functools
-import itertools
 import warnings
 from dataclasses import dataclass, field
 
@@ -108,11 +107,6 @@ class Outcome(enum.Enum):
     COALESCED = "switches coalesced"  # the gradient method: prune and go on
     NO_SECOND_DERIVATIVES = "no second derivatives"  # no symbolic model: no Newton-KKT
     STOPPED = "stopped"  # SLSQP unconverged; its own words are the detail
-
-
-# kept for the tests and callers that name the words
-PULSE_DUE = Outcome.PULSE_DUE.value
-RESTORATION_FAILED = Outcome.RESTORATION_FAILED.value
 
 
 @dataclass
@@ -532,7 +526,7 @@ def newton_kkt_method(
     :func:`newton_method`. ``probe``: called once with the :class:`SecondOrder` of the
     first unconverged iterate within 1e-6 of Psi = 0 whose KKT residual is below
     :data:`PROBE_KKT` (:func:`pulse_due`); where it returns switch pairs to insert, the
-    method stops there with the message :data:`PULSE_DUE` and them in ``inserted``.
+    method stops there with the outcome ``Outcome.PULSE_DUE`` and them in ``inserted``.
     """
     G = ordering_matrix(structure)
     # damped, keeps the ordering; then Gauss-Newton from its last Jacobian
@@ -735,9 +729,6 @@ class Insertion:
     whole_interior: bool = False
     narrowing: int = 0
 
-    def __getitem__(self, k):  # (structure, z, pairs), as insert_pairs returns them
-        return (self.structure, self.z, self.pairs)[k]
-
     @classmethod
     def make(cls, structure, z, history, tol, whole_interior=False, narrowing=0):
         """:func:`insert_pairs` at ``z`` with these options, kept for a narrower retry."""
@@ -897,8 +888,3 @@ def newton_with_fallback(
 
 
 STEPS = {"newton": newton_with_fallback, "slsqp": newton_method, "gradient": gradient_method}
-
-
-def sign_patterns(m: int):
-    """All 2^m initial sign patterns (+1/-1 per control)."""
-    return [tuple(p) for p in itertools.product((-1, 1), repeat=m)]

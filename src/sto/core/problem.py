@@ -8,11 +8,18 @@ optional hooks (canonical form, equivalent problems, search starts) with generic
 
 from __future__ import annotations
 
+import itertools
+
 import numpy as np
 
 from sto.core.system import BangBangSystem
 
-__all__ = ["Problem"]
+__all__ = ["Problem", "sign_patterns"]
+
+
+def sign_patterns(m: int) -> list[tuple[int, ...]]:
+    """All 2^m initial sign patterns (+1/-1 per control)."""
+    return [tuple(p) for p in itertools.product((-1, 1), repeat=m)]
 
 
 class Problem:
@@ -93,10 +100,8 @@ class Problem:
         """The initial sign patterns a guess without signs is solved from, the likeliest
         first; where a symmetry maps a start (signs, switch times, x0^(k1)) of one pattern
         onto a start of another that a guess stands for as well, only one of the two is
-        needed. Default: all 2^m patterns."""
-        import itertools
-
-        return [tuple(p) for p in itertools.product((-1, 1), repeat=self.system.m)]
+        needed. Default: all 2^m patterns (:func:`sign_patterns`)."""
+        return sign_patterns(self.system.m)
 
     def equivalents(self) -> list[Problem] | None:
         """Problems to solve instead of this one, where its own conditions are degenerate

@@ -48,11 +48,10 @@ from sto.core.optimize import (
     DEFAULT_METHOD,
     StructureResult,
     insert_pairs,
-    sign_patterns,
     solve_structure,
 )
 from sto.core.pontryagin import Tolerances, certify
-from sto.core.problem import Problem
+from sto.core.problem import Problem, sign_patterns
 from sto.core.second_order import attach_ssc
 from sto.core.simulate import H_MAX, Structure, evaluate, grid_count
 from sto.core.solution import Solution, status_of
