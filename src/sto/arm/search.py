@@ -43,8 +43,8 @@ import numpy as np
 from sto.arm.seed import default_tf0, lowfreq_u0
 from sto.arm.seed import seed as run_seed
 from sto.core.problem import Problem
-from sto.core.relaxation import SEED_MAXITER  # the Seed's iteration budget as a start
 from sto.core.search import SPREADS, Start, structure_starts
+from sto.core.seed import SEED_MAXITER  # the Seed's iteration budget as a start
 
 __all__ = [
     "arm_starts",

@@ -32,18 +32,12 @@ import casadi as ca
 import numpy as np
 
 from sto.core.problem import Problem
-from sto.core.seed import _Discrete, lowfreq_u0, seed
+from sto.core.seed import SEED_MAXITER, _Discrete, lowfreq_u0, seed
 from sto.core.start import RELAXATION_PREFIX, Start
 
 __all__ = ["relaxation_starts", "Relaxation", "SEED_TF_SCALES", "LOWFREQ_STARTS"]
 
 N_INTERVALS = 100  # control intervals of the Seed (the paper's grid of Eq. 31's program)
-# The Seed's iteration budget as a start generator (``sto seed`` keeps its own 3000). A
-# Seed that needs more is crawling through its last penalty stages (B = 10, 100) with its
-# zero crossings settled: at mu = 1, D = 2.6 / 3.0 and mu = 2, D = 2.3 the branch starts
-# that ran into 3000 iterations (1.2-1.8 s each, the largest part of those searches) had
-# their crossings within 0.04 time units of the 3000-iteration ones after 1000.
-SEED_MAXITER = 1000
 SEED_TF_SCALES = (1.0, 2.0)  # zero-control starts at these multiples of rough_tf()
 LOWFREQ_STARTS = 3  # low-frequency starts (lowfreq_u0 modes 1-2, random signs)
 LOWFREQ_SEED = 33  # ... drawn from np.random.default_rng(LOWFREQ_SEED)

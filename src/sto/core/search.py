@@ -55,7 +55,6 @@ from sto.core.optimize import (
 )
 from sto.core.pontryagin import Tolerances, certify
 from sto.core.problem import Problem, sign_patterns
-from sto.core.relaxation import relaxation_starts
 from sto.core.second_order import attach_ssc
 from sto.core.simulate import H_MAX, Structure, evaluate, grid_count
 from sto.core.solution import Solution, status_of
@@ -377,6 +376,8 @@ class _Search:
         :func:`global_search`): the relaxation's, the enumeration kept as the fallback."""
         if self.generic_starts == "enumeration":
             return structure_starts(self.problem)
+        from sto.core.relaxation import relaxation_starts  # CasADi: only where it runs
+
         self.relaxation = relaxation_starts(self.problem, progress=say)
         self.say(self.relaxation.summary())
         self.fallback = structure_starts(self.problem)

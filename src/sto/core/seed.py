@@ -61,6 +61,7 @@ __all__ = [
     "default_u0",
     "lowfreq_u0",
     "continuation",
+    "SEED_MAXITER",
 ]
 
 
@@ -69,6 +70,12 @@ DV_MAX = 0.1  # trust region: largest change of a normalised control per step
 DTF_MAX = 0.05  # ... of tf, relative
 DP_MAX = 0.25  # ... of a free initial state (radians for theta_e0)
 FAST_RADIUS = 2.5  # method="fast": trust region of the descent (not the restoration) x 2.5
+# The Seed's iteration budget as a start generator (``sto seed`` keeps its own 3000). A
+# Seed that needs more is crawling through its last penalty stages (B = 10, 100) with its
+# zero crossings settled: at mu = 1, D = 2.6 / 3.0 and mu = 2, D = 2.3 the branch starts
+# that ran into 3000 iterations (1.2-1.8 s each, the largest part of those searches) had
+# their crossings within 0.04 time units of the 3000-iteration ones after 1000.
+SEED_MAXITER = 1000
 
 
 # -- discrete dynamics: RK4 steps with their Jacobians ---------------------------------
