@@ -24,6 +24,7 @@ import numba as nb
 import numpy as np
 
 from sto.arm.geometry import D_MAX, distance, tip_offset, tip_position  # noqa: F401 (re-exported)
+from sto.core.constants import NODE_TOL
 from sto.core.system import BangBangSystem
 from sto.errors import check_number
 
@@ -186,8 +187,10 @@ def _next_node(t, b, hgrid):
     discrete flow is a smooth function of the switch times (no step count that jumps).
     """
     g = (math.floor(t / hgrid) + 1.0) * hgrid
-    if g - t < 1e-9 * hgrid:
+    if g - t < NODE_TOL * hgrid:
         g += hgrid
+    if b - g < NODE_TOL * hgrid:  # a node at the arc's end to rounding: the end
+        return b
     return min(g, b)
 
 

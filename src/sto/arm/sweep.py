@@ -246,11 +246,14 @@ class _Sweep:
                 sol = global_search(GivenDistance(self.arm, D), method=self.method, seed=False)
                 name = "search"
             rec = record(sol, D, name)
-            rec["n_candidates"] = len(cands)
+            # the distinct certified solutions found at D: the attempts that failed are
+            # left out (where a far continuation step fails or lands on a known solution
+            # can differ between CPUs; which solutions exist does not)
+            rec["n_candidates"] = len(ok)
             out.append(rec)
             self.say(
                 f"D = {D:g}: tf = {rec['tf']:.5f} {rec['regime']} ({rec['status']}), "
-                f"{len(cands)} candidates, solved in {sol.seconds:.3f} s"
+                f"{len(ok)} certified candidates, solved in {sol.seconds:.3f} s"
             )
         return out
 

@@ -6,9 +6,13 @@ means; a module's own constants stay beside the code that uses them.
 
 from __future__ import annotations
 
-__all__ = ["H_MAX", "MERGE_TOL", "SAME_MINIMUM_TF", "FLAG_TOL"]
+__all__ = ["H_MAX", "NODE_TOL", "MERGE_TOL", "SAME_MINIMUM_TF", "FLAG_TOL"]
 
 H_MAX = 0.01  # largest RK4 step (time units); see tests/unit/test_simulate.py for accuracy
+# a grid node this close (relative to the grid spacing) to where a step starts or to the
+# end of its arc is that point itself: no step of rounding-level length, whichever side of
+# the node a switch time or tf = n h falls on the machine at hand
+NODE_TOL = 1e-9
 MERGE_TOL = 1e-6  # consecutive switches of one control closer than this (time units) coalesce
 # two minima of the search with tf this close (relative) and as many switches are one (the
 # same minimum computed on two RK4 grids differs by up to ~1e-7 in tf)

@@ -86,6 +86,13 @@ KINK_KKT = 1e-6  # Newton-KKT: KKT residual accepted where tf has stopped decrea
 # iterations that would converge a structure about to change are saved (benchmarks/
 # RESULTS.md, "Measurements behind the solver's rules")
 PROBE_KKT = 1e-4
+# SLSQP's own test of convergence (a small change of tf, Psi feasible) also passes where
+# the iterates stall far from a stationary point (mu = 2, D = 2.6 from the D = 3.8
+# minimum: "converged" with |dL/dz| ~ 0.1 on one CPU, the iteration limit on another):
+# its end point counts as converged only with a KKT residual below this, ten thousand
+# times what it leaves at a minimum (~1e-8) and a thousandth of those stalls; otherwise
+# Newton-KKT goes on from there as after an unconverged SLSQP
+SLSQP_KKT = 1e-4
 INSERT_PSI = 1e-6  # switch pairs are inserted only this close to Psi = 0
 # where the solve that follows an insertion does not converge (typically: the pulse moved
 # the end state too far for the restoration onto Psi = 0), the pair is inserted again,
@@ -920,21 +927,36 @@ def newton_with_fallback(
     r2.iterations += r.iterations
     r2.evaluations += r.evaluations
     r2.note = f"Newton-KKT: {r.message}; SLSQP fallback"
+    if r.outcome is Outcome.NO_SECOND_DERIVATIVES:  # Newton-KKT cannot run here
+        return r2
+    stalled = r2.outcome is Outcome.CONVERGED and not _stationary(problem, structure, r2.z, n_grid)
+    if stalled:
+        r2.outcome, r2.detail = Outcome.STOPPED, f"converged with |dL/dz| >= {SLSQP_KKT:g}"
     if (
         r2.outcome is not Outcome.CONVERGED
-        and r.outcome is not Outcome.NO_SECOND_DERIVATIVES  # Newton-KKT cannot run here
         and np.max(np.abs(evaluate(problem, structure, r2.z, n_grid, jacobian=False).psi))
         < POLISH_PSI
     ):
         # SLSQP stopped on Psi = 0 but unconverged, often beside the minimum after a long
-        # path (a pulse narrowing from 10% to 0.5% of tf): Newton-KKT from there, once
+        # path (a pulse narrowing from 10% to 0.5% of tf), or stalled: Newton-KKT from
+        # there, once; a stall it does not converge from ends where Newton-KKT stops
+        # (a coalescing pair, say, which the cascade then removes)
         r3 = newton_kkt_method(problem, structure, r2.z, n_grid)
-        if r3.outcome is Outcome.CONVERGED:
+        if r3.outcome is Outcome.CONVERGED or (stalled and r3.iterations):
             r3.iterations += r2.iterations
             r3.evaluations += r2.evaluations
             r3.note = f"{r2.note}: {r2.message}; Newton-KKT polish"
             return r3
     return r2
+
+
+def _stationary(problem, structure, z, n_grid) -> bool:
+    """Whether the KKT residual max |dL/dz| at z is below :data:`SLSQP_KKT`."""
+    try:
+        so = derivatives(problem, structure, z, n_grid)
+    except NotImplementedError:  # no second derivatives: SLSQP's word stands
+        return True
+    return bool(np.max(np.abs(so.grad)) < SLSQP_KKT)
 
 
 STEPS = {"newton": newton_with_fallback, "slsqp": slsqp_method, "gradient": gradient_method}

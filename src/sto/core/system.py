@@ -22,6 +22,8 @@ import math
 
 import numpy as np
 
+from sto.core.constants import NODE_TOL
+
 __all__ = ["BangBangSystem", "substeps"]
 
 
@@ -29,15 +31,16 @@ def substeps(a: float, b: float, hgrid: float) -> list[float]:
     """Step nodes of the arc [a, b]: a, the grid nodes j * hgrid inside, b.
 
     Steps end on a uniform grid and on the switch times, so the discrete flow is a
-    smooth function of the switch times (a step count per arc would jump).
+    smooth function of the switch times (a step count per arc would jump). A grid node
+    within ``NODE_TOL`` of a step's start or of b is no node of its own.
     """
     nodes = [a]
     t = a
     while t < b:
         g = (math.floor(t / hgrid) + 1.0) * hgrid
-        if g - t < 1e-9 * hgrid:
+        if g - t < NODE_TOL * hgrid:
             g += hgrid
-        t = min(g, b)
+        t = b if b - g < NODE_TOL * hgrid else min(g, b)  # a node at b to rounding: b
         nodes.append(t)
     return nodes
 

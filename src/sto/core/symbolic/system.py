@@ -27,6 +27,7 @@ import casadi as ca
 import numba as nb
 import numpy as np
 
+from sto.core.constants import NODE_TOL
 from sto.core.second_order import _Buffered, _compile, _step_function
 from sto.core.system import BangBangSystem
 
@@ -37,8 +38,10 @@ __all__ = ["SymbolicSystem"]
 def _next_node(t, b, hgrid):
     """The node after t of an arc ending at b: :func:`sto.core.system.substeps`, one step."""
     g = (math.floor(t / hgrid) + 1.0) * hgrid
-    if g - t < 1e-9 * hgrid:
+    if g - t < NODE_TOL * hgrid:
         g += hgrid
+    if b - g < NODE_TOL * hgrid:  # a node at the arc's end to rounding: the end
+        return b
     return min(g, b)
 
 
