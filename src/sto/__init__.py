@@ -33,7 +33,7 @@ _LAZY = {
     "FixedEndpoints": "arm.problems",
     "GivenDistance": "arm.problems",
     "RestToRest": "examples.double_integrator",
-    "Guess": "core.solution",
+    "Guess": "arm.guess",
     "Solution": "core.solution",
     "BangBangSystem": "core.system",
     "SymbolicSystem": "core.symbolic",
@@ -42,13 +42,16 @@ _LAZY = {
     "DoubleIntegrator": "examples.double_integrator",
 }
 
+_ATTR = {"Guess": "ArmGuess"}  # a public name that is another name in its module
+
 if TYPE_CHECKING:  # what the lazy names are, for type checkers and IDEs
     from sto.api import solve
     from sto.arm.geometry import distance, tip_position
+    from sto.arm.guess import ArmGuess as Guess
     from sto.arm.model import TwoLinkArm
     from sto.arm.problems import FixedEndpoints, GivenDistance
     from sto.core.pontryagin import Certificate, Tolerances
-    from sto.core.solution import Guess, Solution
+    from sto.core.solution import Solution
     from sto.core.symbolic import SymbolicProblem, SymbolicSystem, fixed_endpoints
     from sto.core.system import BangBangSystem
     from sto.errors import InputError
@@ -59,7 +62,7 @@ __all__ = [*sorted(_LAZY), "__version__"]
 
 def __getattr__(name: str):
     if name in _LAZY:
-        value = getattr(import_module(f".{_LAZY[name]}", __name__), name)
+        value = getattr(import_module(f".{_LAZY[name]}", __name__), _ATTR.get(name, name))
         globals()[name] = value
         return value
     raise AttributeError(f"module 'sto' has no attribute {name!r}")

@@ -16,9 +16,9 @@ import numpy as np
 import pytest
 from test_tables import record
 
+from sto.arm.guess import ArmGuess
 from sto.arm.limits import BOUND_MAX, BOUND_MIN, MU_MAX
 from sto.cli.app import EXIT_INPUT, EXIT_NOT_CONVERGED, main
-from sto.core.solution import Guess
 
 SEED = 20261215
 N_SOLVE = 40  # fuzzed `sto solve` calls
@@ -109,9 +109,9 @@ def test_guess_wraps_theta_e0():
     from sto.arm.problems import GivenDistance
 
     problem = GivenDistance(TwoLinkArm(), 1.4)
-    *_, p0, _ = Guess(ts=[1.08], te=[0.56], tf=2.16, theta_e0=6.2831853642).resolve(problem)
+    *_, p0, _ = ArmGuess(ts=[1.08], te=[0.56], tf=2.16, theta_e0=6.2831853642).resolve(problem)
     assert p0[0] == pytest.approx(6.2831853642 - 2 * math.pi, abs=1e-12)
-    *_, p0, _ = Guess(ts=[1.08], te=[0.56], tf=2.16, theta_e0=-1e6).resolve(problem)
+    *_, p0, _ = ArmGuess(ts=[1.08], te=[0.56], tf=2.16, theta_e0=-1e6).resolve(problem)
     assert abs(p0[0]) <= math.pi
 
 

@@ -79,7 +79,7 @@ def test_the_end_point_holds_under_an_independent_integrator(solutions, name):
 def test_f8_found_the_best_published_structure(solutions):
     """Three switches from v = +1: the 3.78086 solution, not mintOC's slower 5.72864."""
     sol = solved(solutions, "f8_aircraft")
-    assert [len(s) for s in sol.switches] == [3] and sol.us0 == 1
+    assert [len(s) for s in sol.switches] == [3] and sol.signs0 == [1]
 
 
 def test_cops_robot_is_below_the_transcription_and_feasible(solutions):
@@ -94,8 +94,8 @@ def test_cops_robot_is_below_the_transcription_and_feasible(solutions):
 def test_the_free_initial_velocity(solutions):
     """x2(0) = sqrt(1 - (1 - a)^2) = 1 for a = 1, on the arc u = -1, no switch."""
     sol = solved(solutions, "oscillator_free_start")
-    assert sol.switches[0].size == 0 and sol.us0 == -1
-    assert abs(sol.theta_e0 - 1.0) < 1e-8  # the first free initial value
+    assert sol.switches[0].size == 0 and sol.signs0 == [-1]
+    assert abs(sol.free0[0] - 1.0) < 1e-8  # the free initial value
 
 
 def test_dubins_singular_arc_is_approximated_from_above(solutions):

@@ -40,10 +40,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from sto.arm.guess import ArmGuess
 from sto.arm.model import TwoLinkArm
 from sto.arm.problems import GivenDistance
 from sto.arm.sweep import ANCHOR_STEP, SAME_SOLUTION_TF, record, sweep
-from sto.core.solution import Guess
 from sto.core.solve import solve
 from sto.core.status import is_extremal
 
@@ -169,7 +169,7 @@ def _problem(rec: dict) -> GivenDistance:
 
 def _resolve(target: dict, source: dict, origin: str) -> dict | None:
     """``target``'s problem solved warm from ``source``'s solution; its record, or None."""
-    sol = solve(_problem(target), Guess.from_record(source))
+    sol = solve(_problem(target), ArmGuess.from_record(source))
     if not sol.converged:
         return None
     rec = record(sol, target["D"], f"{source.get('branch', '')} -> {origin}")

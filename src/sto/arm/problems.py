@@ -12,6 +12,7 @@ import math
 import numpy as np
 
 from sto.arm.geometry import D_MAX, distance, tip_offset
+from sto.arm.guess import arm_fields
 from sto.arm.model import THETA_E, THETA_S, TwoLinkArm
 from sto.arm.search import arm_starts, rough_tf
 from sto.arm.spec import END_ANGLES, ProblemKind, problem_fields
@@ -46,6 +47,10 @@ class _ArmProblem(Problem):
         out = {"problem": self.kind.value, "mu": a.mu, "us_max": a.us_max, "ue_max": a.ue_max}
         out["D"] = self.D
         return out
+
+    def solution_fields(self, switches, signs0, free0):
+        """The arm's names: theta_e0, ts, te, us0, ue0 (:func:`sto.arm.guess.arm_fields`)."""
+        return arm_fields(switches, signs0, free0)
 
     def rough_tf(self):
         """A time scale for the search's starts (:func:`sto.arm.search.rough_tf`)."""
@@ -147,6 +152,19 @@ class GivenDistance(_ArmProblem):
     def equivalents(self):
         """At D = 4 the distance condition is degenerate: :func:`stretched_equivalents`."""
         return stretched_equivalents(self) if self.D >= D_MAX else None
+
+    def equivalents_note(self, merged):
+        """The message's note at D = 4."""
+        if merged:
+            return "D = 4 solved as the equivalent fixed-end-point problems"
+        return "D = 4 solved as the equivalent fixed-end-point problem"
+
+    def wrap_free(self, free0):
+        """theta_e0 into [-pi, pi): an exact symmetry (the state equations and Eq. 5 see
+        theta_e only through sin and cos)."""
+        out = np.array(free0, float)
+        out[0] = (out[0] + math.pi) % (2.0 * math.pi) - math.pi
+        return out
 
 
 class FixedEndpoints(_ArmProblem):

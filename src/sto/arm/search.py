@@ -82,11 +82,11 @@ def _from_seed(problem: Problem, name: str, u0=None, tf0=None, progress=None) ->
     except SEED_ERRORS:
         return None
     g = r.guess()
-    sw = (tuple(g.ts), tuple(g.te)) if g.switches is None else tuple(map(tuple, g.switches))
+    sw = tuple(map(tuple, g.switches))
     if not any(sw):
         return None
-    free = (g.theta_e0,) if problem.k1 and g.theta_e0 is not None else ()
-    signs = ((g.us0, g.ue0),) if g.us0 is not None else None
+    free = tuple(g.free0) if problem.k1 and g.free0 is not None else ()
+    signs = (tuple(g.signs0),) if g.signs0 is not None else None
     net_e = math.degrees(r.x[-1, 2] - r.x[0, 2])
     net_s = math.degrees(r.x[-1, 3] - r.x[0, 3])
     label = f"{name} (shoulder {net_s:+.0f} deg, elbow {net_e:+.0f} deg)"

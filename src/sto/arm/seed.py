@@ -4,7 +4,7 @@ The penalised problem of Eq. (31), its discretisation, the restoration and the t
 descents (``"fcnopt"``, ``"fast"``) are generic and live in :mod:`sto.core.seed`; this
 module adds what is the arm's own: the RK4 step map with its Jacobians from the compiled
 kernels of :mod:`sto.arm.model` (:func:`_arm_forward`), and the arm's guess form
-``Guess(ts, te, tf, theta_e0, us0, ue0)`` (:class:`SeedResult`). :func:`seed` is the
+``ArmGuess(ts, te, tf, theta_e0, us0, ue0)`` (:class:`SeedResult`). :func:`seed` is the
 core's Seed with both; any other system runs through it unchanged (the generic path).
 
 On the arm (mu = 1, unit bounds, N = 100; timings in benchmarks/RESULTS.md,
@@ -16,6 +16,14 @@ method: other starts can end in other local minima (at D = 1.4, theta_e0 = -0.5 
 two-shoulder-switch one, tf = 2.180); at D = 2.7 the winding maneuver is reached from the
 low-frequency starts of :func:`lowfreq_u0` at a longer tf0 (the no-guess search runs a
 small family of them, :mod:`sto.arm.search`).
+
+The starting tf0 of :func:`default_tf0` lies below the optimum on purpose: with unit
+bounds it is 1.68 at D = 1.4 and 2.47 at D = 3.9 (the optima: 2.16, 2.91). From a long
+tf0 the descent prefers other local minima (at D = 1.4 the two-shoulder-switch one, tf =
+2.180, from every tf0 >= 2.6 tried). The default start's signs, u_s negative and u_e
+positive, are those of the canonical image (:mod:`sto.arm.symmetry`); it moves the tip a
+little, since at u = 0 the arm does not move and the tip travel of Eq. (5), a distance,
+is not differentiable.
 """
 
 from __future__ import annotations
@@ -23,6 +31,7 @@ from __future__ import annotations
 import numba as nb
 import numpy as np
 
+from sto.arm.guess import ArmGuess
 from sto.arm.model import TwoLinkArm, accel_kernel, affine_kernel, jac_entries_kernel
 from sto.core import seed as _core
 from sto.core.problem import Problem
@@ -38,7 +47,6 @@ from sto.core.seed import (  # noqa: F401 (re-exported: importable from here as 
     default_u0,
     lowfreq_u0,
 )
-from sto.core.solution import Guess
 
 __all__ = ["SeedResult", "seed", "METHODS", "default_tf0", "default_u0", "lowfreq_u0"]
 
@@ -186,18 +194,18 @@ class SeedResult(_core.SeedResult):
     """A solution of the penalised problem of Eq. (31) and the STO guess it implies
     (:class:`sto.core.seed.SeedResult`), in the arm's guess form for the arm."""
 
-    def guess(self) -> Guess:
+    def guess(self) -> ArmGuess:
         """The STO first guess: switch times at the zero crossings, the initial signs.
 
-        For the two-link arm ``Guess(ts, te, tf, theta_e0, us0, ue0)``; theta_e0 is
+        For the two-link arm ``ArmGuess(ts, te, tf, theta_e0, us0, ue0)``; theta_e0 is
         wrapped into [-pi, pi) (an exact symmetry of the given-distance problem: the
         state equations and Eq. 5 see theta_e only through sin and cos). Other systems get
-        ``Guess(switches=..., signs0=..., free0=..., tf=...)``.
+        the generic ``Guess(switches=..., signs0=..., free0=..., tf=...)``.
         """
         if not (self.u.shape[1] == 2 and isinstance(self.problem.system, TwoLinkArm)):
             return super().guess()
         cross, signs, free0 = self._guess_parts()
-        return Guess(
+        return ArmGuess(
             ts=cross[0],
             te=cross[1],
             tf=float(self.tf),

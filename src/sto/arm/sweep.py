@@ -29,13 +29,14 @@ from collections.abc import Callable
 
 import numpy as np
 
+from sto.arm.guess import ArmGuess
 from sto.arm.model import TwoLinkArm
 from sto.arm.problems import GivenDistance
 from sto.arm.regimes import regime
 from sto.arm.spec import ProblemKind
 from sto.core.constants import FLAG_TOL
 from sto.core.search import global_search
-from sto.core.solution import Guess, Solution
+from sto.core.solution import Solution
 from sto.core.solve import solve
 
 __all__ = [
@@ -73,8 +74,8 @@ def record(sol: Solution, D: float, branch: str) -> dict:
     return d
 
 
-def _guess(sol: Solution) -> Guess:
-    return Guess(
+def _guess(sol: Solution) -> ArmGuess:
+    return ArmGuess(
         ts=sol.ts, te=sol.te, tf=sol.tf, theta_e0=sol.theta_e0 or 0.0, us0=sol.us0, ue0=sol.ue0
     )
 
@@ -119,7 +120,7 @@ class _Sweep:
         self.t0 = t0
         self.results: dict[float, list[tuple[Solution, str]]] = {d: [] for d in Ds}
 
-    def solve_at(self, D: float, guess: Guess) -> Solution:
+    def solve_at(self, D: float, guess: ArmGuess) -> Solution:
         """The STO solution at D from ``guess``."""
         return solve(GivenDistance(self.arm, D), guess, method=self.method)
 
@@ -146,7 +147,7 @@ class _Sweep:
             f"{label} D = {Da:g}: {len(found.local_minima)} minima, "
             f"best tf = {found.tf:.5f} ({time.perf_counter() - self.t0:.1f} s)"
         )
-        guesses = [Guess.from_record(m) for m in found.local_minima] or [_guess(found)]
+        guesses = [ArmGuess.from_record(m) for m in found.local_minima] or [_guess(found)]
         ka = self.Ds.index(Da)
         for j, g in enumerate(guesses):
             name = f"anchor D={Da:g} #{j + 1}"
@@ -282,7 +283,7 @@ def _params(rec: dict) -> tuple[float, float, float]:
     return (float(rec["mu"]), float(rec["us_max"]), float(rec["ue_max"]))
 
 
-def _solve_rec(params, D: float, guess: Guess, method: str = "newton") -> Solution | None:
+def _solve_rec(params, D: float, guess: ArmGuess, method: str = "newton") -> Solution | None:
     try:
         sol = solve(GivenDistance(TwoLinkArm(*params), D), guess, method=method)
     except (np.linalg.LinAlgError, ValueError, FloatingPointError):
@@ -297,7 +298,7 @@ def homotopy(src: dict, params, steps: int = HOMOTOPY_STEPS) -> Solution | None:
     p0 = np.array(_params(src))
     p1 = np.array(params, float)
     for n in (1, steps) if steps > 1 else (1,):  # the direct warm start first
-        g = Guess.from_record(src)
+        g = ArmGuess.from_record(src)
         sol = None
         for k in range(1, n + 1):
             p = tuple(float(v) for v in p0 + (p1 - p0) * k / n)
@@ -328,7 +329,7 @@ def _polish_set(recs: list[dict], say) -> int:
                 nb = recs[k - 1] if order.step > 0 else recs[k + 1]
                 if not certified(nb) or recs[k]["D"] >= 4.0 or nb["D"] >= 4.0:
                     continue
-                sol = _solve_rec(params, float(recs[k]["D"]), Guess.from_record(nb))
+                sol = _solve_rec(params, float(recs[k]["D"]), ArmGuess.from_record(nb))
                 if _better(sol, recs[k]):
                     recs[k] = _replace(recs[k], sol, f"{nb.get('branch', '')} (link polish)")
                     improved += 1
@@ -427,7 +428,7 @@ def _from_cases(recs: list[dict], k: int, params, cases, name: str, say) -> int:
         if _params(case) != params or abs(float(case["D"]) - D) > 1e-9:
             continue
         for m in [case, *(case.get("local_minima") or [])]:
-            sol = _solve_rec(params, D, Guess.from_record(m))
+            sol = _solve_rec(params, D, ArmGuess.from_record(m))
             if _better(sol, recs[k]):
                 say(f"{name} D = {D:g}: {recs[k]['tf']:.6f} -> {sol.tf:.6f} from case")
                 recs[k] = _replace(recs[k], sol, f"case {case.get('figure')}")

@@ -301,7 +301,7 @@ def _problem(a):
 
 
 def _guess(a, problem):
-    from sto.core.solution import Guess
+    from sto.arm.guess import ArmGuess
 
     if a.ts is None and a.te is None and a.tf is None:
         return None
@@ -309,9 +309,9 @@ def _guess(a, problem):
         raise InputError("tf", "a guess needs --tf (> 0) with --ts/--te")
     tf = check_number("tf", a.tf, lo=0.0, hi=TF_MAX, lo_open=True)
     the0 = None
-    if a.theta_e0 is not None:  # an angle: any finite value, wrapped by Guess.resolve
+    if a.theta_e0 is not None:  # an angle: any finite value, wrapped by ArmGuess.resolve
         the0 = check_number("theta_e0", a.theta_e0)
-    guess = Guess(
+    guess = ArmGuess(
         ts=_times("ts", a.ts),
         te=_times("te", a.te),
         tf=tf,

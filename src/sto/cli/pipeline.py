@@ -199,8 +199,8 @@ def write_history(
     times, no switch insertion) and write its time history to ``out`` (parquet); what
     ``sto history`` and ``sto case --history`` do (``prog`` begins their messages)."""
     from sto.api import solve
+    from sto.arm.guess import ArmGuess
     from sto.arm.problems import problem_from_spec
-    from sto.core.solution import Guess
     from sto.io import tables
 
     records = tables.read_records([case])
@@ -208,7 +208,7 @@ def write_history(
         raise InputError(case, "must hold exactly one case record", f"{len(records)} records")
     record = records[0]
     problem = problem_from_spec(record, where=record.get("_source", "record"))
-    guess = Guess.from_record(tables.validate_record(record))
+    guess = ArmGuess.from_record(tables.validate_record(record))
     sol = solve(problem, guess, insert=False)
     dtf = abs(sol.tf - float(record["tf"]))
     if dtf > HISTORY_TF_TOL:

@@ -3,7 +3,8 @@
 A problem adds to a bang-bang system the initial state, with k1 free components
 x0^(k1) (Eq. 7), the q terminal conditions Psi(x(tf), x0^(k1)) = 0 with their Jacobians
 (Eq. 8), and the cost J = tf (Eq. 9). The STO core sees only this interface, plus a few
-optional hooks (canonical form, equivalent problems, search starts) with generic defaults.
+optional hooks (canonical form, equivalent problems, search starts, the names of a
+solution's switch structure) with generic defaults.
 """
 
 from __future__ import annotations
@@ -83,6 +84,24 @@ class Problem:
         """The problem's parameters, as the keys of a JSON record."""
         return {"problem": self.kind}
 
+    def solution_fields(self, switches, signs0, free0) -> dict:
+        """A solution's switch structure under the problem's own names, in record order:
+        the keys of ``Solution.to_dict`` after ``tf`` and of the search's local minima,
+        read back by ``Guess.from_record`` (or a system's own guess form), and attributes
+        of :class:`sto.core.solution.Solution`. ``switches``: one array of switch times per
+        control; ``signs0``: the initial signs; ``free0``: x0^(k1). Default: the generic
+        names ``switches``, ``signs0`` and ``free0``."""
+        return {
+            "switches": [[float(v) for v in s] for s in switches],
+            "signs0": [int(v) for v in signs0],
+            "free0": [float(v) for v in free0],
+        }
+
+    def wrap_free(self, free0: np.ndarray) -> np.ndarray:
+        """The free initial values x0^(k1) mapped into one period where the problem is
+        periodic in them (the Seed's guess reports them so). Default: unchanged."""
+        return free0
+
     # --- hooks: problem-specific behaviour the core calls, with generic defaults ---
 
     def canonical(self, structure, z: np.ndarray, xf: np.ndarray):
@@ -104,9 +123,16 @@ class Problem:
         return sign_patterns(self.system.m)
 
     def equivalents(self) -> list[Problem] | None:
-        """Problems to solve instead of this one, where its own conditions are degenerate
-        (the arm at D = 4); the best of their solutions answers it. Default: None."""
+        """Problems to solve instead of this one, where its own conditions are degenerate;
+        the best of their solutions answers it (its message adds
+        :meth:`equivalents_note`). Default: None."""
         return None
+
+    def equivalents_note(self, merged: bool) -> str:
+        """What a solution found through :meth:`equivalents` adds to its message;
+        ``merged``: the solution lists the local minima of all of them (the search),
+        otherwise it is the best of their solutions."""
+        return "solved as the equivalent problems" if merged else "solved as an equivalent problem"
 
     def rough_tf(self) -> float:
         """A time scale for the starts of the no-guess search (time units). Default 1."""

@@ -40,7 +40,7 @@ __all__ = ["relaxation_starts", "Relaxation", "SEED_TF_SCALES", "LOWFREQ_STARTS"
 N_INTERVALS = 100  # control intervals of the Seed (the paper's grid of Eq. 31's program)
 # The Seed's iteration budget as a start generator (``sto seed`` keeps its own 3000). A
 # Seed that needs more is crawling through its last penalty stages (B = 10, 100) with its
-# zero crossings settled: at mu = 1, D = 2.6 / 3.0 and mu = 2, D = 2.3 the branch starts
+# zero crossings settled: on the arm (mu = 1, D = 2.6 / 3.0; mu = 2, D = 2.3) the starts
 # that ran into 3000 iterations (1.2-1.8 s each, the largest part of those searches) had
 # their crossings within 0.04 time units of the 3000-iteration ones after 1000.
 SEED_MAXITER = 1000

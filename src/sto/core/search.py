@@ -94,8 +94,8 @@ SPREADS = ("even", "cosine")  # ... and these placements of the switches (see sp
 # back to SLSQP.
 PHASE1_UNRESTORED = False
 PHASE1_MAXITER = 50  # SLSQP iterations of a phase-1 fallback (Newton-KKT keeps its own 30):
-# most failing fallbacks ran to the default 150 (mu = 2, D = 3.8: 47 of 83 failed, 85% of
-# the SLSQP time); one that stops beside a minimum is polished by Newton-KKT
+# most failing fallbacks ran to the default 150 (the arm at mu = 2, D = 3.8: 47 of 83,
+# 85% of the SLSQP time); one that stops beside a minimum is polished by Newton-KKT
 # (:func:`sto.core.optimize.newton_with_fallback`), so the cap loses none of the 120
 # sweep points' minima (benchmarks/RESULTS.md)
 
@@ -107,8 +107,8 @@ def spread_fractions(c: int, spread: str) -> tuple[float, ...]:
     Chebyshev-Gauss-Lobatto points (1 - cos(pi (k + 1) / (c + 1))) / 2 of [0, 1], denser
     near both ends (for c = 2: 1/4 and 3/4). A rest-to-rest motion starts and stops with
     short arcs of the control that brakes the other link, and the SQP does not always
-    walk there from the even spread (mu = 2, D = 2.2: the (1, 2) minimum 3.52922 is
-    reached from the cosine spread, not from the even one). Neither spread is taken from
+    walk there from the even spread (the arm at mu = 2, D = 2.2: its (1, 2) minimum
+    3.52922 is reached from the cosine spread, not from the even one). Neither spread is taken from
     any solution.
     """
     if spread == "even":
@@ -253,7 +253,7 @@ def _same(a, b) -> bool:
         return False
     if sorted(sa.counts) == sorted(sb.counts):
         # the same tf to 1e-6 and as many switches: one minimum seen through a symmetry
-        # the canonical form does not cover (e.g. reversal + mirror of Fig. 3a's ends)
+        # the canonical form does not cover
         return True
     return False
 
@@ -278,8 +278,8 @@ def global_search(
     enumeration alone.
 
     Returns the best certified solution; ``solution.local_minima`` lists every distinct
-    certified minimum found (dicts with ``tf, ts, te, theta_e0, us0, ue0, status, start``),
-    fastest first.
+    certified minimum found (dicts with ``tf``, the problem's names of the switch structure,
+    :meth:`Problem.solution_fields`, ``status`` and ``start``), fastest first.
     """
     t0 = time.perf_counter()
     if generic_starts not in GENERIC_STARTS:
@@ -287,7 +287,7 @@ def global_search(
     equivalents = problem.equivalents()
     if equivalents:
         return _search_equivalents(
-            equivalents, t0, method, tol, h_max, starts, progress, start_options
+            problem, equivalents, t0, method, tol, h_max, starts, progress, start_options
         )
     # generated starts that cannot be restored are dropped; given ones (a printed guess,
     # the audit's collocation structure) keep the SLSQP fallback, as a solve from a guess
@@ -306,7 +306,15 @@ def global_search(
 
 
 def _search_equivalents(
-    equivalents: list[Problem], t0: float, method, tol, h_max, starts, progress, start_options
+    problem: Problem,
+    equivalents: list[Problem],
+    t0: float,
+    method,
+    tol,
+    h_max,
+    starts,
+    progress,
+    start_options,
 ) -> Solution:
     """:func:`global_search` on each equivalent problem; the fastest converged solution,
     with the local minima of all of them."""
@@ -315,7 +323,7 @@ def _search_equivalents(
     ]
     best = min((s for s in sols if s.converged), key=lambda s: s.tf, default=sols[0])
     best.local_minima = sorted([m for s in sols for m in s.local_minima], key=lambda m: m["tf"])
-    best.message += "; D = 4 solved as the equivalent fixed-end-point problems"
+    best.message += "; " + problem.equivalents_note(merged=True)
     best.seconds = time.perf_counter() - t0
     return best
 
@@ -478,7 +486,7 @@ class _Search:
     def phase2(self) -> None:
         """Phase 2: switch insertion on the chosen candidates."""
         # Phase 2: the fastest candidates get switch pairs inserted where H_ui has the wrong
-        # sign (this is how the singular arcs of Fig. 7 are approximated).
+        # sign (this is how singular arcs are approximated).
         for r, name in self.chosen_candidates():
             try:
                 r2 = solve_structure(
@@ -511,7 +519,7 @@ class _Search:
         """Phase 3: switch pairs inserted in the best minimum's singular-arc candidate."""
         # Phase 3: where the best minimum has a singular-arc candidate (|H_ui| ~ 0 on a long
         # interval, excluded from the Eq. (21) check), a switch pair inside it may still
-        # lower tf (Fig. 12: three shoulder switches -> five, 3.567775 -> 3.567549).
+        # lower tf (more switches approximate the singular arc more closely).
         for _ in range(SINGULAR_REFINE):
             if not self.minima:
                 break
@@ -600,24 +608,11 @@ def _singular_pairs(problem, r: StructureResult, method, tol, h_max, say) -> lis
 
 def _minimum_record(st: Structure, sw, tf: float, r: StructureResult, start: str) -> dict:
     """One distinct local minimum, in canonical form, as a record that
-    :meth:`Guess.from_record` turns back into a warm start."""
+    :meth:`Guess.from_record` (or the system's own guess form) turns back into a warm
+    start."""
     _, st_c, z_c = r.problem.canonical(r.structure, r.z, r.evaluation.xf)
     free0 = [float(v) for v in st_c.split(z_c)[1]]
-    rec = {"tf": float(tf)}
-    if len(sw) == 2:  # two controls: the arm's names (shoulder, elbow)
-        rec.update(
-            ts=[float(v) for v in sw[0]],
-            te=[float(v) for v in sw[1]],
-            theta_e0=free0[0] if free0 else None,
-            us0=int(st.signs0[0]),
-            ue0=int(st.signs0[1]),
-        )
-    else:
-        rec.update(
-            switches=[[float(v) for v in s] for s in sw],
-            signs0=[int(v) for v in st.signs0],
-            free0=free0,
-        )
+    rec = {"tf": float(tf), **r.problem.solution_fields(sw, st.signs0, free0)}
     if r.certificate.passed and r.certificate.ssc_reason == "not checked":
         attach_ssc(r.problem, r.structure, r.evaluation, r.certificate, r.history, r.second)
     rec.update(status=status_of(r.certificate), start=start)

@@ -3,9 +3,9 @@
 Sec. "Obtaining Good Initial Guesses": the controls are not assumed bang-bang; the
 bounds are approximated by penalising the deviation of the controls from them,
 
-    J = integral_0^tf [1 + B (u_e^2 - 1)^2 + B (u_s^2 - 1)^2] dt          (Eq. 31)
+    J = integral_0^tf [1 + B sum_i (u_i^2 - 1)^2] dt          (Eq. 31, for m controls)
 
-so that the Hamiltonian H = 1 + B (u_e^2 - 1)^2 + B (u_s^2 - 1)^2 + Lambda^T f (Eq. 32) is
+so that the Hamiltonian H = 1 + B sum_i (u_i^2 - 1)^2 + Lambda^T f (Eq. 32) is
 nonlinear in u, and a continuous-function gradient method (Bryson's FCNOPT) drives the
 controls from zero towards their bounds. The zero crossings of the resulting controls
 are the first guesses of the switch times t_ij.
@@ -15,7 +15,7 @@ Discretisation
 Time is normalised, tau = t / tf in [0, 1], so that tf is a parameter; the controls are
 piecewise constant on N equal intervals of tau and are used normalised, v_i = u_i /
 bound_i in [-1, 1] (so that the penalty of Eq. 31 is B (v_i^2 - 1)^2 for any bounds,
-e.g. us_max = 0.5). One classical RK4 step per interval integrates dx/dtau = tf f(x, u).
+e.g. a bound of 0.5). One classical RK4 step per interval integrates dx/dtau = tf f(x, u).
 The unknowns are z = (v (N x m, row-major), tf, x0^(k1)), and the discrete problem is
 
     min  J = tf h sum_k [1 + B sum_i (v_ki^2 - 1)^2],   h = 1 / N
@@ -67,7 +67,7 @@ __all__ = [
 METHODS = ("fcnopt", "fast")
 DV_MAX = 0.1  # trust region: largest change of a normalised control per step
 DTF_MAX = 0.05  # ... of tf, relative
-DP_MAX = 0.25  # ... of a free initial state (radians for theta_e0)
+DP_MAX = 0.25  # ... of a free initial state (its units: radians for an angle)
 FAST_RADIUS = 2.5  # method="fast": trust region of the descent (not the restoration) x 2.5
 
 
@@ -584,7 +584,7 @@ class SeedResult:
 
     ``t`` are the N + 1 grid times (``t[-1] = tf``), ``u`` the N control values (actual
     torques, constant on each interval), ``x`` the states at the grid times, ``free0`` the
-    free initial states (theta_e0 for :class:`sto.GivenDistance`). ``J`` is Eq. (31),
+    free initial states x0^(k1). ``J`` is Eq. (31),
     ``terminal_residual`` max |Psi|.
     """
 
@@ -645,14 +645,14 @@ class SeedResult:
         )
 
     def _guess_parts(self) -> tuple[list[list[float]], list[int], np.ndarray]:
-        """Zero crossings, initial signs and the free initial states of the guess; a free
-        theta_e0 is wrapped into [-pi, pi) (an exact symmetry of the given-distance
-        problem: the state equations and Eq. 5 see theta_e only through sin and cos)."""
+        """Zero crossings, initial signs and the free initial states of the guess, the
+        latter in the problem's period where it is periodic in them
+        (:meth:`sto.core.problem.Problem.wrap_free`)."""
         cross = self.zero_crossings()
         signs = self.initial_signs()
         free0 = np.array(self.free0, float)
-        if "theta_e0" in self.problem.free_names and len(free0):
-            free0[0] = (free0[0] + math.pi) % (2.0 * math.pi) - math.pi
+        if len(free0):
+            free0 = np.asarray(self.problem.wrap_free(free0), float)
         return cross, signs, free0
 
 
@@ -675,13 +675,11 @@ def default_tf0(problem: Problem) -> float:
     """Starting final time: sqrt(D / b) + 1/2, b the geometric mean of the bounds.
 
     D is the tip travel of the problem (``problem.D``, or ``problem.d``); without one, the
-    largest terminal error at the initial state. For the arm with unit bounds it is 1.68
-    at D = 1.4 and 2.47 at D = 3.9, *below* the optimum (2.16, 2.91), on purpose: the
-    restoration then has to use the bounds and stretch tf, and it produces a control
+    largest terminal error at the initial state. It is meant to lie *below* the optimum:
+    the restoration then has to use the bounds and stretch tf, and it produces a control
     that is already close to bang-bang with the structure of the fast maneuvers. From a
     long tf0 the minimum-norm controls are small and smooth, and the descent from them
-    prefers other local minima (at D = 1.4 the two-shoulder-switch one, tf = 2.180,
-    from every tf0 >= 2.6 tried).
+    may prefer other local minima (the arm's numbers: :mod:`sto.arm.seed`).
     """
     D = getattr(problem, "D", None)
     if D is None:
@@ -742,10 +740,10 @@ def seed(
     Parameters
     ----------
     problem : any :class:`sto.core.problem.Problem`; its system, initial state and terminal
-        conditions are used through the generic interface (the two-link arm through
-        the compiled kernels of :mod:`sto.arm.model`, :func:`sto.arm.seed.seed`).
+        conditions are used through the generic interface (a system with compiled
+        kernels through its own step map, ``discrete``: :func:`sto.arm.seed.seed`).
     tf0 : starting final time; default :func:`default_tf0` (a deliberate under-estimate).
-    free0 : starting free initial states (theta_e0 for a given distance), default 0.
+    free0 : starting free initial states x0^(k1), default 0.
     B : penalty weight of Eq. (31); 100 is the paper's choice.
     N : number of control intervals (of tau = t / tf).
     method : ``"fcnopt"`` (default) -- steepest descent in the style of Bryson's FCNOPT,
@@ -766,13 +764,13 @@ def seed(
 
     Notes
     -----
-    *Zero start.* At u = 0 the penalty gradient 4 B v (v^2 - 1) vanishes, and for the
-    given-distance problem so does the gradient of Psi: the arm does not move, the tip
-    travel of Eq. (5) is zero and a distance is not differentiable there. The default
-    start is therefore v_i(tau) = 1e-3 s_i (1 - 2 tau), s = (-1, +1, -1, ...): it moves the
-    tip a little (accelerate, decelerate) and fixes the signs (u_s starts negative, u_e
-    positive: the canonical image of :mod:`sto.arm.symmetry`); the restoration then grows
-    it. An all-zero ``u0`` gets the same perturbation.
+    *Zero start.* At u = 0 the penalty gradient 4 B v (v^2 - 1) vanishes, and so may the
+    gradient of Psi (a system at rest whose terminal condition is a distance, which is
+    not differentiable at zero: the arm's given distance, :mod:`sto.arm.seed`). The
+    default start is therefore v_i(tau) = 1e-3 s_i (1 - 2 tau), s = (-1, +1, -1, ...): it
+    moves the system a little (accelerate, decelerate) and fixes the initial signs (the
+    arm's canonical image, :mod:`sto.arm.symmetry`); the restoration then grows it. An
+    all-zero ``u0`` gets the same perturbation.
 
     *Phases.* (1) Restoration (:func:`_restore`): minimum-norm Gauss-Newton steps on
     Psi = 0 from the start, with tf and x0^(k1) free: a smooth feasible control. It is

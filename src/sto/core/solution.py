@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 
@@ -19,81 +18,83 @@ __all__ = ["Guess", "Solution", "Status", "status_of"]
 
 @dataclass
 class Guess:
-    """A first guess of the switch times (Sec. "Obtaining Good Initial Guesses").
+    """A first guess of the switch times (Sec. "Obtaining Good Initial Guesses"), any system.
 
-    For the two-link arm: shoulder switch times ``ts``, elbow switch times ``te``, final
-    time ``tf``, optionally the initial elbow angle ``theta_e0`` (radians; given-distance
-    problems) and the initial control signs ``us0``, ``ue0`` (+1 or -1; when missing,
-    :func:`sto.solve` tries every sign pattern). Other systems pass ``switches`` (one list
-    per control), ``signs0`` and ``free0`` instead.
+    ``switches`` holds one list of switch times per control (ascending, inside (0, tf)),
+    ``tf`` the final time, ``signs0`` the initial sign of each control (+1 or -1; when
+    missing, :func:`sto.solve` tries the problem's sign patterns) and ``free0`` the free
+    initial values x0^(k1), one per ``problem.free_names`` (when missing, the problem's
+    defaults). A system may add its own vocabulary in a subclass
+    (:class:`sto.arm.guess.ArmGuess`, which is ``sto.Guess``).
     """
 
-    ts: Sequence[float] = ()
-    te: Sequence[float] = ()
+    switches: Sequence[Sequence[float]] = ()
     tf: float = 1.0
-    theta_e0: float | None = None
-    us0: int | None = None
-    ue0: int | None = None
-    switches: Sequence[Sequence[float]] | None = None
     signs0: Sequence[int] | None = None
     free0: Sequence[float] | None = None
 
     @classmethod
     def from_record(cls, record) -> Guess:
         """The guess that holds a solution record's own switch structure (a JSON record of
-        ``Solution.to_dict``, a sweep or case row, or a local minimum of the search)."""
-        if "switches" in record:  # any other system
-            return cls(
-                switches=[list(v) for v in record["switches"]],
-                tf=float(record["tf"]),
-                signs0=record.get("signs0"),
-                free0=record.get("free0"),
-            )
+        ``Solution.to_dict`` or a local minimum of the search, in the generic names of
+        :meth:`sto.core.problem.Problem.solution_fields`)."""
         return cls(
-            ts=list(record["ts"]),
-            te=list(record["te"]),
+            switches=[list(v) for v in record["switches"]],
             tf=float(record["tf"]),
-            theta_e0=record.get("theta_e0"),
-            us0=record.get("us0"),
-            ue0=record.get("ue0"),
+            signs0=record.get("signs0"),
+            free0=record.get("free0"),
         )
 
+    # -- the names of the fields in error messages; a subclass renames them -------------
+    def switch_labels(self, m: int) -> list[str]:
+        """The name of each control's switch list in error messages."""
+        return [f"switches[{i}]" for i in range(m)]
+
+    def signs_label(self) -> str:
+        """The name of the initial signs in error messages."""
+        return "signs0"
+
+    # -- validation -------------------------------------------------------------------
     def resolve(self, problem: Problem):
-        """Validate against ``problem``: (switch lists, signs0 or None, p0, tf)."""
+        """Validate against ``problem``: (switch lists, signs0 or None, p0, tf).
+
+        Raises
+        ------
+        InputError
+            Naming the field and its allowed range.
+        """
         m = problem.system.m
         tf = check_number("tf", self.tf, lo=0.0, lo_open=True)
-        if self.switches is not None:
-            lists = [list(s) for s in self.switches]
-            names = [f"switches[{i}]" for i in range(len(lists))]
-        else:
-            lists, names = [list(self.ts), list(self.te)], ["ts", "te"]
+        lists = [list(s) for s in self.switches]
         if len(lists) != m:
             raise InputError("switches", f"needs one list of switch times per control ({m})")
         clean = []
-        for name, s in zip(names, lists, strict=True):
+        for name, s in zip(self.switch_labels(m), lists, strict=True):
             vals = [check_number(name, v, lo=0.0, hi=tf, lo_open=True, hi_open=True) for v in s]
             if any(b <= a for a, b in zip(vals, vals[1:], strict=False)):
                 raise InputError(name, "switch times must be strictly increasing", s)
             clean.append(vals)
-        signs = self.signs0
-        if signs is None and (self.us0 is not None or self.ue0 is not None):
-            if self.us0 is None or self.ue0 is None:
-                raise InputError("us0/ue0", "give both initial signs or neither")
-            signs = (self.us0, self.ue0)
-        if signs is not None:
-            signs = tuple(int(v) for v in signs)
+        signs = None
+        if self.signs0 is not None:
+            signs = tuple(self.signs0)
             if len(signs) != m or any(v not in (-1, 1) for v in signs):
-                raise InputError("us0/ue0", "each initial sign must be +1 or -1", signs)
-        if self.free0 is not None:
-            p0 = [check_number(nm, v) for nm, v in zip(problem.free_names, self.free0, strict=True)]
-        elif self.theta_e0 is not None and problem.k1:
-            the0 = check_number("theta_e0", self.theta_e0)  # an angle: any finite value
-            if abs(the0) > 2 * math.pi:  # e.g. 2 pi + 1e-9 from a collocation: wrapped
-                the0 = math.remainder(the0, 2 * math.pi)
-            p0 = [the0]
-        else:
-            p0 = list(problem.default_free())
-        return clean, signs, np.array(p0, float), tf
+                raise InputError(
+                    self.signs_label(), f"one initial sign per control ({m}), each +1 or -1", signs
+                )
+            signs = tuple(int(v) for v in signs)
+        return clean, signs, self.free_values(problem), tf
+
+    def free_values(self, problem: Problem) -> np.ndarray:
+        """x0^(k1) of the guess, shape (k1,): ``free0`` validated (one finite value per
+        ``problem.free_names``), or ``problem.default_free()`` without it."""
+        if self.free0 is None:
+            return np.array(problem.default_free(), float)
+        vals = list(self.free0)
+        if len(vals) != problem.k1:
+            names = ", ".join(problem.free_names) or "none"
+            raise InputError("free0", f"one value per free initial quantity ({names})", vals)
+        out = [check_number(nm, v) for nm, v in zip(problem.free_names, vals, strict=True)]
+        return np.array(out, float)
 
 
 @dataclass
@@ -104,6 +105,11 @@ class Solution:
     ``"extremal"``, ``"extremal, singular arc approximated"`` or ``"not converged:
     <failed checks>"``; ``converged`` is True for the first three (the optimizer
     converged and every first-order check of the certificate passed).
+
+    ``switches``, ``signs0`` and ``free0`` are the switch structure in any system; the
+    problem may name it in its own words (:meth:`Problem.solution_fields`: the arm's
+    ``ts``, ``te``, ``theta_e0``, ...), which are read as attributes too and are the keys
+    of :meth:`to_dict`.
     """
 
     problem: Problem
@@ -144,30 +150,36 @@ class Solution:
         return self.structure.split(self.z)[0]
 
     @property
-    def ts(self) -> list[float]:
-        """Switch times of the first control (the arm's shoulder)."""
-        return [float(v) for v in self.switches[0]]
+    def signs0(self) -> list[int]:
+        """Initial sign of each control (+1 or -1)."""
+        return [int(v) for v in self.structure.signs0]
 
     @property
-    def te(self) -> list[float]:
-        """Switch times of the second control (the arm's elbow); [] with one control."""
-        return [float(v) for v in self.switches[1]] if len(self.switches) > 1 else []
+    def free0(self) -> list[float]:
+        """The free initial values x0^(k1), one per ``problem.free_names``."""
+        return [float(v) for v in self.structure.split(self.z)[1]]
 
-    @property
-    def theta_e0(self) -> float | None:
-        """The first free initial quantity (the arm's theta_e(t0), rad), or None."""
-        p0 = self.structure.split(self.z)[1]
-        return float(p0[0]) if len(p0) else None
+    # -- the problem's own names ------------------------------------------------------
+    def fields(self) -> dict:
+        """The switch structure under the problem's names, in record order
+        (:meth:`sto.core.problem.Problem.solution_fields`); each is an attribute too."""
+        return self.problem.solution_fields(self.switches, self.signs0, self.free0)
 
-    @property
-    def us0(self) -> int:
-        """Initial sign of the first control (+1 or -1)."""
-        return int(self.structure.signs0[0])
+    def __getattr__(self, name: str):
+        # only called when normal lookup fails: a name of the problem's own (fields()).
+        # Private names, the class's own properties and a half-built object (unpickling)
+        # are not looked up, so the lookup cannot recurse.
+        d = self.__dict__
+        if name.startswith("_") or hasattr(type(self), name) or "problem" not in d:
+            raise AttributeError(f"{type(self).__name__!r} object has no attribute {name!r}")
+        fields = self.fields()
+        if name not in fields:
+            raise AttributeError(f"{type(self).__name__!r} object has no attribute {name!r}")
+        return fields[name]
 
-    @property
-    def ue0(self) -> int | None:
-        """Initial sign of the second control, or None with one control."""
-        return int(self.structure.signs0[1]) if len(self.structure.signs0) > 1 else None
+    def __dir__(self):
+        own = self.fields() if "problem" in self.__dict__ else {}
+        return sorted({*super().__dir__(), *own})
 
     # -- time histories ---------------------------------------------------------------
     def _nodes(self):
@@ -215,14 +227,10 @@ class Solution:
     def to_dict(self) -> dict:
         """The JSON record of ``sto solve --json``."""
         d = dict(self.problem.describe())
+        d["tf"] = self.tf
+        d.update(self.fields())
         d.update(
             {
-                "tf": self.tf,
-                "theta_e0": self.theta_e0,
-                "ts": self.ts,
-                "te": self.te,
-                "us0": self.us0,
-                "ue0": self.ue0,
                 "status": self.status,
                 "iterations": self.iterations,
                 "seconds": self.seconds,

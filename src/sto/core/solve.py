@@ -34,21 +34,21 @@ def solve(
     ----------
     problem : :class:`sto.GivenDistance`, :class:`sto.FixedEndpoints` or any
         :class:`sto.core.problem.Problem`.
-    guess : switch times, tf and optionally theta_e0 and the initial signs. Without
-        initial signs the patterns of :meth:`Problem.sign_patterns` are tried (for the
-        arm two; the other two are their mirror images) and the best certified result
-        kept; a pattern whose start cannot be restored onto Psi = 0 is not a start of
-        that pattern and is dropped, unless no pattern gives a certified result (then
-        they are solved with the SLSQP fallback from where the restoration stopped).
+    guess : a :class:`Guess`: switch times per control, tf and optionally the free
+        initial values and the initial signs. Without initial signs the patterns of
+        :meth:`Problem.sign_patterns` are tried and the best certified result kept; a
+        pattern whose start cannot be restored onto Psi = 0 is not a start of that
+        pattern and is dropped, unless no pattern gives a certified result (then they
+        are solved with the SLSQP fallback from where the restoration stopped).
         Without a guess, the search of :mod:`sto.core.search` runs from the
-        problem's own starts (for the arm: Seed + structures, :mod:`sto.arm.search`).
+        problem's own starts (:meth:`Problem.search_starts`).
     method : ``"newton"`` (Newton-KKT with the exact Hessian, SLSQP fallback; the
         default), ``"slsqp"`` (quasi-Newton SQP) or ``"gradient"`` (the
         paper's Eqs 28-30).
     tol : pass marks of the certificate.
     h_max : largest RK4 step.
     insert : insert switch pairs where Eq. (21) is violated (singular-arc approximation).
-    use_canonical : report given-distance solutions in the canonical form.
+    use_canonical : report solutions in the problem's canonical form (:meth:`Problem.canonical`).
     options : passed to the method (e.g. ``W``, ``V``, ``b`` of Eqs 28-30).
     """
     if method not in METHODS:
@@ -58,14 +58,13 @@ def solve(
     t0 = time.perf_counter()
     equivalents = problem.equivalents()
     if equivalents:
-        # e.g. D = 4: the distance condition is degenerate (its gradient vanishes at the
-        # fully stretched arm); the problem names equivalent fixed-end-point problems.
+        # the problem's own conditions are degenerate; it names equivalent problems
         sols = [
             solve(p, guess, method, tol, h_max, insert, use_canonical, options) for p in equivalents
         ]
         ok = [s for s in sols if s.converged] or sols
         best = min(ok, key=lambda s: s.tf)
-        best.message += "; D = 4 solved as the equivalent fixed-end-point problem"
+        best.message += "; " + problem.equivalents_note(merged=False)
         best.seconds = time.perf_counter() - t0
         return best
     lists, signs, p0, tf = guess.resolve(problem)

@@ -25,10 +25,10 @@ import math
 import sys
 
 from sto.api import solve
+from sto.arm.guess import ArmGuess
 from sto.arm.problems import problem_from_spec
 from sto.arm.singular import singular_record
 from sto.core.search import Start, global_search
-from sto.core.solution import Guess
 from sto.paper.catalog import BEST_FOUND
 from sto.paper.published import case_spec, published_case
 
@@ -136,7 +136,7 @@ def solve_case(figure: str, seed_json: str | None = None, progress: bool = False
         others = [m for m in sol.local_minima if m["tf"] > sol.tf + DISTINCT_TF]
         if others:  # the printed tf plays no part in the choice
             m = min(others, key=lambda m: m["tf"])
-            local = solve(problem, Guess.from_record(m))
+            local = solve(problem, ArmGuess.from_record(m))
             local.local_minima = sol.local_minima
             sol, chosen = local, SUBOPTIMAL_RULE
     rec = sol.to_dict()

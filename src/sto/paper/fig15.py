@@ -30,10 +30,11 @@ import time
 
 import numpy as np
 
+from sto.arm.guess import ArmGuess
 from sto.arm.model import TwoLinkArm
 from sto.arm.problems import FixedEndpoints, GivenDistance, problem_from_spec
 from sto.core.search import global_search
-from sto.core.solution import Guess, Solution
+from sto.core.solution import Solution
 from sto.paper.published import FIG15_CASE, fig15_spec
 
 __all__ = [
@@ -58,33 +59,35 @@ _SAMPLES = 801  # time samples for the elbow-travel check
 
 # Warm starts (labelled: the printed rows and the scans of docs/fig15-identification.md;
 # all are re-solved).
-_GUESS_OPT = Guess(ts=PRINTED_OPT["ts"], te=PRINTED_OPT["te"], tf=3.40, us0=1, ue0=-1)
-_GUESS_CONV = Guess(ts=PRINTED_CONV["ts"], te=PRINTED_CONV["te"], tf=3.45, us0=1, ue0=-1)
+_GUESS_OPT = ArmGuess(ts=PRINTED_OPT["ts"], te=PRINTED_OPT["te"], tf=3.40, us0=1, ue0=-1)
+_GUESS_CONV = ArmGuess(ts=PRINTED_CONV["ts"], te=PRINTED_CONV["te"], tf=3.45, us0=1, ue0=-1)
 _RUNNERS = (
     {
         "name": "mu=1, us_max=0.5, given distance D=2.245 (spread branch)",
         "mu": 1.0,
         "us_max": 0.5,
         "D": 2.245,
-        "opt": Guess(
+        "opt": ArmGuess(
             ts=(0.3464, 1.6964, 3.0463), te=(1.6964,), tf=3.3927, theta_e0=-0.208, us0=-1, ue0=1
         ),
-        "conv": Guess(ts=(1.8845,), te=(0.6727, 2.5806), tf=3.769, theta_e0=2.631, us0=-1, ue0=1),
+        "conv": ArmGuess(
+            ts=(1.8845,), te=(0.6727, 2.5806), tf=3.769, theta_e0=2.631, us0=-1, ue0=1
+        ),
     },
     {
         "name": "mu=1, us_max=0.5, fixed (0,0)->(71 deg, -360 / 0 deg)",
         "mu": 1.0,
         "us_max": 0.5,
         "thetaf_deg": 71.0,
-        "opt": Guess(ts=(0.3583, 1.6994, 3.0405), te=(1.6994,), tf=3.3988, us0=1, ue0=-1),
-        "conv": Guess(ts=(2.1958,), te=(0.5988, 3.3919), tf=4.3915, us0=1, ue0=-1),
+        "opt": ArmGuess(ts=(0.3583, 1.6994, 3.0405), te=(1.6994,), tf=3.3988, us0=1, ue0=-1),
+        "conv": ArmGuess(ts=(2.1958,), te=(0.5988, 3.3919), tf=4.3915, us0=1, ue0=-1),
     },
     {
         "name": "mu=1, us_max=1, given distance D=1.46 (spread branch)",
         "mu": 1.0,
         "us_max": 1.0,
         "D": 1.46,
-        "opt": Guess(
+        "opt": ArmGuess(
             ts=(0.3447, 1.6957, 3.0468), te=(1.6957,), tf=3.3914, theta_e0=-0.1636, us0=-1, ue0=1
         ),
         "conv": None,  # no conventional-structure minimum: the fastest non-winding one is used
@@ -216,7 +219,7 @@ def _runner(spec: dict, progress: bool) -> dict:
             )
         else:
             fastest = min(search.local_minima, key=lambda m: m["tf"])
-            sol = solve(problem, Guess.from_record(fastest), insert=False)
+            sol = solve(problem, ArmGuess.from_record(fastest), insert=False)
             out["conv"] = _record(sol, PRINTED_CONV)
             out["conv"]["restriction"] = (
                 "no minimum with the conventional structure; fastest minimum of the "

@@ -72,9 +72,9 @@ class PublishedCase:
     def guess(self):
         """The printed switch times as a guess, with u_s(0) = -1, u_e(0) = +1 (the
         canonical form of sto.arm.symmetry, which the printed theta_e0 values fit)."""
-        from sto.core.solution import Guess
+        from sto.arm.guess import ArmGuess
 
-        return Guess(
+        return ArmGuess(
             ts=list(self.ts), te=list(self.te), tf=self.tf, theta_e0=self.the0_rad, us0=-1, ue0=1
         )
 

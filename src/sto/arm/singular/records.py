@@ -71,9 +71,9 @@ def singular_from_record(rec: dict, direct: bool = True, **options) -> dict | No
     the record's bang-bang solution is re-solved warm (``insert=False``, the record's own
     structure), then its longest singular-arc candidate resolved. None where the record
     has no candidate, is not an extremal, or the candidate is no arc."""
+    from sto.arm.guess import ArmGuess
     from sto.arm.problems import problem_from_spec
     from sto.arm.spec import ProblemKind
-    from sto.core.solution import Guess
     from sto.core.solve import solve
 
     cert = rec.get("certificate") or {}
@@ -85,7 +85,7 @@ def singular_from_record(rec: dict, direct: bool = True, **options) -> dict | No
     problem = problem_from_spec(rec, where=str(rec.get("_source", "record")))
     if problem.equivalents():  # D = 4: the record is a fixed-end-point solution
         return None
-    sol = solve(problem, Guess.from_record(rec), insert=False)
+    sol = solve(problem, ArmGuess.from_record(rec), insert=False)
     return singular_record(sol, direct=direct, **options) if sol.converged else None
 
 

@@ -246,9 +246,9 @@ def sqrt2_ratios(cases: pd.DataFrame) -> list[tuple[str, float | None]]:
         tf_half / tf_full; None where either solve is not certified.
     """
     from sto.api import solve
+    from sto.arm.guess import ArmGuess
     from sto.arm.model import TwoLinkArm
     from sto.arm.problems import GivenDistance
-    from sto.core.solution import Guess
 
     out = []
     for _, r in cases.iterrows():
@@ -256,11 +256,11 @@ def sqrt2_ratios(cases: pd.DataFrame) -> list[tuple[str, float | None]]:
             continue
         if not bool(r["converged"]) or not _present(r.get("D")):
             continue
-        g = Guess.from_record(r)
+        g = ArmGuess.from_record(r)
         tf = []
         for scale in (1.0, 0.5):
             k = 1.0 / math.sqrt(scale)  # t -> t / sqrt(scale) maps the guess, not the answer
-            guess = Guess(
+            guess = ArmGuess(
                 ts=[k * t for t in g.ts],
                 te=[k * t for t in g.te],
                 tf=k * g.tf,
