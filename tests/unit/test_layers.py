@@ -10,6 +10,7 @@ stand side by side and do not import each other.
 from __future__ import annotations
 
 import ast
+import re
 from pathlib import Path
 
 import pytest
@@ -180,3 +181,36 @@ def test_no_function_is_longer_than_80_lines():
 def test_the_length_checker_sees_a_long_function():
     body = "".join(f"    x{i} = {i}\n" for i in range(MAX_FUNCTION_LINES))
     assert long_functions(f"def f():\n{body}\ndef g():\n    pass\n") == {"f": 81}
+
+
+# The arm's vocabulary (issue 33): its switch lists and signs (ts, te, us0, ue0), its free
+# initial elbow angle, its links and its degenerate distance. core/ serves any bang-bang
+# system, so none of them appears there, in code, docstrings or messages; the arm names
+# its own things in sto.arm (``sto.arm.guess``, the hooks of ``sto.arm.problems``).
+ARM_WORDS = re.compile(
+    r"\b(?:ts|te)\s*=|theta_e0|\bus0\b|\bue0\b|shoulder|elbow|D = 4", re.IGNORECASE
+)
+
+
+def arm_words(source: str) -> list[str]:
+    """The lines of ``source`` with a word of :data:`ARM_WORDS`, as ``lineno: line``."""
+    return [
+        f"{n}: {line.strip()}"
+        for n, line in enumerate(source.splitlines(), 1)
+        if ARM_WORDS.search(line)
+    ]
+
+
+def test_core_speaks_of_no_arm():
+    found = {
+        name: hits
+        for name, path in MODULES.items()
+        if layer(name) == "core" and (hits := arm_words(path.read_text()))
+    }
+    assert not found, found
+
+
+def test_the_arm_word_checker_sees_the_arm():
+    source = 'g = Guess(ts=[1.0])\nfor ts in switches:\n"the elbow"\nstarts=None\nrec["ue0"]\n'
+    assert [hit.split(":")[0] for hit in arm_words(source)] == ["1", "3", "5"]
+    assert arm_words("constraints=cons, write=False, sets = 2\n") == []

@@ -107,9 +107,9 @@ class Solution:
     converged and every first-order check of the certificate passed).
 
     ``switches``, ``signs0`` and ``free0`` are the switch structure in any system; the
-    problem may name it in its own words (:meth:`Problem.solution_fields`: the arm's
-    ``ts``, ``te``, ``theta_e0``, ...), which are read as attributes too and are the keys
-    of :meth:`to_dict`.
+    problem may name it in its own words (:meth:`Problem.solution_fields`; the arm's:
+    :mod:`sto.arm.guess`), which are read as attributes too and are the keys of
+    :meth:`to_dict`.
     """
 
     problem: Problem
