@@ -2,6 +2,7 @@
 
 ``system`` (the control-affine dynamics and their Jacobians), ``problem`` (Eqs 7-9),
 ``simulate`` (arcs and sensitivities, Eqs 6, 23-27), ``pontryagin`` (Eqs 10-21, the
-certificate), ``optimize`` (STO itself, Eqs 22-30), ``solution``, ``search`` (many starts)
-and ``solve``. It imports nothing of the package but itself and :mod:`sto.errors`.
+certificate), ``optimize`` (STO itself, Eqs 22-30), ``solution`` (the generic guess and
+the solution), ``search`` (many starts) and ``solve``. It imports nothing of the package
+but itself and :mod:`sto.errors`.
 """
