@@ -2,9 +2,9 @@
 
 Every import of the package is read from the source (AST), function-level imports
 included, so an import hidden inside a function cannot close a cycle. The layers, from the
-bottom: ``errors`` -> ``core`` -> ``arm`` / ``examples`` -> ``api`` -> ``paper`` -> ``io``
--> ``cli``. A module may import its own layer or any lower one; ``arm`` and ``examples``
-stand side by side and do not import each other.
+bottom: ``errors`` -> ``core`` -> ``arm`` / ``examples`` / ``robots`` -> ``api`` -> ``paper``
+-> ``io`` -> ``cli``. A module may import its own layer or any lower one; ``arm``,
+``examples`` and ``robots`` stand side by side and do not import each other.
 """
 
 from __future__ import annotations
@@ -23,6 +23,7 @@ RANK = {
     "core": 1,
     "arm": 2,
     "examples": 2,
+    "robots": 2,
     "api": 3,
     "paper": 4,
     "io": 5,
