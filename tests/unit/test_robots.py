@@ -16,6 +16,9 @@ import numpy as np
 import pytest
 
 import sto
+
+pytest.importorskip("adam", reason="the robots extra (pip install 'sto[robots]')")
+
 from sto.arm.model import mass_matrix, rhs_kernel
 from sto.arm.problems import FixedEndpoints
 from sto.robots import (

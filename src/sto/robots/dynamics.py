@@ -112,7 +112,10 @@ def urdf_dynamics(
         ``effort`` limits).
     gravity : magnitude of gravity along the base's -z (0: none).
     """
-    from adam.casadi import KinDynComputations
+    try:
+        from adam.casadi import KinDynComputations
+    except ImportError as exc:
+        raise InputError("urdf", "needs ADAM: pip install 'sto[robots]'") from exc
 
     moving = urdf_joints(urdf)
     locked = {str(k): check_number(f"locked[{k}]", v) for k, v in dict(locked or {}).items()}

@@ -136,7 +136,7 @@ def example_robots_dir() -> Path:
     try:
         dist = metadata.distribution("example-robot-data")
     except metadata.PackageNotFoundError as exc:
-        raise InputError("robot", "needs the example-robot-data wheel installed") from exc
+        raise InputError("robot", "needs example-robot-data: pip install 'sto[robots]'") from exc
     return Path(dist.locate_file(_ROBOTS_DIR))
 
 
