@@ -951,7 +951,11 @@ def newton_with_fallback(
 
 
 def _stationary(problem, structure, z, n_grid) -> bool:
-    """Whether the KKT residual max |dL/dz| at z is below :data:`SLSQP_KKT`."""
+    """Whether the KKT residual max |dL/dz| at z is below :data:`SLSQP_KKT`, or z is on
+    the switch ordering's boundary (a pair meeting, a switch at 0 or tf: SLSQP's
+    inequality multipliers make up the rest of dL/dz, and the cascade prunes there)."""
+    if np.min(ordering_matrix(structure) @ z, initial=np.inf) < MERGE_TOL:
+        return True
     try:
         so = derivatives(problem, structure, z, n_grid)
     except NotImplementedError:  # no second derivatives: SLSQP's word stands
