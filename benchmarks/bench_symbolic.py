@@ -4,9 +4,10 @@ versions (issue 33, item 1).
 Pairs, each solved from the same guess: the double integrator (rest to rest, d = 1) and the
 Rayleigh problem (``tests/unit/test_rayleigh.py``'s guess), hand-written with the numpy
 kernels of ``BangBangSystem`` against ``SymbolicSystem`` + ``fixed_endpoints``; the
-two-link arm's printed cases 5, 9 and 14 (given distance), the hand-written arm with its
-numba kernels against the arm posed through the symbolic API (f from
-``sto.arm.symbolic.rhs``, Psi with ``sto.arm.symbolic.distance``; the composition of
+two-link arm's printed cases (every row of the paper's table but the unstated Fig. 15;
+Fig. 3's switch times are not printed: its guess is the hand-written arm's no-guess
+answer), the hand-written arm with its numba kernels against the arm posed through the
+symbolic API (:func:`sto.arm.symbolic.generic`; the composition of
 ``tests/unit/test_symbolic.py``). One process; ``--warmup`` untimed solves of every
 problem (compilation, caches), then ``--repeat`` rounds of one timed solve of each problem
 in turn (a machine that changes speed slows every problem alike); medians of wall and CPU
@@ -34,7 +35,7 @@ import sto
 from sto.core.symbolic import SymbolicProblem, SymbolicSystem, fixed_endpoints
 from sto.examples.double_integrator import RestToRest
 from sto.examples.rayleigh import CUBIC, DAMPING, GAIN, RayleighToOrigin
-from sto.paper.published import published_case
+from sto.paper.published import published_cases
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from bench_atlas import calibration  # noqa: E402
@@ -45,11 +46,11 @@ END = "<!-- bench_symbolic: end -->"
 TITLE = "## The generic core, compiled (issue 33, item 1)"
 
 
-def arm_given_distance(problem) -> SymbolicProblem:
-    """The arm's given-distance problem through the symbolic API (Eqs 1-5)."""
-    from sto.arm.symbolic import generic_given_distance
+def arm_generic(problem) -> SymbolicProblem:
+    """The arm's problem through the symbolic API (Eqs 1-5)."""
+    from sto.arm.symbolic import generic
 
-    return generic_given_distance(problem)
+    return generic(problem)
 
 
 def pairs():
@@ -75,10 +76,13 @@ def pairs():
         fixed_endpoints(ray, [-5, -5], [0, 0], rough_tf=4.0),
         sto.Guess(switches=[[1.0, 3.0]], tf=3.6, signs0=[1]),
     )
-    for fig in ("5", "9", "14"):
-        case = published_case(fig)
-        hand = case.build_problem()
-        yield f"arm, Fig. {fig}", 4, hand, arm_given_distance(hand), case.guess()
+    for case in published_cases():
+        if case.problem == "unstated":
+            continue
+        hand, guess = case.build_problem(), case.guess()
+        if not case.ts and not case.te:  # Fig. 3: no switch times printed
+            guess = sto.Guess.from_record(sto.solve(hand).to_dict())
+        yield f"arm, Fig. {case.figure}", 4, hand, arm_generic(hand), guess
 
 
 def timed(problem, guess):

@@ -20,6 +20,7 @@ from sto.core.symbolic import SymbolicProblem, SymbolicSystem, fixed_endpoints
 from sto.core.system import BangBangSystem
 from sto.examples.double_integrator import RestToRest
 from sto.examples.rayleigh import CUBIC, DAMPING, GAIN, RayleighToOrigin
+from sto.paper.published import published_case, published_cases
 
 REL = 1e-12  # compiled kernels against the numpy defaults: rounding only
 TF = 1e-9  # the same solution through the symbolic API and by hand
@@ -181,15 +182,24 @@ def arm_given_distance(problem) -> SymbolicProblem:
     return generic_given_distance(problem)
 
 
-@pytest.mark.parametrize("figure", ["5", "9", "14"])
+PRINTED = [c.figure for c in published_cases() if c.problem != "unstated"]
+
+
+@pytest.mark.parametrize("figure", PRINTED)
 def test_the_arm_through_the_api(figure):
-    from sto.paper.published import published_case
+    """Issue 33: every printed case through the generic API gives the hand-written arm's
+    tf (1e-9), status and switch counts: from the printed guess, and where no switch
+    times are printed (Fig. 3) from the hand-written arm's no-guess answer."""
+    from sto.arm.symbolic import generic
 
     case = published_case(figure)
     hand_problem, guess = case.build_problem(), case.guess()
-    sol = sto.solve(arm_given_distance(hand_problem), guess)
+    if not case.ts and not case.te:
+        guess = sto.Guess.from_record(sto.solve(hand_problem).to_dict())
+    sol = sto.solve(generic(hand_problem), guess)
     hand = sto.solve(hand_problem, guess)
-    assert sol.status == hand.status == "strict local minimum"
+    assert hand.converged
+    assert sol.status == hand.status
     assert abs(sol.tf - hand.tf) < TF
     assert [len(s) for s in sol.switches] == [len(s) for s in hand.switches]
 

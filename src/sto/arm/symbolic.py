@@ -21,7 +21,14 @@ import casadi as ca
 
 from sto.arm.geometry import tip_offset
 
-__all__ = ["rhs", "distance", "distance_sq", "generic_given_distance"]
+__all__ = [
+    "rhs",
+    "distance",
+    "distance_sq",
+    "generic_given_distance",
+    "generic_fixed_endpoints",
+    "generic",
+]
 
 
 def rhs(x: Any, u: Any, mu: Any) -> Any:
@@ -95,3 +102,26 @@ def generic_given_distance(problem):
         free_names=("theta_e0",),
         psi_names=problem.psi_names,
     )
+
+
+def generic_fixed_endpoints(problem):
+    """A :class:`sto.FixedEndpoints` posed through the generic symbolic API
+    (:func:`sto.core.symbolic.fixed_endpoints`): f from :func:`rhs` (Eqs 1-4), rest to
+    rest between the problem's joint angles, x = (omega_s, omega_e, theta_e, theta_s)."""
+    from sto.core.symbolic import SymbolicSystem, fixed_endpoints
+
+    a = problem.arm
+    system = SymbolicSystem(lambda x, u: rhs(x, u, a.mu), a.state_names, a.control_names, a.bounds)
+    (s0, e0), (sf, ef) = problem.theta0, problem.thetaf
+    return fixed_endpoints(
+        system, [0.0, 0.0, e0, s0], [0.0, 0.0, ef, sf], rough_tf=problem.rough_tf()
+    )
+
+
+def generic(problem):
+    """The arm's ``problem`` (given distance or fixed end points) through the generic API."""
+    from sto.arm.spec import ProblemKind
+
+    if problem.kind == ProblemKind.FIXED_ENDPOINTS:
+        return generic_fixed_endpoints(problem)
+    return generic_given_distance(problem)
