@@ -32,6 +32,7 @@ import casadi as ca
 import numpy as np
 
 from sto.core.problem import Problem
+from sto.core.second_order import compiled_external
 from sto.core.seed import SEED_MAXITER, _Discrete, lowfreq_u0, seed
 from sto.core.start import RELAXATION_PREFIX, Start
 
@@ -73,13 +74,16 @@ _TRAJECTORIES: dict = {}
 
 def _trajectory_function(system, N: int):
     """The N steps of :func:`_step_function` as one CasADi function (``mapaccum``),
-    built once per model and N (keyed like the second-order kernels by the system's
-    class and ``rhs_symbolic_key``; a system without a key keeps its own)."""
+    compiled to C (:func:`sto.core.second_order.compiled_external`: the Seed spends
+    nearly all its time in this call), built once per model and N (keyed like the
+    second-order kernels by the system's class and ``rhs_symbolic_key``; a system
+    without a key keeps its own)."""
     own = system.rhs_symbolic_key()
     key = (type(system).__module__, type(system).__qualname__, repr(own), system.n, N)
     store = _TRAJECTORIES if own is not None else system.__dict__.setdefault("_sto_seed", {})
     if key not in store:
-        store[key] = _step_function(system, len(system.bounds)).mapaccum("sto_seed_steps", N)
+        steps = _step_function(system, len(system.bounds)).mapaccum("sto_seed_steps", N)
+        store[key] = compiled_external(steps)
     return store[key]
 
 

@@ -181,6 +181,31 @@ def _compile(functions, n: int, m: int, opt: dict | str = "-O2", sequential=("st
     return out
 
 
+def compiled_external(fn, opt: str = "-O1"):
+    """``fn`` (a CasADi Function) compiled to C and loaded back as a CasADi Function
+    (``casadi.external``): the same operations in the same order as CasADi's virtual
+    machine, at machine speed. Compiled once and cached on disk under ``$STO_CACHE``
+    (keyed by the hash of the code and the level); ``fn`` itself where no C compiler
+    works."""
+    import casadi as ca
+
+    cache = Path(os.environ.get("STO_CACHE", Path.home() / ".cache" / "sto"))
+    cg = ca.CodeGenerator(f"{fn.name()}.c", {"with_header": False})
+    cg.add(fn)
+    src = cg.dump() + f"/* {opt} */\n"
+    key = hashlib.sha1(src.encode()).hexdigest()[:16]
+    lib = cache / f"sto_fn_{key}.so"
+    try:
+        if not lib.exists():
+            cache.mkdir(parents=True, exist_ok=True)
+            with FileLock(cache / f".sto_fn_{key}.lock"):  # one compile, others wait
+                if not lib.exists():
+                    _build(src, lib, cache, opt)
+        return ca.external(fn.name(), str(lib))
+    except (OSError, RuntimeError, subprocess.CalledProcessError):
+        return fn
+
+
 def _build(src: str, lib: Path, cache: Path, opt: str) -> None:
     """Compile ``src`` into the shared library ``lib`` (atomic rename into place)."""
     with tempfile.TemporaryDirectory(dir=cache) as tmp:
