@@ -32,7 +32,7 @@ import casadi as ca
 import numpy as np
 
 from sto.core.problem import Problem
-from sto.core.second_order import compiled_external
+from sto.core.second_order import _Buffered, compiled_external
 from sto.core.seed import SEED_MAXITER, _Discrete, lowfreq_u0, seed
 from sto.core.start import RELAXATION_PREFIX, Start
 
@@ -65,7 +65,8 @@ def _step_function(system, m: int):
     k3 = f(x + 0.5 * H * k2)
     k4 = f(x + H * k3)
     xn = x + H / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
-    out = [xn, ca.vec(ca.jacobian(xn, x).T), ca.vec(ca.jacobian(xn, v).T), ca.jacobian(xn, H)]
+    jac = [ca.vec(ca.jacobian(xn, x).T), ca.vec(ca.jacobian(xn, v).T), ca.jacobian(xn, H)]
+    out = [ca.densify(e) for e in (xn, *jac)]  # dense: the buffer interface (_Buffered)
     return ca.Function("sto_seed_step", [x, v, b, H], out)
 
 
@@ -83,7 +84,7 @@ def _trajectory_function(system, N: int):
     store = _TRAJECTORIES if own is not None else system.__dict__.setdefault("_sto_seed", {})
     if key not in store:
         steps = _step_function(system, len(system.bounds)).mapaccum("sto_seed_steps", N)
-        store[key] = compiled_external(steps)
+        store[key] = _Buffered(compiled_external(steps))  # numpy in and out, no DM
     return store[key]
 
 
@@ -105,7 +106,8 @@ class _SymbolicDiscrete(_Discrete):
         F = _trajectory_function(self.system, self.N)
         n, m, N = len(x0), self.m, self.N
         H = tf / N
-        xs, A, Bv, C = F(x0, V.T, np.tile(self.bounds, (N, 1)).T, np.full((1, N), H))
+        # the (m, N) inputs column-major: V (N, m) row by row
+        xs, A, Bv, C = F(x0, V, np.tile(self.bounds, (N, 1)), np.full(N, H))
         X = np.empty((N + 1, n))
         X[0] = x0
         X[1:] = np.asarray(xs).T
