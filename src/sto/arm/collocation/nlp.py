@@ -21,6 +21,7 @@ from sto.arm.collocation.jit import _compiled_solver, _solver_name
 from sto.arm.spec import ProblemKind
 from sto.arm.symbolic import distance_sq as _distance_sq
 from sto.arm.symbolic import rhs
+from sto.core.collocation.nlp import DEFAULT_SUBSTEPS  # one home: the generic collocation's
 
 __all__ = ["DEFAULT_N", "DEFAULT_SUBSTEPS", "TF_BOUNDS"]
 
@@ -31,9 +32,6 @@ OMEGA_S, OMEGA_E, THETA_E, THETA_S = 0, 1, 2, 3
 
 
 DEFAULT_N = 100
-
-
-DEFAULT_SUBSTEPS = 2
 
 
 TF_BOUNDS = (0.05, 50.0)

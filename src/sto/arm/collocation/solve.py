@@ -27,11 +27,10 @@ from sto.arm.collocation.starts import _initial_point, _scaled, default_starts
 from sto.arm.geometry import D_MAX
 from sto.arm.spec import ProblemKind
 from sto.arm.symbolic import distance
+from sto.core.collocation.solve import N_COARSE  # one home: the generic collocation's
 from sto.errors import InputError, check_number
 
 __all__ = ["CollocationResult", "solve_given_distance", "solve_fixed_endpoints", "N_COARSE"]
-
-N_COARSE = 50
 
 
 _TIE_TOL = 1e-6

@@ -40,7 +40,7 @@ N_COARSE = 50  # several starts: each solved on this many intervals, the best re
 FEASIBLE = 1e-6  # a point with a larger constraint violation is no success
 SAME_TF_RTOL = 5e-3  # coarse results within this (relative) of the best are refined ...
 REFINED_AT_MOST = 2  # ... at most this many, distinct by more than ...
-DISTINCT_TF = 1e-6  # ... this (time units); also the tie between refined results
+REFINE_DISTINCT = 1e-6  # ... this (time units); also the tie between refined results
 IDLE_CONTROL = 1e-6  # guess_from: |u_i| / bound_i below this is no sign
 
 
@@ -149,13 +149,13 @@ def _warm_from(result: CollocationResult) -> CollocationStart:
 
 
 def _best(results: Sequence[CollocationResult]) -> CollocationResult:
-    """The best successful result (ties within ``DISTINCT_TF`` to the earliest start), or
+    """The best successful result (ties within ``REFINE_DISTINCT`` to the earliest start), or
     the least infeasible one where none succeeded."""
     ok = [r for r in results if r.success]
     if not ok:
         return min(results, key=lambda r: (r.constraint_violation, r.tf))
     tf_min = min(r.tf for r in ok)
-    return next(r for r in ok if r.tf <= tf_min + DISTINCT_TF)
+    return next(r for r in ok if r.tf <= tf_min + REFINE_DISTINCT)
 
 
 def _refine_candidates(coarse: Sequence[CollocationResult]) -> list[CollocationResult]:
@@ -166,7 +166,7 @@ def _refine_candidates(coarse: Sequence[CollocationResult]) -> list[CollocationR
     chosen: list[CollocationResult] = []
     for r in ok:
         near = r.tf <= tf_min * (1.0 + SAME_TF_RTOL)
-        if near and all(abs(r.tf - c.tf) > DISTINCT_TF for c in chosen):
+        if near and all(abs(r.tf - c.tf) > REFINE_DISTINCT for c in chosen):
             chosen.append(r)
     keep = sorted(chosen, key=lambda r: r.tf)[:REFINED_AT_MOST]
     return [r for r in ok if any(r is c for c in keep)]
