@@ -2,9 +2,10 @@
 
 Compares ``results/{cases,sweeps,crosscheck}.parquet`` of two work directories row by row:
 every column but the wall times (names containing ``seconds``) must agree, numbers within
-:data:`RTOL`: the same solutions to well below their accuracy (RK4, ~1e-9 in tf), not the
-same last digits (the suite's SLURM run emulates another CPU, tests/conftest.py
-``OTHER_CPU_ENV``, whose BLAS kernel and numba target round differently by ~1e-15).
+:data:`RTOL` (switch times within :data:`SWITCH_RTOL`): the same solutions to well below
+their accuracy (RK4, ~1e-9 in tf), not the same last digits (the suite's SLURM run emulates
+another CPU, tests/conftest.py ``OTHER_CPU_ENV``, whose BLAS kernel and numba target round
+differently by ~1e-15).
 Exit 0 when they agree, 1 with one line per difference.
 """
 
@@ -18,18 +19,25 @@ import pyarrow.parquet as pq
 
 TABLES = ("cases", "sweeps", "crosscheck")
 RTOL = 1e-9  # relative, and absolute for values near zero
+# Switch times are determined less sharply than tf: Newton-KKT stops on its KKT residual
+# (~1e-9), and a switch time moves by about residual / curvature, the curvature down to
+# the smallest reduced-Hessian eigenvalue, ~1e-3 of tf's scale on a singular arc's
+# bang-bang approximation (mu = 1, D = 2.6: 8.2e-4); two CPUs' 11-switch approximations
+# there differ by up to 5e-9 in their switch times, with tf equal to 1e-13
+SWITCH_RTOL = 1e-6
+SWITCH_COLUMNS = ("ts", "te")
 SKIP = "seconds"  # wall-time columns differ between any two runs
 
 
-def _same(a, b) -> bool:
+def _same(a, b, rtol: float = RTOL) -> bool:
     if isinstance(a, float) or isinstance(b, float):
         if a is None or b is None:
             return a is b
-        return bool(np.isclose(a, b, rtol=RTOL, atol=RTOL, equal_nan=True))
+        return bool(np.isclose(a, b, rtol=rtol, atol=rtol, equal_nan=True))
     if isinstance(a, list) and isinstance(b, list):
-        return len(a) == len(b) and all(_same(x, y) for x, y in zip(a, b, strict=True))
+        return len(a) == len(b) and all(_same(x, y, rtol) for x, y in zip(a, b, strict=True))
     if isinstance(a, dict) and isinstance(b, dict):
-        return a.keys() == b.keys() and all(_same(a[k], b[k]) for k in a)
+        return a.keys() == b.keys() and all(_same(a[k], b[k], rtol) for k in a)
     return a == b
 
 
@@ -56,7 +64,8 @@ def compare(ref: Path, other: Path) -> list[str]:
             continue
         for i, (ra, rb) in enumerate(zip(a, b, strict=True)):
             for col in ra:
-                if SKIP in col or _same(ra[col], rb.get(col)):
+                rtol = SWITCH_RTOL if col in SWITCH_COLUMNS else RTOL
+                if SKIP in col or _same(ra[col], rb.get(col), rtol):
                     continue
                 out.append(f"{name}[{i}].{col}: {ra[col]!r} against {rb.get(col)!r}")
     return out

@@ -45,19 +45,16 @@ SEARCH_POINTS = (
 
 
 def _perturbed(guess, rel: float, rng):
-    """``guess`` with every number multiplied by 1 + rel * (+-1), signs drawn by ``rng``."""
-    from dataclasses import replace
+    """``guess`` with every number multiplied by 1 + rel * (+-1), signs drawn by ``rng``
+    (the same draws, in the same order, as before the generic Guess)."""
+    import sto
 
     def f(v):
         return None if v is None else float(v) * (1.0 + rel * rng.choice((-1.0, 1.0)))
 
-    return replace(
-        guess,
-        ts=[f(v) for v in guess.ts],
-        te=[f(v) for v in guess.te],
-        tf=f(guess.tf),
-        theta_e0=f(guess.theta_e0),
-    )
+    ts, te = [f(v) for v in guess.ts], [f(v) for v in guess.te]
+    tf, theta_e0 = f(guess.tf), f(guess.theta_e0)
+    return sto.Guess(ts=ts, te=te, tf=tf, theta_e0=theta_e0, us0=guess.us0, ue0=guess.ue0)
 
 
 def _outcome(sol) -> dict:
@@ -71,7 +68,6 @@ def _outcome(sol) -> dict:
 def solves(perturb: float = 0.0, seed: int = 30):
     """(name, thunk) of every solve of the harness; ``perturb``: relative change of every
     number of a guess (the searches take no guess and are not perturbed)."""
-    from dataclasses import replace
 
     import sto
     from sto.paper.cases import case_problem
@@ -86,7 +82,7 @@ def solves(perturb: float = 0.0, seed: int = 30):
         g = _perturbed(case.guess(), perturb, rng) if perturb else case.guess()
         out.append((f"fig{case.figure}", lambda p=problem, g=g: sto.solve(p, g)))
         # without the initial signs (as README's first example): every pattern is tried
-        g = replace(g, us0=None, ue0=None)
+        g = sto.Guess(ts=g.ts, te=g.te, tf=g.tf, theta_e0=g.theta_e0)
         out.append((f"fig{case.figure}_no_signs", lambda p=problem, g=g: sto.solve(p, g)))
     if not perturb:  # every printed case from no guess: the search
         for case in published_cases():

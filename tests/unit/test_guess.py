@@ -129,12 +129,10 @@ def test_arm_errors_name_the_arm_fields(kwargs, message):
     "kwargs, field",
     [
         (dict(us0=1), "us0/ue0"),
-        (dict(ts=[1.0], switches=[[1.0], []]), "switches"),
-        (dict(us0=1, ue0=1, signs0=[1, 1]), "signs0"),
-        (dict(theta_e0=0.1, free0=[0.1]), "free0"),
+        (dict(ue0=-1, signs0=[1, -1]), "us0/ue0"),
     ],
 )
-def test_arm_words_are_not_mixed_nor_half_given(kwargs, field):
+def test_arm_signs_are_not_half_given(kwargs, field):
     with pytest.raises(InputError, match=f"^{field}:"):
         sto.Guess(tf=2.0, **kwargs)
 
@@ -170,3 +168,15 @@ def test_arm_solution_names_come_from_its_problem():
     rec = sol.to_dict()
     assert [k for k in rec if k in ARM_FIELDS] == list(ARM_FIELDS)
     assert list(rec).index("theta_e0") == list(rec).index("tf") + 1
+
+
+def test_dataclasses_replace_changes_what_it_names():
+    """replace() passes every generic field beside the arm word it changes: the arm word
+    wins (no signs after replace(g, us0=None, ue0=None); the stability harness's
+    no-signs solves kept their signs before)."""
+    import dataclasses
+
+    g = sto.Guess(ts=[1.0], te=[0.5], tf=2.0, theta_e0=0.1, us0=-1, ue0=1)
+    assert dataclasses.replace(g, us0=None, ue0=None).signs0 is None
+    h = dataclasses.replace(g, ts=[1.1], theta_e0=0.2)
+    assert (h.ts, h.te, h.theta_e0, h.signs0, h.tf) == ([1.1], [0.5], 0.2, (-1, 1), 2.0)

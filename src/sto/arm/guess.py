@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
+from typing import Any
 
 import numpy as np
 
@@ -38,6 +39,32 @@ def arm_fields(switches, signs0, free0) -> dict:
     }
 
 
+_UNSET: Any = object()  # an arm word not given (None given: "none", e.g. no signs)
+
+
+def _merge_switches(ts, te, switches):
+    """The switch lists from ``ts``/``te`` (either given) and ``switches``."""
+    if ts is _UNSET and te is _UNSET:
+        return [[], []] if switches is None else switches
+    if switches is not None and len(switches) != 2:
+        raise InputError("switches", "ts/te are the arm's two controls' switch lists")
+    old = [[], []] if switches is None else [list(v) for v in switches]
+    return [old[0] if ts is _UNSET else list(ts or ()), old[1] if te is _UNSET else list(te or ())]
+
+
+def _merge_signs(us0, ue0, signs0):
+    """The initial signs from ``us0``/``ue0`` (both or neither) and ``signs0``."""
+    if us0 is _UNSET and ue0 is _UNSET:
+        return signs0
+    us0 = None if us0 is _UNSET else us0
+    ue0 = None if ue0 is _UNSET else ue0
+    if (us0 is None) != (ue0 is None):
+        raise InputError("us0/ue0", "give both initial signs or neither")
+    if us0 is None:
+        return None  # e.g. dataclasses.replace(guess, us0=None, ue0=None): no signs
+    return (us0, ue0)
+
+
 class ArmGuess(Guess):
     """A first guess in the arm's words or the generic ones (``sto.Guess``).
 
@@ -48,38 +75,35 @@ class ArmGuess(Guess):
     ``us0``, ``ue0`` (+1 or -1; when missing, :func:`sto.solve` tries the problem's sign
     patterns). Any other system passes the generic fields of
     :class:`sto.core.solution.Guess` instead: ``switches`` (one list per control),
-    ``signs0`` and ``free0``. Error messages name the fields as they were given.
+    ``signs0`` and ``free0``. An arm word given (None too: ``us0=None, ue0=None`` is "no
+    signs") wins over its generic field, so that ``dataclasses.replace`` changes what it
+    names. Error messages name the fields as they were given.
     """
 
     def __init__(
         self,
-        ts: Sequence[float] = (),
-        te: Sequence[float] = (),
+        ts: Sequence[float] = _UNSET,
+        te: Sequence[float] = _UNSET,
         tf: float = 1.0,
-        theta_e0: float | None = None,
-        us0: int | None = None,
-        ue0: int | None = None,
+        theta_e0: float | None = _UNSET,
+        us0: int | None = _UNSET,
+        ue0: int | None = _UNSET,
         switches: Sequence[Sequence[float]] | None = None,
         signs0: Sequence[int] | None = None,
         free0: Sequence[float] | None = None,
     ):
-        if switches is not None and (len(ts) or len(te)):
-            raise InputError("switches", "give either switches or ts/te, not both")
-        if signs0 is not None and (us0 is not None or ue0 is not None):
-            raise InputError("signs0", "give either signs0 or us0/ue0, not both")
-        if free0 is not None and theta_e0 is not None:
-            raise InputError("free0", "give either free0 or theta_e0, not both")
-        if (us0 is None) != (ue0 is None):
-            raise InputError("us0/ue0", "give both initial signs or neither")
-        super().__init__(
-            switches=[list(ts), list(te)] if switches is None else switches,
-            tf=tf,
-            signs0=(us0, ue0) if us0 is not None else signs0,
-            free0=[theta_e0] if theta_e0 is not None else free0,
-        )
-        self._arm_switches = switches is None  # the switch lists were given as ts/te
-        self._arm_signs = us0 is not None
-        self._arm_free = theta_e0 is not None
+        # An arm word given (even None) names that part of the guess and wins over the
+        # generic field (dataclasses.replace passes every field beside the one it
+        # changes: replace(g, us0=None, ue0=None) drops the signs, replace(g, ts=[...])
+        # replaces the shoulder's switch times)
+        switches = _merge_switches(ts, te, switches)
+        signs0 = _merge_signs(us0, ue0, signs0)
+        if theta_e0 is not _UNSET:
+            free0 = None if theta_e0 is None else [theta_e0]
+        super().__init__(switches=switches, tf=tf, signs0=signs0, free0=free0)
+        self._arm_switches = ts is not _UNSET or te is not _UNSET or len(switches) == 2
+        self._arm_signs = self.signs0 is not None
+        self._arm_free = self.free0 is not None
 
     def __repr__(self) -> str:
         if not (self._arm_switches and len(self.switches) == 2):
