@@ -56,13 +56,14 @@ def arm_generic(problem) -> SymbolicProblem:
 def pairs():
     """(name, states, hand-written problem, symbolic problem, guess)."""
     di = SymbolicSystem(lambda x, u: [x[1], u[0]], ("position", "velocity"), ("u",), [1.0])
-    yield (
-        "double integrator, d = 1",
-        2,
-        RestToRest(1.0),
-        fixed_endpoints(di, [0, 0], [1, 0]),
-        sto.Guess(switches=[[0.6]], tf=2.5),
-    )
+    for signs, label in ((None, "no signs: both patterns"), ([1], "with its sign")):
+        yield (
+            f"double integrator, d = 1, {label}",
+            2,
+            RestToRest(1.0),
+            fixed_endpoints(di, [0, 0], [1, 0]),
+            sto.Guess(switches=[[0.6]], tf=2.5, signs0=signs),
+        )
     ray = SymbolicSystem(
         lambda x, u: [x[1], -x[0] + x[1] * (DAMPING - CUBIC * x[1] ** 2) + GAIN * u[0]],
         ("x1", "x2"),
