@@ -18,7 +18,7 @@ from pathlib import Path
 
 from sto.errors import InputError, check_number
 
-__all__ = ["planar_urdf", "example_robot_urdf", "EXAMPLE_ROBOTS"]
+__all__ = ["planar_urdf", "example_robot_urdf", "EXAMPLE_ROBOTS", "TIP_FRAME"]
 
 # the URDFs of example-robot-data used here, by short name: (file under robots/, the
 # joints in chain order from the base)
@@ -39,6 +39,7 @@ EXAMPLE_ROBOTS = {
         tuple(f"panda_joint{i}" for i in range(1, 8)),
     ),
 }
+TIP_FRAME = "tip"  # the link at the end of the last link of planar_urdf (no inertia)
 _ROBOTS_DIR = "cmeel.prefix/share/example-robot-data/robots"
 
 
@@ -54,6 +55,30 @@ def _per_link(name: str, value, n: int, default) -> list[float]:
     if len(vals) != n:
         raise InputError(name, f"{n} values, one per link", vals)
     return [check_number(f"{name}[{i}]", v, lo=0.0, lo_open=True) for i, v in enumerate(vals)]
+
+
+def _point(link: str, parent: str, offset: float, mass: float | None) -> list[str]:
+    """URDF lines of a link fixed at ``offset`` along ``parent``'s x axis: a point mass
+    (no rotational inertia), or with ``mass`` None a frame without inertia."""
+    out = [
+        f'  <joint name="{link}_joint" type="fixed">',
+        f'    <parent link="{parent}"/>',
+        f'    <child link="{link}"/>',
+        f'    <origin xyz="{offset!r} 0 0" rpy="0 0 0"/>',
+        "  </joint>",
+    ]
+    if mass is None:
+        return [*out, f'  <link name="{link}"/>']
+    return [
+        *out,
+        f'  <link name="{link}">',
+        "    <inertial>",
+        '      <origin xyz="0 0 0" rpy="0 0 0"/>',
+        f'      <mass value="{mass!r}"/>',
+        '      <inertia ixx="0" ixy="0" ixz="0" iyy="0" iyz="0" izz="0"/>',
+        "    </inertial>",
+        "  </link>",
+    ]
 
 
 def planar_urdf(
@@ -82,7 +107,8 @@ def planar_urdf(
     -------
     str
         The URDF document. Each link is a rod along x (inertia about x zero, about y
-        and z the given one); the payload is a massless-inertia link on a fixed joint.
+        and z the given one); the payload is a massless-inertia link on a fixed joint, and a
+        link ``tip`` without inertia marks the end of the last link (the tip frame).
     """
     if not isinstance(n, int) or n < 1:
         raise InputError("n", "a positive number of links", n)
@@ -112,21 +138,9 @@ def planar_urdf(
             "  </link>",
         ]
         parent, offset = link, ls[i]
+    out += _point(TIP_FRAME, parent, offset, None)  # the tip frame: no mass of its own
     if payload > 0:
-        out += [
-            '  <joint name="payload_joint" type="fixed">',
-            f'    <parent link="{parent}"/>',
-            '    <child link="payload"/>',
-            f'    <origin xyz="{offset!r} 0 0" rpy="0 0 0"/>',
-            "  </joint>",
-            '  <link name="payload">',
-            "    <inertial>",
-            '      <origin xyz="0 0 0" rpy="0 0 0"/>',
-            f'      <mass value="{payload!r}"/>',
-            '      <inertia ixx="0" ixy="0" ixz="0" iyy="0" iyz="0" izz="0"/>',
-            "    </inertial>",
-            "  </link>",
-        ]
+        out += _point("payload", parent, offset, payload)
     out.append("</robot>\n")
     return "\n".join(out)
 
