@@ -109,3 +109,41 @@ def test_inputs_are_checked():
         frame_position(urdf, dyn, "no_such_link")
     with pytest.raises(InputError):
         given_distance(robot_system(dyn), -1.0, ca.Function("p", [ca.SX.sym("q", 2)], [0]))
+
+
+# -- the regime map's pieces (sto.robots.regime_map; the map itself: bench_robots_map.py) --
+def test_regimes_are_named_by_switch_counts():
+    from sto.robots.regime_map import regime
+
+    assert regime([2, 1, 1], False) == "2-1-1"
+    assert regime([3, 7, 1], True) == "3-7-1 singular"
+
+
+def test_boundaries_are_classified():
+    """Both branches on both sides and crossing: a kink at the chords' crossing; a
+    branch continued onto the other side's solution: continuous; a branch ending:
+    unresolved."""
+    from sto.robots.regime_map import _classify
+
+    row = {"D_lo": 1.0, "D_hi": 2.0, "tf_lo_at_lo": 1.0, "tf_hi_at_hi": 2.0}
+    kink = _classify({**row, "tf_lo_at_hi": 2.2, "tf_hi_at_lo": 1.2})
+    assert kink["kind"] == "kink" and kink["D"] == pytest.approx(1.5)
+    assert _classify({**row, "tf_lo_at_hi": 2.0, "tf_hi_at_lo": 1.3})["kind"] == "continuous"
+    ends = _classify({**row, "tf_lo_at_hi": float("nan"), "tf_hi_at_lo": 1.3})
+    assert ends["kind"] == "unresolved" and ends["D"] == 1.5
+
+
+def test_a_short_map_continues_one_branch():
+    """Two grid points of the three-link map, one no-guess anchor each: both converge
+    and the record carries the regime of its switch counts."""
+    from sto.robots.regime_map import regime_sweep
+
+    urdf = planar_urdf(3, payload=1.0)
+    dyn = urdf_dynamics(urdf, gravity=0.0)
+    system, tip = robot_system(dyn), frame_position(urdf, dyn)
+    recs, stats = regime_sweep(lambda D: given_distance(system, D, tip, rough_tf=2.0), [1.5, 1.6])
+    assert stats["anchors"] == [1.5, 1.6]
+    assert all(r["converged"] for r in recs)
+    for r in recs:
+        assert r["regime"].split()[0] == "-".join(map(str, r["switch_counts"]))
+        assert r["terminal_residual"] < 1e-10

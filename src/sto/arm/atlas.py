@@ -44,6 +44,7 @@ from sto.arm.guess import ArmGuess
 from sto.arm.model import TwoLinkArm
 from sto.arm.problems import GivenDistance
 from sto.arm.sweep import ANCHOR_STEP, SAME_SOLUTION_TF, record, sweep
+from sto.core.constants import JUMP_TOL
 from sto.core.solve import solve
 from sto.core.status import is_extremal
 
@@ -63,7 +64,7 @@ __all__ = [
 
 AXES = ("mu", "torque_ratio")  # the row parameter: payload, or us_max / ue_max
 BISECT_TOL = 1e-3  # boundary located to this width in D (link lengths)
-JUMP_TOL = 5e-4  # best-tf change across the final bracket above this ...
+# JUMP_TOL (sto.core.constants): a best-tf change across the final bracket above it ...
 SHRINK = 0.75  # ... and not below this fraction of the change one bisection step before: a jump
 MAX_CROSS_SOLVES = 20  # cross_rows: at most this many solves per grid point
 MAX_BISECT_STEPS = 12  # 0.1 / 2**12 = 2.4e-5: ample for BISECT_TOL

@@ -6,10 +6,11 @@ from collections.abc import Mapping, Sequence
 
 import numpy as np
 
+from sto.core.constants import MANY_SWITCHES
+
 __all__ = ["regime", "REGIMES", "SYMMETRY_TOL", "MANY_SWITCHES"]
 
 SYMMETRY_TOL = 1e-3  # switch set = its reflection tf - t within this (time units)
-MANY_SWITCHES = 5  # this many switches of one control: a chattering (singular) arc
 REGIMES = ("one_switch", "two_shoulder", "singular", "symmetric", "other")
 
 

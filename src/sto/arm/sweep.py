@@ -34,7 +34,7 @@ from sto.arm.model import TwoLinkArm
 from sto.arm.problems import GivenDistance
 from sto.arm.regimes import regime
 from sto.arm.spec import ProblemKind
-from sto.core.constants import FLAG_TOL
+from sto.core.constants import FLAG_TOL, POLISH_PASSES, SAME_SOLUTION_TF
 from sto.core.search import global_search
 from sto.core.solution import Solution
 from sto.core.solve import solve
@@ -50,12 +50,8 @@ __all__ = [
 ]
 
 ANCHOR_STEP = 0.5
-POLISH_PASSES = 3
 BUMP = 0.01  # relative excess over the neighbours' mean that triggers a point search
 MAX_BUMP_SEARCHES = 6
-# a tf this close (relative) to the one held at a distance is the same solution: a new
-# solve replaces the held one only where it is faster by more
-SAME_SOLUTION_TF = 1e-7
 
 
 def grid(d_start: float, d_stop: float, d_step: float) -> np.ndarray:

@@ -6,7 +6,17 @@ means; a module's own constants stay beside the code that uses them.
 
 from __future__ import annotations
 
-__all__ = ["H_MAX", "NODE_TOL", "MERGE_TOL", "SAME_MINIMUM_TF", "FLAG_TOL"]
+__all__ = [
+    "H_MAX",
+    "NODE_TOL",
+    "MERGE_TOL",
+    "SAME_MINIMUM_TF",
+    "FLAG_TOL",
+    "SAME_SOLUTION_TF",
+    "POLISH_PASSES",
+    "MANY_SWITCHES",
+    "JUMP_TOL",
+]
 
 H_MAX = 0.01  # largest RK4 step (time units); see tests/unit/test_simulate.py for accuracy
 # a grid node this close (relative to the grid spacing) to where a step starts or to the
@@ -20,3 +30,11 @@ SAME_MINIMUM_TF = 1e-6
 # a direct-collocation tf lower than STO's by more than its mesh error + this is flagged
 # (the sweeps' audit and the cross-check: a collocation tf bounds its minimum from above)
 FLAG_TOL = 1e-3
+
+# -- sweeps over the given distance D (sto.arm.sweep, sto.arm.atlas, sto.robots.regime_map)
+# a tf this close (relative) to the one held at a distance is the same solution: a new
+# solve replaces the held one only where it is faster by more
+SAME_SOLUTION_TF = 1e-7
+POLISH_PASSES = 3  # at most this many up-and-down passes of a sweep's polish
+MANY_SWITCHES = 5  # this many switches of one control: a chattering (singular) arc
+JUMP_TOL = 5e-4  # a best-tf change at a regime boundary above this (time units): a jump

@@ -1,0 +1,335 @@
+"""A regime map of an n-link arm: tf against the given tip distance D, the optimal
+structure marked (the analogue of Fig. 4 of Meier & Bryson 1990 for any arm).
+
+The problems are :func:`sto.robots.given_distance` (Eqs 33-36 for n links), one per D of
+an ascending grid; the map is computed as the two-link arm's sweep
+(:mod:`sto.arm.sweep`), with the generic no-guess search in place of the arm's starts:
+
+1. **Anchors**: ``sto.solve(problem)`` without a guess at every ``anchor_every``-th
+   point of the grid and at its last; each returns the distinct local minima it met.
+2. **Continuation**: each anchor minimum is followed along the grid in both directions,
+   each point warm-started from its neighbour, until a solve no longer converges or
+   lands on a solution already held there.
+3. **Polish**: passes up and down the grid warm-start every point from its neighbour's
+   best until no point improves.
+4. **Best per point**: the converged solution (an extremal: Eqs 15-21) with the lowest
+   tf; global only as evidence.
+
+A **regime** (:func:`regime`) is the switch count of each joint's torque, with
+``singular`` added where a singular arc is approximated (the status says so, or one
+torque switches :data:`MANY_SWITCHES` times or more, a chattering approximation as in
+Fig. 7). Where neighbouring grid points differ in regime, :func:`boundaries` continues
+each side's solution to the other side (in substeps where one step fails) and calls
+the change a ``kink`` (both branches exist on both sides and cross: tf continuous, its
+slope jumps), ``continuous`` (a branch continued across reaches the other side's
+solution: one family whose structure changes), a ``jump`` (the best branch ends inside
+the interval and the other branch is slower there by more than :data:`JUMP_TOL`) or
+``unresolved`` (a branch ends and no jump is measured).
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable, Sequence
+
+import numpy as np
+
+from sto.core.constants import JUMP_TOL, MANY_SWITCHES, POLISH_PASSES, SAME_SOLUTION_TF
+from sto.core.problem import Problem
+from sto.core.solution import Guess, Solution
+from sto.core.solve import solve
+from sto.core.status import Status
+
+__all__ = [
+    "ANCHOR_EVERY",
+    "regime",
+    "record",
+    "regime_sweep",
+    "boundaries",
+    "continue_to",
+]
+
+ANCHOR_EVERY = 5  # a no-guess search at every this many grid points
+SUBSTEPS = 2  # a failed continuation step is retried in 2, then 4 steps
+SINGULAR = (Status.SINGULAR_APPROXIMATED, Status.SINGULAR_ARC)
+
+
+def regime(counts: Sequence[int], singular: bool) -> str:
+    """The regime's name: switch counts per joint, e.g. ``"2-1-1"``, ``"3-7-1 singular"``."""
+    name = "-".join(str(int(c)) for c in counts)
+    return f"{name} singular" if singular else name
+
+
+def record(sol: Solution, D: float, branch: str) -> dict:
+    """The table row of one map point: D, tf, status, switches and the regime.
+
+    ``singular`` is True where the status says a singular arc is approximated (or
+    resolved) or one torque switches at least :data:`MANY_SWITCHES` times."""
+    counts = [len(s) for s in sol.switches]
+    singular = sol.verdict in SINGULAR or max(counts, default=0) >= MANY_SWITCHES
+    return {
+        "D": float(D),
+        "tf": float(sol.tf),
+        "status": sol.status,
+        "converged": bool(sol.converged),
+        "switches": [[float(t) for t in s] for s in sol.switches],
+        "switch_counts": counts,
+        "signs0": [int(s) for s in sol.signs0],
+        "free0": [float(v) for v in sol.free0],
+        "singular": bool(singular),
+        "regime": regime(counts, singular),
+        "terminal_residual": float(sol.certificate.terminal_residual),
+        "branch": branch,
+    }
+
+
+def _guess(sol: Solution) -> Guess:
+    return Guess(
+        switches=[list(s) for s in sol.switches],
+        tf=sol.tf,
+        signs0=list(sol.signs0),
+        free0=list(sol.free0),
+    )
+
+
+class _Map:
+    """The state of one :func:`regime_sweep`: the grid and every candidate per point."""
+
+    def __init__(self, build: Callable[[float], Problem], Ds: list[float], say):
+        self.build, self.Ds, self.say = build, Ds, say
+        self.results: dict[float, list[tuple[Solution, str]]] = {d: [] for d in Ds}
+        self.solves = 0
+
+    def solve_at(self, D: float, guess: Guess | None) -> Solution:
+        self.solves += 1
+        return solve(self.build(D), guess)
+
+    def known(self, D: float, sol: Solution) -> bool:
+        """Whether a converged candidate at D already has the tf of ``sol``."""
+        return any(
+            s.converged and abs(s.tf - sol.tf) < SAME_SOLUTION_TF * sol.tf
+            for s, _ in self.results[D]
+        )
+
+    def best(self, D: float) -> tuple[Solution, str] | None:
+        ok = [c for c in self.results[D] if c[0].converged]
+        return min(ok, key=lambda c: c[0].tf) if ok else None
+
+    def anchor(self, Da: float, label: str) -> None:
+        """No-guess search at Da, then every minimum it met followed along the grid."""
+        t0 = time.perf_counter()
+        found = self.solve_at(Da, None)
+        self.say(
+            f"{label} D = {Da:g}: {len(found.local_minima)} minima, best tf = {found.tf:.5f} "
+            f"({found.status}, {time.perf_counter() - t0:.1f} s)"
+        )
+        minima = [Guess.from_record(m) for m in found.local_minima] or [_guess(found)]
+        ka = self.Ds.index(Da)
+        for j, g in enumerate(minima):
+            name = f"anchor D={Da:g} #{j + 1}"
+            start = self.solve_at(Da, g)
+            if not start.converged or self.known(Da, start):
+                continue
+            self.results[Da].append((start, name))
+            for direction in (+1, -1):
+                self.follow(start, ka, direction, name)
+
+    def follow(self, start: Solution, ka: int, direction: int, name: str) -> None:
+        """Continuation of branch ``name`` from grid index ka until it fails or is known."""
+        prev, k = start, ka + direction
+        while 0 <= k < len(self.Ds):
+            D = self.Ds[k]
+            sol, _, solves = continue_to(self.build, prev, self.Ds[k - direction], D)
+            self.solves += solves
+            if not sol.converged or self.known(D, sol):
+                break
+            self.results[D].append((sol, name))
+            prev, k = sol, k + direction
+
+    def polish(self) -> None:
+        """Passes up and down from the neighbours' best until no point improves."""
+        Ds = self.Ds
+        for p in range(POLISH_PASSES):
+            improved = 0
+            for order in (range(1, len(Ds)), range(len(Ds) - 2, -1, -1)):
+                for k in order:
+                    nb = self.best(Ds[k - order.step])
+                    cur = self.best(Ds[k])
+                    if nb is None:
+                        continue
+                    sol = self.solve_at(Ds[k], _guess(nb[0]))
+                    if sol.converged and (
+                        cur is None or sol.tf < cur[0].tf - SAME_SOLUTION_TF * sol.tf
+                    ):
+                        self.results[Ds[k]].append((sol, f"{nb[1]} (polish {p + 1})"))
+                        improved += 1
+            self.say(f"polish pass {p + 1}: {improved} points improved")
+            if not improved:
+                break
+
+    def records(self) -> list[dict]:
+        """The best candidate's record at every D (the best attempt where none converged)."""
+        out = []
+        for D in self.Ds:
+            best = self.best(D)
+            if best is None:
+                if not self.results[D]:
+                    self.results[D].append((self.solve_at(D, None), f"search at D={D:g}"))
+                best = min(self.results[D], key=lambda c: c[0].certificate.terminal_residual)
+            rec = record(best[0], D, best[1])
+            rec["n_candidates"] = sum(1 for s, _ in self.results[D] if s.converged)
+            out.append(rec)
+        return out
+
+
+def regime_sweep(
+    build: Callable[[float], Problem],
+    Ds: Sequence[float],
+    anchor_every: int = ANCHOR_EVERY,
+    progress: Callable[[str], None] | None = None,
+) -> tuple[list[dict], dict]:
+    """The best solution found at every D of ``Ds`` (steps 1-4 of the module).
+
+    Parameters
+    ----------
+    build : ``build(D)`` -> the problem at D (e.g. :func:`sto.robots.given_distance`).
+    Ds : (n,) ascending distances.
+    anchor_every : a no-guess search at grid points 0, anchor_every, ... and the last.
+    progress : receives one line per step.
+
+    Returns
+    -------
+    records : list of dict, length n
+        :func:`record` rows plus ``n_candidates`` (the distinct converged solutions met).
+    stats : dict
+        ``anchors``, ``solves`` (every call of ``sto.solve``) and ``seconds``.
+    """
+    t0 = time.perf_counter()
+    Ds = [float(d) for d in Ds]
+    run = _Map(build, Ds, progress or (lambda msg: None))
+    anchors = sorted({Ds[-1], *Ds[:: max(1, int(anchor_every))]})
+    for i, Da in enumerate(anchors):
+        run.anchor(Da, f"anchor {i + 1}/{len(anchors)}")
+    run.polish()
+    recs = run.records()
+    stats = {"anchors": anchors, "solves": run.solves, "seconds": time.perf_counter() - t0}
+    return recs, stats
+
+
+def continue_to(
+    build: Callable[[float], Problem], sol: Solution, D_from: float, D_to: float
+) -> tuple[Solution, float, int]:
+    """``sol`` (at D_from) continued to D_to: in one step, else in 2, 4, ... equal steps
+    (:data:`SUBSTEPS` halvings), each warm from the last.
+
+    Returns
+    -------
+    last : the solve at D_to (converged), or the first failed solve of the finest try.
+    reached : the farthest D towards D_to with a converged solve (D_from if none).
+    solves : the number of solves.
+    """
+    last, reached, solves = sol, D_from, 0
+    for level in range(SUBSTEPS + 1):
+        cur, k = sol, 2**level
+        for i in range(1, k + 1):
+            D = D_from + (D_to - D_from) * i / k
+            last = solve(build(D), _guess(cur))
+            solves += 1
+            if not last.converged:
+                break
+            cur = last
+            if abs(D - D_from) > abs(reached - D_from):
+                reached = D
+        if last.converged:
+            return last, D_to, solves
+    return last, reached, solves
+
+
+def _branch(build, rec: dict, D: float) -> tuple[Solution, float]:
+    """``rec``'s solution (re-solved at its own D) continued to D; and the D reached."""
+    own = solve(build(rec["D"]), Guess.from_record(rec))
+    if not own.converged:
+        return own, rec["D"]
+    sol, reached, _ = continue_to(build, own, rec["D"], D)
+    return sol, reached
+
+
+def boundaries(build: Callable[[float], Problem], recs: Sequence[dict]) -> list[dict]:
+    """The regime changes between neighbouring points of a map, classified.
+
+    Parameters
+    ----------
+    build : the map's problems, ``build(D)``.
+    recs : :func:`regime_sweep`'s records, ascending in D.
+
+    Returns
+    -------
+    list of dict
+        One per change: ``D_lo``, ``D_hi``, ``regime_lo``, ``regime_hi``, the tf of
+        both branches on both sides (NaN where a branch does not reach), ``kind`` and
+        ``D`` (:func:`_classify`), and where a branch ends inside the interval
+        ``D_end`` (its last converged D) and ``jump`` (the other branch's tf there minus
+        the ending one's; NaN otherwise).
+    """
+    out = []
+    for lo, hi in zip(recs[:-1], recs[1:], strict=True):
+        if lo["regime"] == hi["regime"] or not (lo["converged"] and hi["converged"]):
+            continue
+        lo_at_hi, lo_end = _branch(build, lo, hi["D"])
+        hi_at_lo, hi_end = _branch(build, hi, lo["D"])
+        row = {
+            "D_lo": lo["D"],
+            "D_hi": hi["D"],
+            "regime_lo": lo["regime"],
+            "regime_hi": hi["regime"],
+            "tf_lo_at_lo": lo["tf"],
+            "tf_hi_at_hi": hi["tf"],
+            "tf_lo_at_hi": lo_at_hi.tf if lo_at_hi.converged else np.nan,
+            "tf_hi_at_lo": hi_at_lo.tf if hi_at_lo.converged else np.nan,
+            "D_end": np.nan,
+            "jump": np.nan,
+        }
+        row.update(_classify(row))
+        if row["kind"] == "unresolved":
+            row.update(_branch_end(build, lo, hi, lo_end, hi_end))
+        out.append(row)
+    return out
+
+
+def _branch_end(build, lo: dict, hi: dict, lo_end: float, hi_end: float) -> dict:
+    """Where the best branch of the low side ends (the high side's where the low one
+    reaches across): the other branch's tf there minus the ending one's; a ``jump`` of
+    the best tf where it exceeds :data:`JUMP_TOL`, else ``unresolved``."""
+    ending, other, end = (lo, hi, lo_end) if lo_end != hi["D"] else (hi, lo, hi_end)
+    if end == ending["D"]:
+        return {"D_end": end}
+    at_end, _ = _branch(build, ending, end)
+    there, reached = _branch(build, other, end)
+    if not (at_end.converged and there.converged and reached == end):
+        return {"D_end": end}
+    jump = float(there.tf - at_end.tf)
+    kind = "jump" if jump > JUMP_TOL else "unresolved"
+    return {"D_end": end, "jump": jump, "kind": kind, "D": end}
+
+
+def _classify(b: dict) -> dict:
+    """``kind`` and ``D`` of one boundary row (:func:`boundaries`).
+
+    ``continuous``: a branch continued across lands on the other side's solution
+    (``D`` the mid-point); ``kink``: both branches reach both sides, distinct (``D``
+    where their chords cross); ``unresolved`` otherwise (a branch ends inside;
+    :func:`_branch_end` then looks for a jump).
+    """
+    same_hi = abs(b["tf_lo_at_hi"] - b["tf_hi_at_hi"]) <= SAME_SOLUTION_TF * b["tf_hi_at_hi"]
+    same_lo = abs(b["tf_hi_at_lo"] - b["tf_lo_at_lo"]) <= SAME_SOLUTION_TF * b["tf_lo_at_lo"]
+    mid = 0.5 * (b["D_lo"] + b["D_hi"])
+    if same_hi or same_lo:
+        return {"kind": "continuous", "D": mid}
+    if np.isnan(b["tf_lo_at_hi"]) or np.isnan(b["tf_hi_at_lo"]):
+        return {"kind": "unresolved", "D": mid}
+    # each side's best is its own branch: the low one faster at D_lo, the high one at
+    # D_hi; their chords cross inside the interval
+    a = max(b["tf_hi_at_lo"] - b["tf_lo_at_lo"], 0.0)
+    c = max(b["tf_lo_at_hi"] - b["tf_hi_at_hi"], 0.0)
+    w = a / (a + c) if a + c > 0 else 0.5
+    return {"kind": "kink", "D": b["D_lo"] + w * (b["D_hi"] - b["D_lo"])}
