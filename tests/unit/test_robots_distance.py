@@ -147,3 +147,6 @@ def test_a_short_map_continues_one_branch():
     for r in recs:
         assert r["regime"].split()[0] == "-".join(map(str, r["switch_counts"]))
         assert r["terminal_residual"] < 1e-10
+        assert r["signs0"][0] == -1  # the mirror image's form, as the arm's
+    mirror = sto.solve(given_distance(system, 1.5, tip), sto.Guess.from_record(recs[0]))
+    assert abs(mirror.tf - recs[0]["tf"]) <= SAME_TF  # the record (maybe mirrored) solves

@@ -11,7 +11,10 @@ an ascending grid; the map is computed as the two-link arm's sweep
    each point warm-started from its neighbour, until a solve no longer converges or
    lands on a solution already held there.
 3. **Polish**: passes up and down the grid warm-start every point from its neighbour's
-   best until no point improves.
+   best until no point improves. (3b) Where the best tf steps between neighbours by
+   much more than on either side (tf(D) of Figs 4, 10, 13 has no such steps but at
+   branch ends), the higher point gets a no-guess search of its own, its minima are
+   followed as an anchor's, and the polish reruns.
 4. **Best per point**: the converged solution (an extremal: Eqs 15-21) with the lowest
    tf; global only as evidence.
 
@@ -50,6 +53,8 @@ __all__ = [
 ]
 
 ANCHOR_EVERY = 5  # a no-guess search at every this many grid points
+STEP_FACTOR = 2.0  # a tf step between neighbours this many times both adjacent ones ...
+MAX_GAP_SEARCHES = 4  # ... gets a no-guess search (at most this many per map)
 SUBSTEPS = 2  # a failed continuation step is retried in 2, then 4 steps
 SINGULAR = (Status.SINGULAR_APPROXIMATED, Status.SINGULAR_ARC)
 
@@ -64,9 +69,13 @@ def record(sol: Solution, D: float, branch: str) -> dict:
     """The table row of one map point: D, tf, status, switches and the regime.
 
     ``singular`` is True where the status says a singular arc is approximated (or
-    resolved) or one torque switches at least :data:`MANY_SWITCHES` times."""
+    resolved) or one torque switches at least :data:`MANY_SWITCHES` times. The record
+    is the solution or its mirror image (``mirrored``), whichever starts with
+    u_1(0) = -1 (the arm's canonical form, :mod:`sto.arm.symmetry`)."""
     counts = [len(s) for s in sol.switches]
     singular = sol.verdict in SINGULAR or max(counts, default=0) >= MANY_SWITCHES
+    # the mirror image q -> -q, u -> -u (sto.robots.distance) in the form u_1(0) = -1
+    mirror = -1 if sol.signs0[0] > 0 else 1
     return {
         "D": float(D),
         "tf": float(sol.tf),
@@ -74,8 +83,9 @@ def record(sol: Solution, D: float, branch: str) -> dict:
         "converged": bool(sol.converged),
         "switches": [[float(t) for t in s] for s in sol.switches],
         "switch_counts": counts,
-        "signs0": [int(s) for s in sol.signs0],
-        "free0": [float(v) for v in sol.free0],
+        "signs0": [mirror * int(s) for s in sol.signs0],
+        "free0": [mirror * float(v) for v in sol.free0],
+        "mirrored": mirror < 0,
         "singular": bool(singular),
         "regime": regime(counts, singular),
         "terminal_residual": float(sol.certificate.terminal_residual),
@@ -99,6 +109,7 @@ class _Map:
         self.build, self.Ds, self.say = build, Ds, say
         self.results: dict[float, list[tuple[Solution, str]]] = {d: [] for d in Ds}
         self.solves = 0
+        self.anchors: list[float] = []
 
     def solve_at(self, D: float, guess: Guess | None) -> Solution:
         self.solves += 1
@@ -167,6 +178,23 @@ class _Map:
             if not improved:
                 break
 
+    def steps(self) -> list[float]:
+        """The D to search again: of each step of the best tf between neighbours that is
+        more than :data:`STEP_FACTOR` times both adjacent steps, the point with the
+        higher tf (a faster solution may exist there that no branch reached); at most
+        :data:`MAX_GAP_SEARCHES`, largest steps first, anchors excluded."""
+        best = [self.best(D) for D in self.Ds]
+        tf = [np.nan if b is None else b[0].tf for b in best]
+        d = np.abs(np.diff(tf))
+        out = []
+        for k in range(len(d)):
+            nb = [d[j] for j in (k - 1, k + 1) if 0 <= j < len(d) and np.isfinite(d[j])]
+            if np.isfinite(d[k]) and nb and d[k] > STEP_FACTOR * max(nb):
+                hi = k + 1 if tf[k + 1] > tf[k] else k
+                out.append((d[k], self.Ds[hi]))
+        found = [D for _, D in sorted(out, reverse=True) if D not in self.anchors]
+        return list(dict.fromkeys(found))[:MAX_GAP_SEARCHES]
+
     def records(self) -> list[dict]:
         """The best candidate's record at every D (the best attempt where none converged)."""
         out = []
@@ -202,17 +230,29 @@ def regime_sweep(
     records : list of dict, length n
         :func:`record` rows plus ``n_candidates`` (the distinct converged solutions met).
     stats : dict
-        ``anchors``, ``solves`` (every call of ``sto.solve``) and ``seconds``.
+        ``anchors``, ``step_searches`` (the D of step 3b), ``solves`` (every call of
+        ``sto.solve``) and ``seconds``.
     """
     t0 = time.perf_counter()
     Ds = [float(d) for d in Ds]
     run = _Map(build, Ds, progress or (lambda msg: None))
     anchors = sorted({Ds[-1], *Ds[:: max(1, int(anchor_every))]})
+    run.anchors = anchors
     for i, Da in enumerate(anchors):
         run.anchor(Da, f"anchor {i + 1}/{len(anchors)}")
     run.polish()
+    gaps = run.steps()
+    for i, D in enumerate(gaps):
+        run.anchor(D, f"step search {i + 1}/{len(gaps)}")
+    if gaps:
+        run.polish()
     recs = run.records()
-    stats = {"anchors": anchors, "solves": run.solves, "seconds": time.perf_counter() - t0}
+    stats = {
+        "anchors": anchors,
+        "step_searches": gaps,
+        "solves": run.solves,
+        "seconds": time.perf_counter() - t0,
+    }
     return recs, stats
 
 
