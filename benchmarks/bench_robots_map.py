@@ -5,8 +5,8 @@ Three unit rods, tip mass 1, |tau_i| <= 1, gravity off (the planar arm of
 ``bench_robots.py``); the problems are ``sto.robots.given_distance`` (q1(0) = 0,
 q2(0), q3(0) free); the map is ``sto.robots.regime_map.regime_sweep`` (no-guess anchors,
 continuation, polish) and its ``boundaries``. Writes the table (parquet and JSON), the
-boundaries and the figure (PNG, PDF) to ``--out``, prints a markdown summary with the
-wall time.
+boundaries and the figure (PNG, PDF) to ``--out`` (default ``benchmarks/robots_map``, the
+copy of RESULTS.md's run), prints a markdown summary with the wall time.
 
     python benchmarks/bench_robots_map.py [--d-start 0.3 --d-stop 5.5 --d-step 0.2]
 """
@@ -66,6 +66,11 @@ def summary(recs: list[dict], bounds: list[dict], stats: dict) -> str:
     return "\n".join(out)
 
 
+def _no_nan(row: dict) -> dict:
+    """The row with NaN (a branch that does not reach) as null: strict JSON."""
+    return {k: None if isinstance(v, float) and math.isnan(v) else v for k, v in row.items()}
+
+
 def main() -> None:
     import numpy as np
     import pandas as pd
@@ -78,7 +83,7 @@ def main() -> None:
     parser.add_argument("--d-stop", type=float, default=5.5)
     parser.add_argument("--d-step", type=float, default=0.2)
     parser.add_argument("--anchor-every", type=int, default=ANCHOR_EVERY)
-    parser.add_argument("--out", type=Path, default=Path("results/robots_map"))
+    parser.add_argument("--out", type=Path, default=Path("benchmarks/robots_map"))
     args = parser.parse_args()
     n = int(round((args.d_stop - args.d_start) / args.d_step)) + 1
     Ds = np.round(args.d_start + args.d_step * np.arange(n), 9)
@@ -90,9 +95,8 @@ def main() -> None:
     args.out.mkdir(parents=True, exist_ok=True)
     pd.DataFrame(recs).to_parquet(args.out / "three_link_map.parquet")
     pd.DataFrame(bounds).to_parquet(args.out / "three_link_boundaries.parquet")
-    (args.out / "three_link_map.json").write_text(
-        json.dumps({"points": recs, "boundaries": bounds, "stats": stats}, indent=1) + "\n"
-    )
+    table = {"points": recs, "boundaries": [_no_nan(b) for b in bounds], "stats": stats}
+    (args.out / "three_link_map.json").write_text(json.dumps(table, indent=1) + "\n")
     fig = regime_map_figure(
         recs, bounds, "three-link planar arm: unit rods, tip mass 1, $|\\tau_i| \\leq 1$"
     )

@@ -37,8 +37,8 @@ def regime_map_figure(recs: list[dict], bounds: list[dict], title: str):
     D = np.array([r["D"] for r in recs])
     tf = np.array([r["tf"] for r in recs])
     ok = np.array([r["converged"] for r in recs])
-    regimes = list(dict.fromkeys(r["regime"] for r in recs))
-    colors = {g: plt.get_cmap("tab10")(i % 10) for i, g in enumerate(regimes)}
+    regimes = list(dict.fromkeys(r["regime"] for r in recs if r["converged"]))
+    colors = {g: plt.get_cmap("tab20")(i % 20) for i, g in enumerate(regimes)}
     fig, (a0, a1) = plt.subplots(
         2, 1, figsize=(8, 7), sharex=True, layout="constrained", height_ratios=(3, 2)
     )
@@ -60,7 +60,8 @@ def regime_map_figure(recs: list[dict], bounds: list[dict], title: str):
     a0.legend(handles=handles, fontsize=7, title="switches per joint", title_fontsize=7)
     a0.set_ylabel(rf"minimum time $t_f$ ({TIME_UNIT})")
     a0.set_title(title, fontsize=10)
-    counts = np.array([r["switch_counts"] for r in recs])
+    counts = np.array([r["switch_counts"] for r in recs], float)
+    counts[~ok] = np.nan  # an unconverged point has no structure to show
     for j in range(counts.shape[1]):
         a1.step(D, counts[:, j] + 0.08 * (j - 1), where="mid", label=f"joint {j + 1}")
     a1.set_ylabel("switches of the torque")
