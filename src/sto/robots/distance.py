@@ -59,7 +59,7 @@ def frame_position(urdf: str, dynamics: JointDynamics, frame: str = TIP_FRAME) -
     q_all = ca.vertcat(q, ca.DM([dynamics.locked[j] for j in bent]))
     try:
         H = kd.forward_kinematics(frame, ca.SX.eye(4), q_all)
-    except Exception as exc:  # ADAM raises its parser's own errors for an unknown frame
+    except ValueError as exc:  # ADAM (0.5.0): a frame not in the URDF
         raise InputError("frame", "a link of the URDF", frame) from exc
     return ca.Function("p_tip", [q], [ca.simplify(H[:3, 3])])
 
