@@ -6,6 +6,7 @@
 #   snakemake -j2 --configfile config/smoke.yaml   # the tiny CI run
 #   snakemake --report report.html                 # after a run: Snakemake's HTML report
 #   snakemake -j2 atlas --configfile config/atlas.yaml  # the regime atlas (own target)
+#   snakemake -j2 --configfile config/robots.yaml  # robot arms (target robots, robots.smk)
 #
 # All logic lives in the package; every rule calls the `sto` command line.
 #
@@ -51,6 +52,7 @@ include: "workflow/rules/crosscheck.smk"
 include: "workflow/rules/report.smk"
 include: "workflow/rules/animations.smk"
 include: "workflow/rules/atlas.smk"
+include: "workflow/rules/robots.smk"
 
 
 rule all:
@@ -63,4 +65,15 @@ rule all:
         "results/crosscheck.parquet",
         expand("paper_figures/crosscheck.{ext}", ext=("png", "pdf")),
         "paper_figures/REPORT.md",
-    default_target: True
+    # the paper's run, unless the config has a robots section (config/robots.yaml)
+    default_target: not ROBOT_MOVES
+
+
+# robot arms (workflow/rules/robots.smk); here, not in the include: Snakemake ignores a
+# default_target set inside an included file
+rule robots:
+    input:
+        "results/robots.parquet",
+        expand("paper_figures/robots/{move}.{ext}", move=ROBOT_MOVES, ext=("png", "pdf", "gif")),
+        "paper_figures/ROBOTS.md",
+    default_target: bool(ROBOT_MOVES)

@@ -293,3 +293,87 @@ properties:
               exclusiveMinimum: 0
               default: 1
               description: Elbow torque bound of every row (Tmax).
+  robots:
+    type: object
+    additionalProperties: false
+    description: >
+      The robots workflow (rules robot_solve, robot_table, robot_figure, robot_animation,
+      robot_report; the default target when this section is present: config/robots.yaml,
+      config/robots_smoke.yaml; sto.robots.moves): rest-to-rest moves of planar and URDF
+      arms, STO without a guess, then the collocation warm from STO's answer. Absent: the
+      robots rules have no inputs and the paper's run is the default target.
+    required: [moves]
+    properties:
+      N:
+        type: integer
+        minimum: 10
+        maximum: 2000
+        default: 200
+        description: >
+          Mesh intervals of the collocation cross-check (its mesh error costs one more
+          solve on 2N).
+      moves:
+        type: object
+        minProperties: 1
+        description: >
+          One entry per move, keyed by its file stem (results/robots/<key>.json,
+          paper_figures/robots/<key>.png, .gif).
+        propertyNames:
+          pattern: "^[A-Za-z][A-Za-z0-9_]*$"
+        additionalProperties:
+          type: object
+          additionalProperties: false
+          required: [robot, q0_deg, qf_deg]
+          properties:
+            robot:
+              enum: [planar, panda, ur5]
+              description: >
+                planar (sto.robots.planar_urdf: unit rods, joints about z) or an arm of
+                example-robot-data.
+            links:
+              type: integer
+              minimum: 1
+              maximum: 6
+              default: 3
+              description: Planar arms, number of links (unit length and mass, rod inertia).
+            payload:
+              type: number
+              minimum: 0
+              default: 0
+              description: Planar arms, point mass at the tip (units of the link mass).
+            joints:
+              type: array
+              items: {type: string}
+              minItems: 1
+              description: >
+                URDF robots, the free joints in the order of q0_deg (default: every
+                moving joint not locked, chain order).
+            locked_deg:
+              type: object
+              additionalProperties: {type: number, minimum: -720, maximum: 720}
+              description: Joints held still at these angles (deg); others not free at 0.
+            gravity:
+              type: number
+              minimum: 0
+              default: 9.80665
+              description: Gravity along the base's -z (m/s^2; 0 for none).
+            time_unit_s:
+              type: number
+              exclusiveMinimum: 0
+              default: 1
+              description: The unit of time T in seconds (tf is reported in T and in s).
+            q0_deg:
+              type: array
+              minItems: 1
+              items: {$ref: "#/$defs/angle_deg"}
+              description: Rest configuration at t0, one angle per free joint (deg).
+            qf_deg:
+              type: array
+              minItems: 1
+              items: {$ref: "#/$defs/angle_deg"}
+              description: Rest configuration at tf (deg).
+            rough_tf:
+              type: number
+              exclusiveMinimum: 0
+              default: 1
+              description: A rough final time (units T) for the no-guess search's starts.

@@ -18,6 +18,8 @@ from sto.cli.atlas import HANDLERS as ATLAS_HANDLERS
 from sto.cli.atlas import add_parser as add_atlas_parser
 from sto.cli.pipeline import HANDLERS as PIPELINE_HANDLERS
 from sto.cli.pipeline import add_parsers as add_pipeline_parsers
+from sto.cli.robots import HANDLERS as ROBOT_HANDLERS
+from sto.cli.robots import add_parser as add_robot_parser
 from sto.core.status import is_extremal, residual_text
 from sto.errors import InputError, check_number
 from sto.io.records import read_json, write_json
@@ -263,6 +265,7 @@ def build_parser() -> argparse.ArgumentParser:
     _add_sweep_link_parser(sub)
     add_pipeline_parsers(sub)
     add_atlas_parser(sub)
+    add_robot_parser(sub)
     return p
 
 
@@ -586,7 +589,7 @@ def main(argv=None) -> int:
             "sweep-audit": cmd_sweep_audit,
             "compile-solvers": cmd_compile_solvers,
         }
-        return {**handlers, **PIPELINE_HANDLERS, **ATLAS_HANDLERS}[a.command](a)
+        return {**handlers, **PIPELINE_HANDLERS, **ATLAS_HANDLERS, **ROBOT_HANDLERS}[a.command](a)
     except InputError as err:
         print(f"sto: error: {err}", file=sys.stderr)
         return EXIT_INPUT
