@@ -109,7 +109,7 @@ def robot_row(record: Mapping) -> dict:
         "status": record["status"],
         "certified": certified,
         "terminal_residual": _finite(cert.get("terminal_residual")),
-        "singular_joints": [joints[int(a[0])] for a in arcs],
+        "singular_joints": [str(a[0]).removeprefix("u_") for a in arcs],
         "singular_start": [float(a[1]) for a in arcs],
         "singular_end": [float(a[2]) for a in arcs],
         "collocation_N": int(col["N"]),

@@ -44,7 +44,7 @@ def _torque_panel(ax, record: Mapping, history: pd.DataFrame, i: int) -> None:
     for t in record["switches"][i]:
         ax.axvline(t, color=color, lw=0.5, ls=":")
     for c, a, b in record["certificate"].get("singular_arcs", []):
-        if int(c) == i:
+        if c == f"u_{joint}":  # the certificate names the control
             ax.axvspan(a, b, color=color, alpha=0.15, lw=0, label="singular-arc candidate")
     ax.set_ylim(-1.25, 1.25)
     ax.set_ylabel(rf"$u$ {joint}", fontsize=7)

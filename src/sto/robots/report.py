@@ -26,6 +26,11 @@ def _switches(row) -> str:
     )
 
 
+def _singular(row) -> str:
+    arcs = zip(row["singular_joints"], row["singular_start"], row["singular_end"], strict=True)
+    return ", ".join(f"{j} [{a:.3f}, {b:.3f}]" for j, a, b in arcs) or "-"
+
+
 def _vs_collocation(row) -> str:
     if not row["collocation_success"]:
         return f"collocation failed ({row['collocation_status']})"
@@ -44,8 +49,9 @@ def robots_section(df: pd.DataFrame) -> str:
         "(`time_unit_s` seconds each).",
         "",
         "| move | robot | joints | tf (T) | tf (s) | status | switches per joint | "
-        "collocation tf (N) | STO vs collocation | mesh error | terminal residual |",
-        "|---|---|---|---|---|---|---|---|---|---|---|",
+        "singular-arc candidates | collocation tf (N) | STO vs collocation | mesh error | "
+        "terminal residual |",
+        "|---|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     for _, r in df.sort_values("move").iterrows():
         col = "-" if pd.isna(r["tf_collocation"]) else f"{r['tf_collocation']:.6f}"
@@ -53,9 +59,16 @@ def robots_section(df: pd.DataFrame) -> str:
         status = r["status"] if r["certified"] else f"{r['status']} (not certified)"
         lines.append(
             f"| {r['move']} | {r['robot']} | {len(r['joints'])} | {r['tf']:.6f} | "
-            f"{r['tf_s']:.6f} | {status} | {_switches(r)} | {col} ({r['collocation_N']}) | "
+            f"{r['tf_s']:.6f} | {status} | {_switches(r)} | {_singular(r)} | "
+            f"{col} ({r['collocation_N']}) | "
             f"{_vs_collocation(r)} | {err} | {residual_text(r['terminal_residual'])} |"
         )
+    lines += [
+        "",
+        "A singular-arc candidate is an interval where the switching function stays near "
+        "zero (the certificate's); its switches approximate an arc there, and the status "
+        "says whether Eq. (21) still holds between them.",
+    ]
     open_ = sorted(df.loc[~df["certified"], "move"])
     lines.append("")
     if open_:
