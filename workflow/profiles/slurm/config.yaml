@@ -55,11 +55,18 @@ groups:
   - fig13=sweep_figures
   - crosscheck=crosscheck_outputs
   - crosscheck_figure=crosscheck_outputs
+  # the robots workflow (config/robots.yaml): each move's solve is one SLURM job; its
+  # figure and animation, and the table with the report, go in groups
+  - robot_figure=robot_outputs
+  - robot_animation=robot_outputs
+  - robot_table=robot_summary
+  - robot_report=robot_summary
 group-components:
   - cases=6
   - case_outputs=6
   - case_figures=10
   - sweep_figures=3
+  - robot_outputs=6
 default-resources:
   mem_mb: 1000
   runtime: 30
