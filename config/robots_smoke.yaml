@@ -3,8 +3,10 @@
 #   snakemake -j2 --configfile config/robots_smoke.yaml
 #
 # Two fast moves, one planar (the paper's two-link arm through the URDF path) and one UR5
-# (three joints, wrist locked: ADAM dynamics with gravity and the 3-D drawing), on a coarse
-# collocation mesh. Merged over config/config.yaml, as config/robots.yaml.
+# (two joints, the rest locked: ADAM dynamics with gravity and the 3-D drawing), on a coarse
+# collocation mesh. Two UR5 joints, not three: a fresh $STO_CACHE compiles the model's
+# kernels, ~60 s for two joints against ~400 s for three on a loaded machine
+# (benchmarks/RESULTS.md, "Robots workflow"). Merged over config/config.yaml.
 
 robots:
   N: 40
@@ -17,14 +19,14 @@ robots:
       q0_deg: [0, 0]
       qf_deg: [90, -45]
       rough_tf: 2.0
-    ur5_b:  # as config/robots.yaml's
+    ur5_two:  # pan and shoulder lift (gravity), elbow and wrist locked: (0, -90) -> (60, -60) deg
       robot: ur5
-      joints: [shoulder_pan_joint, shoulder_lift_joint, elbow_joint]
-      locked_deg: {wrist_1_joint: -90, wrist_2_joint: 90, wrist_3_joint: 0}
+      joints: [shoulder_pan_joint, shoulder_lift_joint]
+      locked_deg: {elbow_joint: 90, wrist_1_joint: -90, wrist_2_joint: 90, wrist_3_joint: 0}
       time_unit_s: 0.1
-      q0_deg: [0, -90, 0]
-      qf_deg: [45, -90, 45]
-      rough_tf: 5.0
+      q0_deg: [0, -90]
+      qf_deg: [60, -60]
+      rough_tf: 3.0
 
 figures:
   dpi: 72

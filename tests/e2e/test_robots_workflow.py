@@ -1,5 +1,5 @@
 """End to end: the robots workflow on config/robots_smoke.yaml in a temporary copy of the
-repo (a planar two-link move and a UR5 three-joint move, collocation on N = 40).
+repo (a planar two-link move and a UR5 two-joint move, collocation on N = 40).
 
 Checks every target, the table's schema and metadata, that each move's tf is at or below
 its collocation's up to the collocation's mesh error, that the report names every move
@@ -17,7 +17,7 @@ from sto.io import tables
 from sto.io.robot_tables import ROBOT_HISTORY_SCHEMA, ROBOTS_SCHEMA
 
 CONFIG = "config/robots_smoke.yaml"
-MOVES = ("planar2_a", "ur5_b")
+MOVES = ("planar2_a", "ur5_two")
 
 
 @pytest.fixture(scope="module")
