@@ -75,7 +75,7 @@ def main() -> None:
     import numpy as np
     import pandas as pd
 
-    from sto.robots.draw import regime_map_figure, save
+    from sto.robots.map_figure import regime_map_figure, save
     from sto.robots.regime_map import ANCHOR_EVERY, boundaries, regime_sweep
 
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])

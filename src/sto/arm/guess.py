@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
+from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
@@ -65,6 +66,7 @@ def _merge_signs(us0, ue0, signs0):
     return (us0, ue0)
 
 
+@dataclass(init=False, eq=False)
 class ArmGuess(Guess):
     """A first guess in the arm's words or the generic ones (``sto.Guess``).
 
@@ -80,6 +82,10 @@ class ArmGuess(Guess):
     names. Error messages name the fields as they were given.
     """
 
+    # which parts were given in the arm's words ("switches", "signs", "free"): a field,
+    # so that dataclasses.replace carries it to the new guess
+    arm: frozenset = field(default=frozenset(), repr=False)
+
     def __init__(
         self,
         ts: Sequence[float] = _UNSET,
@@ -91,6 +97,7 @@ class ArmGuess(Guess):
         switches: Sequence[Sequence[float]] | None = None,
         signs0: Sequence[int] | None = None,
         free0: Sequence[float] | None = None,
+        arm: frozenset = frozenset(),
     ):
         # An arm word given (even None) names that part of the guess and wins over the
         # generic field (dataclasses.replace passes every field beside the one it
@@ -101,9 +108,18 @@ class ArmGuess(Guess):
         if theta_e0 is not _UNSET:
             free0 = None if theta_e0 is None else [theta_e0]
         super().__init__(switches=switches, tf=tf, signs0=signs0, free0=free0)
-        self._arm_switches = ts is not _UNSET or te is not _UNSET or len(switches) == 2
-        self._arm_signs = self.signs0 is not None
-        self._arm_free = self.free0 is not None
+        words = set(arm)
+        for part, given, kept in (
+            ("switches", ts is not _UNSET or te is not _UNSET, True),
+            ("signs", us0 is not _UNSET or ue0 is not _UNSET, self.signs0 is not None),
+            ("free", theta_e0 is not _UNSET, self.free0 is not None),
+        ):
+            if given:
+                words.add(part) if kept else words.discard(part)
+        self.arm = frozenset(words)
+        self._arm_switches = "switches" in words
+        self._arm_signs = "signs" in words
+        self._arm_free = "free" in words
 
     def __repr__(self) -> str:
         if not (self._arm_switches and len(self.switches) == 2):

@@ -1,78 +1,110 @@
-"""The regime map of an arm drawn (:mod:`sto.robots.regime_map`): tf against D, the
-regimes marked as in Fig. 4 of Meier & Bryson (1990), the switch counts per joint below."""
+"""The figure of one move: each joint's torque u_i = tau_i / tau_max,i from STO (its
+switches marked, its singular-arc candidates shaded) beside the collocation's piecewise
+constant controls, and the joint paths q_i(t) of both.
+
+Drawn from the move's record (:func:`sto.robots.records.move_record`) and its history
+table (:data:`sto.io.robot_tables.ROBOT_HISTORY_SCHEMA`), so re-drawing re-runs no solve.
+"""
 
 from __future__ import annotations
+
+from collections.abc import Mapping
 
 import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
+import pandas as pd  # noqa: E402
 
-__all__ = ["regime_map_figure", "save", "SAVE_METADATA"]
+__all__ = ["move_figure", "JOINT_COLORS"]
 
-# deterministic bytes: no creation dates or library versions in the files
-SAVE_METADATA = {
-    ".pdf": {"CreationDate": None, "ModDate": None, "Producer": "sto (matplotlib pdf backend)"},
-    ".png": {"Software": "sto (matplotlib agg backend)"},
-}
-BOUNDARY_STYLES = {"kink": "-", "jump": "-.", "continuous": ":", "unresolved": "--"}
-TIME_UNIT = r"$1/\sqrt{\tau_{max}/mL^2}$"
+JOINT_COLORS = ("tab:blue", "tab:orange", "tab:green", "tab:red", "tab:purple", "tab:brown")
+_COLLOCATION = {"color": "0.35", "lw": 0.9, "ls": "--", "drawstyle": "steps-post"}
 
 
-def regime_map_figure(recs: list[dict], bounds: list[dict], title: str):
-    """tf(D) coloured by regime, the located boundaries, and the switch counts per joint.
+def _of(history: pd.DataFrame, source: str, joint: str) -> pd.DataFrame:
+    return history[(history["source"] == source) & (history["joint"] == joint)]
+
+
+def _bang_bang(tf: float, switches, sign0: int) -> tuple[np.ndarray, np.ndarray]:
+    """Step points of a bang-bang control from its switch times and initial sign."""
+    t = np.concatenate([[0.0], switches, [tf]])
+    u = sign0 * (-1.0) ** np.arange(len(t) - 1)
+    return np.repeat(t, 2)[1:-1], np.repeat(u, 2)
+
+
+def _torque_panel(ax, record: Mapping, history: pd.DataFrame, i: int) -> None:
+    joint, color = record["joints"][i], JOINT_COLORS[i % len(JOINT_COLORS)]
+    ts, us = _bang_bang(record["tf"], record["switches"][i], record["signs0"][i])
+    ax.plot(ts, us, color=color, lw=1.6, label="STO")
+    col = _of(history, "collocation", joint)
+    N = record["collocation"]["N"]
+    ax.plot(col["t"], col["u"], label=f"collocation, N = {N}", **_COLLOCATION)
+    for t in record["switches"][i]:
+        ax.axvline(t, color=color, lw=0.5, ls=":")
+    for c, a, b in record["certificate"].get("singular_arcs", []):
+        if c == f"u_{joint}":  # the certificate names the control
+            ax.axvspan(a, b, color=color, alpha=0.15, lw=0, label="singular-arc candidate")
+    ax.set_ylim(-1.25, 1.25)
+    ax.set_ylabel(rf"$u$ {joint}", fontsize=7)
+    ax.tick_params(labelsize=7)
+
+
+def _paths_panel(ax, record: Mapping, history: pd.DataFrame) -> None:
+    for i, joint in enumerate(record["joints"]):
+        color = JOINT_COLORS[i % len(JOINT_COLORS)]
+        sto = _of(history, "sto", joint)
+        col = _of(history, "collocation", joint)
+        ax.plot(sto["t"], np.degrees(sto["q"]), color=color, lw=1.6, label=joint)
+        ax.plot(col["t"], np.degrees(col["q"]), color="0.35", lw=0.9, ls="--")
+    ax.set_ylabel("joint angle $q$ (deg)", fontsize=7)
+    ax.legend(fontsize=6, loc="best")
+    ax.tick_params(labelsize=7)
+
+
+def _title(record: Mapping) -> str:
+    col = record["collocation"]
+    unit = record["time_unit_s"]
+    tf_c = f"{col['tf']:.6f}" if col["success"] else f"failed ({col['status']})"
+    err = col.get("mesh_error")
+    err_text = f", mesh error {err:.1e}" if err is not None else ""
+    verdict = "" if record["certified"] else "  [not certified]"
+    return (
+        f"{record['move']}: tf = {record['tf']:.6f} T ({record['tf'] * unit:.4f} s, T = {unit:g} s)"
+        f", {record['status']}{verdict}\ncollocation N = {col['N']}: tf = {tf_c}{err_text}"
+    )
+
+
+def move_figure(record: Mapping, history: pd.DataFrame):
+    """One move's torques (left column, one panel per joint) and joint paths (right).
 
     Parameters
     ----------
-    recs : the map's records (:func:`sto.robots.regime_map.regime_sweep`), ascending D.
-    bounds : its boundaries (:func:`sto.robots.regime_map.boundaries`).
-    title : the figure's title (the arm).
+    record : the move's record (``tf``, ``joints``, ``switches``, ``signs0``, ``status``,
+        ``certified``, ``certificate.singular_arcs``, ``collocation``).
+    history : its history table: ``source``, ``joint``, ``t``, ``q`` (rad), ``u``.
 
     Returns
     -------
     matplotlib.figure.Figure
-        Two panels sharing D (link lengths): tf above, switches per joint below.
+        STO's bang-bang torques (solid, switches dotted, singular-arc candidates shaded)
+        with the collocation's controls (dashed grey); the joint angles in degrees of
+        both (STO solid, collocation dashed).
     """
-    D = np.array([r["D"] for r in recs])
-    tf = np.array([r["tf"] for r in recs])
-    ok = np.array([r["converged"] for r in recs])
-    regimes = list(dict.fromkeys(r["regime"] for r in recs if r["converged"]))
-    colors = {g: plt.get_cmap("tab20")(i % 20) for i, g in enumerate(regimes)}
-    fig, (a0, a1) = plt.subplots(
-        2, 1, figsize=(8, 7), sharex=True, layout="constrained", height_ratios=(3, 2)
-    )
-    a0.plot(D[ok], tf[ok], color="0.7", lw=1, zorder=1)
-    for g in regimes:
-        m = np.array([r["regime"] == g for r in recs]) & ok
-        a0.scatter(D[m], tf[m], s=28, color=colors[g], label=g, zorder=2)
-    if (~ok).any():
-        a0.scatter(D[~ok], tf[~ok], s=28, marker="x", color="k", label="not converged")
-    for b in bounds:
-        for ax in (a0, a1):
-            ax.axvline(b["D"], color="k", lw=0.8, ls=BOUNDARY_STYLES[b["kind"]], zorder=0)
-    handles, _ = a0.get_legend_handles_labels()
-    handles += [
-        plt.Line2D([], [], color="k", lw=0.8, ls=ls, label=f"boundary: {k}")
-        for k, ls in BOUNDARY_STYLES.items()
-        if any(b["kind"] == k for b in bounds)
-    ]
-    a0.legend(handles=handles, fontsize=7, title="switches per joint", title_fontsize=7)
-    a0.set_ylabel(rf"minimum time $t_f$ ({TIME_UNIT})")
-    a0.set_title(title, fontsize=10)
-    counts = np.array([r["switch_counts"] for r in recs], float)
-    counts[~ok] = np.nan  # an unconverged point has no structure to show
-    for j in range(counts.shape[1]):
-        a1.step(D, counts[:, j] + 0.08 * (j - 1), where="mid", label=f"joint {j + 1}")
-    a1.set_ylabel("switches of the torque")
-    a1.set_xlabel(r"given tip distance $D/L$ (link lengths)")
-    a1.legend(fontsize=7)
+    n = len(record["joints"])
+    fig = plt.figure(figsize=(9.0, 1.5 + 1.3 * n))
+    grid = fig.add_gridspec(n, 2, width_ratios=(1.2, 1.0))
+    axes = [fig.add_subplot(grid[i, 0]) for i in range(n)]
+    for i, ax in enumerate(axes):
+        _torque_panel(ax, record, history, i)
+        if i < n - 1:
+            ax.tick_params(labelbottom=False)
+    axes[0].legend(fontsize=6, loc="upper right", ncol=3)
+    axes[-1].set_xlabel("time $t$ (units T)", fontsize=7)
+    paths = fig.add_subplot(grid[:, 1])
+    _paths_panel(paths, record, history)
+    paths.set_xlabel("time $t$ (units T)", fontsize=7)
+    fig.suptitle(_title(record), fontsize=8)
+    fig.tight_layout()
     return fig
-
-
-def save(fig, path) -> None:
-    """Write ``fig`` to ``path`` (.png or .pdf) without dates or versions."""
-    from pathlib import Path
-
-    suffix = Path(path).suffix.lower()
-    fig.savefig(path, dpi=150, metadata=SAVE_METADATA[suffix])
