@@ -145,7 +145,6 @@ def _compile(functions, n: int, m: int, opt: dict | str = "-O2", sequential=("st
 
     import casadi as ca
 
-    cache = Path(os.environ.get("STO_CACHE", Path.home() / ".cache" / "sto"))
     ptr = np.ctypeslib.ndpointer(dtype=np.float64, flags="C_CONTIGUOUS")
     out = []
     for fn in functions:
@@ -163,15 +162,8 @@ def _compile(functions, n: int, m: int, opt: dict | str = "-O2", sequential=("st
             nout=fn.size1_out(0),
         )
         src += f"/* {level} */\n"
-        key = hashlib.sha1(src.encode()).hexdigest()[:16]
-        lib = cache / f"sto_steps_{key}.so"
         try:
-            if not lib.exists():
-                cache.mkdir(parents=True, exist_ok=True)
-                with FileLock(cache / f".sto_steps_{key}.lock"):  # one compile, others wait
-                    if not lib.exists():
-                        _build(src, lib, cache, level)
-            dll = ctypes.CDLL(str(lib))
+            dll = ctypes.CDLL(str(_cached_library(src, "sto_steps", level)))
         except (OSError, subprocess.CalledProcessError):
             return None
         c = getattr(dll, f"{fn.name()}_many")
@@ -189,21 +181,28 @@ def compiled_external(fn, opt: str = "-O1"):
     works."""
     import casadi as ca
 
-    cache = Path(os.environ.get("STO_CACHE", Path.home() / ".cache" / "sto"))
     cg = ca.CodeGenerator(f"{fn.name()}.c", {"with_header": False})
     cg.add(fn)
     src = cg.dump() + f"/* {opt} */\n"
-    key = hashlib.sha1(src.encode()).hexdigest()[:16]
-    lib = cache / f"sto_fn_{key}.so"
     try:
-        if not lib.exists():
-            cache.mkdir(parents=True, exist_ok=True)
-            with FileLock(cache / f".sto_fn_{key}.lock"):  # one compile, others wait
-                if not lib.exists():
-                    _build(src, lib, cache, opt)
-        return ca.external(fn.name(), str(lib))
+        return ca.external(fn.name(), str(_cached_library(src, "sto_fn", opt)))
     except (OSError, RuntimeError, subprocess.CalledProcessError):
         return fn
+
+
+def _cached_library(src: str, prefix: str, opt: str) -> Path:
+    """The shared library of the C code ``src`` under ``$STO_CACHE``, named by the hash
+    of the code (which ends with its optimisation level), compiled where missing: one
+    process compiles, the others wait on its lock."""
+    cache = Path(os.environ.get("STO_CACHE", Path.home() / ".cache" / "sto"))
+    key = hashlib.sha1(src.encode()).hexdigest()[:16]
+    lib = cache / f"{prefix}_{key}.so"
+    if not lib.exists():
+        cache.mkdir(parents=True, exist_ok=True)
+        with FileLock(cache / f".{prefix}_{key}.lock"):
+            if not lib.exists():
+                _build(src, lib, cache, opt)
+    return lib
 
 
 def _build(src: str, lib: Path, cache: Path, opt: str) -> None:
