@@ -9,6 +9,12 @@ the terminal residual max |Psi| by the solver's own RK4 and by an independent
 integration of the bang-bang control (scipy DOP853, ``sto.examples.library.replay``).
 
     python benchmarks/bench_library.py [--limit 300] [--only NAME ...] [--write]
+    python benchmarks/bench_library.py --in-process 5 [--write]
+
+``--in-process N``: the no-guess search alone, in one process: one untimed search of
+each problem (kernel compilation, caches), then N timed rounds of one search of each in
+turn; medians of wall and CPU time (issue 33's targets: <= 2 s for <= 4 states, <= 10 s
+for the six-state, three-control arm), between the bench_library_search markers.
 
 ``--write`` replaces the section of benchmarks/RESULTS.md between the bench_library
 markers.
@@ -27,6 +33,7 @@ from pathlib import Path
 
 RESULTS = Path(__file__).resolve().parent / "RESULTS.md"
 BEGIN, END = "<!-- bench_library: begin -->", "<!-- bench_library: end -->"
+SEARCH_MARKERS = ("<!-- bench_library_search: begin -->", "<!-- bench_library_search: end -->")
 
 
 def run_one(name: str, mode: str) -> dict:
@@ -119,12 +126,20 @@ def main(argv=None) -> int:
     ap.add_argument("--limit", type=float, default=300.0, help="seconds per solve")
     ap.add_argument("--only", nargs="*", default=None, help="library names")
     ap.add_argument("--write", action="store_true", help="write into RESULTS.md")
+    ap.add_argument("--in-process", type=int, default=0, metavar="N", help="search medians")
     ap.add_argument("--child", nargs=2, metavar=("NAME", "MODE"), help=argparse.SUPPRESS)
     args = ap.parse_args(argv)
     if args.child:
         print(json.dumps(run_one(*args.child)), flush=True)
         return 0
     from sto.examples.library import LIBRARY
+
+    if args.in_process:
+        text = in_process(args.only or list(LIBRARY), args.in_process)
+        print(text)
+        if args.write:
+            _write(text, *SEARCH_MARKERS)
+        return 0
 
     names = args.only or list(LIBRARY)
     rows = []
@@ -143,14 +158,57 @@ def main(argv=None) -> int:
     text = f"{BEGIN}\n{header}\n\n{table(rows, args.limit)}\n{END}"
     print(text)
     if args.write:
-        body = RESULTS.read_text()
-        if BEGIN in body:
-            pre, rest = body.split(BEGIN, 1)
-            body = pre + text + rest.split(END, 1)[1]
-        else:
-            body = body.rstrip("\n") + "\n\n" + text + "\n"
-        RESULTS.write_text(body)
+        _write(text, BEGIN, END)
     return 0
+
+
+def _write(text: str, begin: str, end: str) -> None:
+    """Replace the section between the markers of RESULTS.md (or append it)."""
+    body = RESULTS.read_text()
+    if begin in body:
+        pre, rest = body.split(begin, 1)
+        body = pre + text + rest.split(end, 1)[1]
+    else:
+        body = body.rstrip("\n") + "\n\n" + text + "\n"
+    RESULTS.write_text(body)
+
+
+def in_process(names: list[str], repeat: int) -> str:
+    """Medians of the no-guess search of each problem in one process (see the module's
+    docstring), as a marked section of RESULTS.md."""
+    import statistics
+
+    import sto
+    from sto.examples.library import LIBRARY
+
+    problems = {n: LIBRARY[n].build() for n in names}
+    last = {n: sto.solve(p) for n, p in problems.items()}  # untimed: compile, caches
+    wall = {n: [] for n in names}
+    cpu = {n: [] for n in names}
+    for _ in range(repeat):
+        for n, p in problems.items():
+            w, c = time.perf_counter(), time.process_time()
+            last[n] = sto.solve(p)
+            wall[n].append(time.perf_counter() - w)
+            cpu[n].append(time.process_time() - c)
+    lines = [
+        f"{time.strftime('%Y-%m-%d %H:%M')}, {platform.node() or 'vm'}, 2-core AMD EPYC shared "
+        f"with other jobs (load average {os.getloadavg()[0]:.1f} at the end), python "
+        f"{platform.python_version()}; medians of {repeat} no-guess searches after one "
+        "untimed, one process",
+        "",
+        "| problem | states / controls | median s | median cpu s | tf | status | switches |",
+        "|---|---|---|---|---|---|---|",
+    ]
+    for n, p in problems.items():
+        sol = last[n]
+        lines.append(
+            f"| {n} | {p.system.n} / {p.system.m} | {statistics.median(wall[n]):.2f} | "
+            f"{statistics.median(cpu[n]):.2f} | {sol.tf:.6f} | {sol.status} | "
+            f"{[len(s) for s in sol.switches]} |"
+        )
+    begin, end = SEARCH_MARKERS
+    return "\n".join([begin, *lines, end])
 
 
 if __name__ == "__main__":
