@@ -28,7 +28,7 @@ import casadi as ca
 
 from sto.core.symbolic.problem import SymbolicProblem
 from sto.errors import InputError, check_number
-from sto.robots.dynamics import JointDynamics, _fixed
+from sto.robots.dynamics import JointDynamics, _fixed, quiet_urdf_parser
 from sto.robots.system import RobotSystem
 from sto.robots.urdf import TIP_FRAME
 
@@ -54,7 +54,8 @@ def frame_position(urdf: str, dynamics: JointDynamics, frame: str = TIP_FRAME) -
 
     turned = [j for j, v in dynamics.locked.items() if v == 0.0]
     bent = [j for j, v in dynamics.locked.items() if v != 0.0]
-    kd = KinDynComputations(_fixed(urdf, turned), [*dynamics.joints, *bent])
+    with quiet_urdf_parser():
+        kd = KinDynComputations(_fixed(urdf, turned), [*dynamics.joints, *bent])
     q = ca.SX.sym("q", dynamics.n)
     q_all = ca.vertcat(q, ca.DM([dynamics.locked[j] for j in bent]))
     try:

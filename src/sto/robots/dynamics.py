@@ -15,6 +15,7 @@ rows and columns with the locked values substituted.
 
 from __future__ import annotations
 
+import contextlib
 import xml.etree.ElementTree as ET
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
@@ -93,6 +94,29 @@ class JointDynamics:
         return ca.solve(self.mass_matrix(q), tau - self.bias_forces(q, qd))
 
 
+@contextlib.contextmanager
+def quiet_urdf_parser():
+    """urdf_parser_py (ADAM's URDF reader) without its notes on the URDF elements it
+    does not model (a UR5's ``<transmission>`` joints: 'Unknown attribute "type"'), which
+    it writes to stderr on every load; its other messages go through."""
+    try:
+        from urdf_parser_py.xml_reflection import core
+    except ImportError:  # no ADAM: nothing to quieten
+        yield
+        return
+    previous = core.on_error
+
+    def on_error(message: str) -> None:
+        if not message.startswith(("Unknown attribute", "Unknown tag")):
+            previous(message)
+
+    core.on_error = on_error
+    try:
+        yield
+    finally:
+        core.on_error = previous
+
+
 def urdf_dynamics(
     urdf: str,
     joints: Sequence[str] | None = None,
@@ -141,9 +165,10 @@ def urdf_dynamics(
     g = check_number("gravity", gravity, lo=0.0)
     turned = [j for j, v in held.items() if v == 0.0]
     bent = [j for j, v in held.items() if v != 0.0]  # ADAM's q: the free joints, then these
-    kd = KinDynComputations(
-        _fixed(urdf, turned), [*joints, *bent], gravity=np.array([0.0, 0.0, -g, 0.0, 0.0, 0.0])
-    )
+    with quiet_urdf_parser():
+        kd = KinDynComputations(
+            _fixed(urdf, turned), [*joints, *bent], gravity=np.array([0.0, 0.0, -g, 0.0, 0.0, 0.0])
+        )
     n = len(joints)
     q, qd = ca.SX.sym("q", n), ca.SX.sym("qd", n)
     q_all = ca.vertcat(q, ca.DM([held[j] for j in bent]))

@@ -13,7 +13,7 @@ from collections.abc import Mapping, Sequence
 
 import numpy as np
 
-from sto.robots.dynamics import _fixed, urdf_joints
+from sto.robots.dynamics import _fixed, quiet_urdf_parser, urdf_joints
 
 __all__ = ["chain_links", "link_points"]
 
@@ -60,7 +60,8 @@ def link_points(
     at_zero = [j for j, v in held.items() if v == 0.0]
     bent = [j for j, v in held.items() if v != 0.0]
     model_urdf = _fixed(urdf, at_zero)
-    kd = KinDynComputations(model_urdf, [*joints, *bent])
+    with quiet_urdf_parser():
+        kd = KinDynComputations(model_urdf, [*joints, *bent])
     fk = [kd.forward_kinematics_fun(link) for link in chain_links(model_urdf)]
     base = np.eye(4)
     Q = np.atleast_2d(np.asarray(Q, float))
