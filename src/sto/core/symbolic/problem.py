@@ -85,6 +85,9 @@ class SymbolicProblem(Problem):
             [ca.densify(PSI), ca.densify(ca.jacobian(PSI, xf)), ca.densify(ca.jacobian(PSI, p0))],
         )
         self._d0, self._d1 = _Buffered(d0), _Buffered(d1)
+        # no free initial values: x(t0) is one point, evaluated once (every evaluation of
+        # the trajectory asks for it)
+        self._x0_fixed = None if k1 else self._d0(np.zeros(0))
         free = np.zeros(k1) if free0 is None else np.asarray(free0, float).reshape(-1)
         if free.shape != (k1,):
             raise ValueError(f"free0: {k1} numbers, one per free initial value")
@@ -99,6 +102,9 @@ class SymbolicProblem(Problem):
 
     def initial_state(self, p0):
         """x(t0) and d x(t0) / d p0, (n,) and (n, k1): Eq. (7)."""
+        if self._x0_fixed is not None:
+            x0, dx0 = self._x0_fixed
+            return x0.reshape(-1).copy(), dx0.copy()  # copies: the caller may write
         x0, dx0 = self._d0(p0)
         return x0.ravel(), dx0
 
