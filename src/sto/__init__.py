@@ -12,13 +12,7 @@ Control of a Two-Link Manipulator", J. Guidance, Control, and Dynamics (1990).
 """
 
 from importlib import import_module
-from importlib.metadata import PackageNotFoundError, version
 from typing import TYPE_CHECKING
-
-try:
-    __version__ = version("sto")
-except PackageNotFoundError:  # pragma: no cover - running from a source tree
-    __version__ = "0.0.0"
 
 # Public names, imported on first use (PEP 562): `sto table ...` or `sto figure ...` jobs
 # of the workflow then do not pay for numba and scipy, nor solver jobs for matplotlib.
@@ -60,7 +54,21 @@ if TYPE_CHECKING:  # what the lazy names are, for type checkers and IDEs
 __all__ = [*sorted(_LAZY), "__version__"]
 
 
+def _version() -> str:
+    """The installed distribution's version (importlib.metadata: ~0.1 s of CPU to import,
+    so looked up on first use, not by every `import sto`)."""
+    from importlib.metadata import PackageNotFoundError, version
+
+    try:
+        return version("sto")
+    except PackageNotFoundError:  # pragma: no cover - running from a source tree
+        return "0.0.0"
+
+
 def __getattr__(name: str):
+    if name == "__version__":
+        value = globals()["__version__"] = _version()
+        return value
     if name in _LAZY:
         value = getattr(import_module(f".{_LAZY[name]}", __name__), _ATTR.get(name, name))
         globals()[name] = value

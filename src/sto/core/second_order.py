@@ -38,7 +38,6 @@ from pathlib import Path
 import numba as nb
 import numpy as np
 from filelock import FileLock
-from scipy.linalg import null_space
 
 from sto.core.constants import MERGE_TOL
 from sto.core.linalg import lstsq
@@ -590,6 +589,8 @@ def reduced_hessian(A: np.ndarray, hess: np.ndarray) -> tuple[np.ndarray, np.nda
     d = np.abs(np.diag(Rq))
     rank = int(np.count_nonzero(d > 1e-12 * max(float(d.max()), 1e-300)))  # d: not empty
     if rank < min(A.shape):  # rank-deficient Jacobian: the SVD decides the kernel
+        from scipy.linalg import null_space  # rare: not imported by every solve (~0.3 s)
+
         Z = null_space(A)
     else:
         Z = Q[:, rank:]
