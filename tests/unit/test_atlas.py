@@ -275,7 +275,7 @@ def test_cross_rows_keeps_its_approximation_of_a_singular_arc():
     switches, tf 2.8498052, and 10, tf 2.8497942, by the path that found them; the singular
     form 2.8497773 from both) are not an improvement of one over the other; a faster
     structure of another regime, or an uncertified point, is."""
-    from sto.arm.atlas import SINGULAR_SAME_TF, _better
+    from sto.arm.atlas import APPROXIMATION_TIE_TF, SINGULAR_SAME_TF, _better
 
     ok = "extremal, singular arc approximated"
     eight = {"tf": 2.8498052, "regime": "singular", "status": ok}
@@ -284,5 +284,22 @@ def test_cross_rows_keeps_its_approximation_of_a_singular_arc():
     faster = {"tf": eight["tf"] * (1 - 2 * SINGULAR_SAME_TF), "regime": "singular", "status": ok}
     assert _better(faster, eight)
     other = dict(ten, regime="other", status="strict local minimum")
+    other["tf"] = eight["tf"] * (1 - 2 * APPROXIMATION_TIE_TF)
     assert _better(other, eight) and not _better(eight, other)
     assert _better(eight, dict(ten, tf=3.0, status="not converged: terminal"))
+
+
+def test_cross_rows_ties_an_approximation_with_a_regular_extremal():
+    """A singular arc's approximation and a regular extremal within the approximation's
+    path-dependence (torque ratio 0.378929, D = 2.7: [3, 1] 'other' 3.2723936 and a
+    neighbour's approximation 3.2723932, 1.3e-7 apart, which replaced it on one CPU and
+    not on another: issue 30) tie: neither replaces the other, on every machine."""
+    from sto.arm.atlas import _better
+
+    regular = {"tf": 3.2723936, "regime": "other", "status": "strict local minimum"}
+    approx = {
+        "tf": 3.2723932,
+        "regime": "singular",
+        "status": "extremal, singular arc approximated",
+    }
+    assert not _better(approx, regular) and not _better(regular, approx)

@@ -72,6 +72,12 @@ MAX_BISECT_STEPS = 12  # 0.1 / 2**12 = 2.4e-5: ample for BISECT_TOL
 # one singular arc with different numbers of switches: their tf differ by the path that
 # found them, their singular form not; cross_rows keeps the one it holds
 SINGULAR_SAME_TF = 1e-3
+# a singular arc's approximation against a regular extremal at one point: the
+# approximation's tf depends on the path that found it by up to 4e-6 (relative; mu = 1,
+# D = 2.2: 8 or 12 shoulder switches on two CPUs, issue 30), so cross_rows lets one
+# replace the other only where it is faster by more than this (a tie: the point keeps
+# what it holds, on every machine)
+APPROXIMATION_TIE_TF = 1e-5
 
 
 def d_grid(d_start: float, d_stop: float, d_step: float) -> np.ndarray:
@@ -188,13 +194,17 @@ def _better(new: dict, old: dict) -> bool:
     more than :data:`SAME_SOLUTION_TF`, and where both approximate a singular arc (regime
     ``singular``) by more than :data:`SINGULAR_SAME_TF`: one arc's approximations get
     faster with every switch pair added, so their order is the continuation's path, not
-    a better extremal (the singular form, resolved after, is the optimum of both).
+    a better extremal (the singular form, resolved after, is the optimum of both). An
+    approximation against a regular extremal: by more than :data:`APPROXIMATION_TIE_TF`
+    (the approximation's path-dependence).
     """
     if not is_extremal(old["status"]):
         return True
     same = SAME_SOLUTION_TF
     if new["regime"] == old["regime"] == "singular":
         same = SINGULAR_SAME_TF
+    elif "singular" in (new["regime"], old["regime"]):
+        same = APPROXIMATION_TIE_TF
     return new["tf"] < old["tf"] - same * old["tf"]
 
 

@@ -8,9 +8,8 @@ from collections.abc import Mapping
 import pandas as pd
 
 from sto.arm.atlas import SINGULAR_SAME_TF
-from sto.core.status import RESIDUAL_FLOOR, residual_text
+from sto.core.constants import SAME_SOLUTION_TF
 from sto.paper.report.format import (
-    _signed,
     _table,
 )
 
@@ -42,11 +41,23 @@ def _optimum(df: pd.DataFrame) -> pd.Series:
     return df["tf_singular"].where(df["tf_singular"].notna(), df["tf"])
 
 
+def _path_text(v: float) -> str:
+    """A tf difference between two solves of one point reached on different paths (other
+    starts, other RK4 grids): below :data:`SAME_SOLUTION_TF` it is the solves' own
+    precision (their grids and convergence: ~1e-9, other on another machine), printed as
+    the bound ``< 1e-07``."""
+    if v != v:
+        return "-"
+    return f"< {SAME_SOLUTION_TF:.0e}" if abs(v) < SAME_SOLUTION_TF else f"{v:+.1e}"
+
+
 def _atlas_vs_sweeps(df: pd.DataFrame, sweeps: pd.DataFrame) -> list[list[str]]:
     """Per shared row: the points, how many agree to ATLAS_SWEEP_TOL in the optimum's tf
     (the singular form's where resolved), the largest difference, the lowest atlas -
-    sweep, and the largest difference of the bang-bang tf (path dependent near a
-    singular arc: a finite number of switches only approximates it)."""
+    sweep, and the largest difference of the bang-bang tf where neither side resolved a
+    singular arc (where one did, the bang-bang tf is one of an arc's approximations, which
+    the path that found it chooses: issue 30). Differences below SAME_SOLUTION_TF are
+    bounds (:func:`_path_text`)."""
     keys = ["mu", "us_max", "ue_max", "D"]
     a = df.assign(best=_optimum(df), **{k: df[k].round(9) for k in keys})
     s = sweeps.assign(best=_optimum(sweeps), **{k: sweeps[k].round(9) for k in keys})
@@ -56,22 +67,31 @@ def _atlas_vs_sweeps(df: pd.DataFrame, sweeps: pd.DataFrame) -> list[list[str]]:
         diff = (g["best"] - g["best_sweep"]).abs()
         n_ok = int((diff <= ATLAS_SWEEP_TOL).sum())
         worst = g.loc[diff.idxmax()]
+        regular = (g["best"] == g["tf"]) & (g["best_sweep"] == g["tf_sweep"])
+        bb = (g["tf"] - g["tf_sweep"]).abs()[regular]
         out.append(
             [
                 f"mu = {mu:g}, us_max = {us:g}, ue_max = {ue:g}",
                 str(len(g)),
                 f"{n_ok}/{len(g)}",
-                # where the largest difference is rounding, so is its place: not shown
-                residual_text(diff.max())
-                + ("" if diff.max() < RESIDUAL_FLOOR else f" (D = {worst['D']:g})"),
-                _signed(float((g["best"] - g["best_sweep"]).min())),
-                residual_text(float((g["tf"] - g["tf_sweep"]).abs().max())),
+                # where the largest difference is the solves' precision, so is its
+                # place: not shown
+                _path_text(diff.max()).lstrip("+")
+                + ("" if diff.max() < SAME_SOLUTION_TF else f" (D = {worst['D']:g})"),
+                _path_text(float((g["best"] - g["best_sweep"]).min())),
+                _path_text(float(bb.max())).lstrip("+") if len(bb) else "-",
             ]
         )
     return out
 
 
-_SHARED_HEAD = ["shared D", "agree", "max abs diff", "min {}", "bang-bang tf: max abs diff"]
+_SHARED_HEAD = [
+    "shared D",
+    "agree",
+    "max abs diff",
+    "min {}",
+    "bang-bang tf, no singular arc: max abs diff",
+]
 
 
 def atlas_section(
@@ -206,8 +226,11 @@ def _shared_with_sweeps_lines(df: pd.DataFrame, sweeps: pd.DataFrame) -> list[st
     lines.append(
         "Compared: the optimum's tf, the singular form's where a singular arc was "
         'resolved on either side (Section "Singular arcs, resolved" of REPORT.md), '
-        "else the bang-bang tf. The last column compares the bang-bang tf alone, "
-        "which near a singular arc depends on the path that found it."
+        "else the bang-bang tf. The last column compares the bang-bang tf alone where "
+        "neither side resolved a singular arc (where one did, the bang-bang tf is one "
+        "of the arc's approximations, chosen by the path that found it). Differences "
+        f"below {SAME_SOLUTION_TF:.0e} are the solves' own precision (other starts, "
+        "other grids) and are printed as that bound."
     )
     lines.append("")
     head = ["row"] + [h.format("atlas - sweep") for h in _SHARED_HEAD]
