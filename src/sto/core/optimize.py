@@ -46,6 +46,7 @@ from sto.core.blas import one_blas_thread
 from sto.core.constants import MERGE_TOL
 from sto.core.linalg import lstsq
 from sto.core.pontryagin import (
+    GRID_CHECKS,
     Certificate,
     Tolerances,
     certify,
@@ -98,6 +99,11 @@ INSERT_PSI = 1e-6  # switch pairs are inserted only this close to Psi = 0
 # the end state too far for the restoration onto Psi = 0), the pair is inserted again,
 # each time on the middle half of the last pulse, at most this many times
 INSERT_RETRIES = 3
+# a converged solve that fails only the checks of the continuous conditions on the RK4
+# costate (:data:`sto.core.pontryagin.GRID_CHECKS`, whose RK4 error falls 16-fold per
+# halving of the step) is solved again, warm, on a grid of half the step, at most this
+# many times, and the finer solution kept where it passes (:func:`_refined`)
+GRID_REFINEMENTS = 2
 
 
 class Outcome(enum.Enum):
@@ -861,7 +867,59 @@ def solve_structure(
         msg = f"{msg}; switch management did not settle in {max_rounds} rounds"
         outcome = Outcome.ITERATION_LIMIT
     res = StructureResult(problem, st, z, ev, cert, hist, iters, nevs, rounds, method, msg, log)
-    return _settled(res, outcome, r.second)
+    res = _settled(res, outcome, r.second)
+    if outcome is Outcome.CONVERGED:
+        res = _refined(problem, res, step, tol, h_max, options)
+    return res
+
+
+def _grid_limited(cert: Certificate) -> bool:
+    """Whether ``cert`` fails, and only checks that a finer RK4 grid can pass
+    (:data:`sto.core.pontryagin.GRID_CHECKS`)."""
+    return bool(cert.failed) and set(cert.failed) <= set(GRID_CHECKS)
+
+
+def _refined(problem, res: StructureResult, step, tol, h_max, options) -> StructureResult:
+    """``res`` solved again on grids of h_max / 2, h_max / 4, ... (at most
+    :data:`GRID_REFINEMENTS`) while it fails only :data:`GRID_CHECKS`: the first finer
+    solution that passes every check, with the same structure; else ``res`` unchanged.
+
+    The minimum of the discrete problem on n_grid RK4 steps meets H_ui(t_ij) = 0 (Eq. 27),
+    H = 0 (Eq. 20) and Eq. (16) on its costate only to the RK4 error; where that error is
+    above the pass marks (fast joints of a light link), the finer grid's minimum -- a warm
+    start a few Newton-KKT iterations away -- is the certified one. No probe and no switch
+    management: a solution whose structure changes on the finer grid is not kept.
+    """
+    fine, h = res, h_max
+    for _ in range(GRID_REFINEMENTS):
+        if not _grid_limited(fine.certificate):
+            break
+        h *= 0.5
+        n_grid = grid_count(fine.z[-1], h)
+        st = fine.structure
+        r = step(problem, st, fine.z, n_grid, **(options or {}))
+        _, _, changed = prune(st, r.z)
+        if r.outcome is not Outcome.CONVERGED or changed or r.coalesced:
+            break
+        ev = evaluate(problem, st, r.z, n_grid)
+        cert, hist = certify(problem, st, ev, tol)
+        line = f"grid refined to h_max = {h:g} ({n_grid} steps): {r.message}, tf={r.z[-1]:.6f}"
+        fine = StructureResult(
+            problem,
+            st,
+            r.z,
+            ev,
+            cert,
+            hist,
+            fine.iterations + r.iterations,
+            fine.evaluations + r.evaluations,
+            fine.rounds,
+            fine.method,
+            r.message,
+            [*fine.log, line],
+        )
+        fine = _settled(fine, r.outcome, r.second)
+    return fine if fine.certificate.passed else res
 
 
 def _settled(res: StructureResult, outcome: Outcome | None, second) -> StructureResult:

@@ -34,7 +34,15 @@ __all__ = [
     "costates",
     "multipliers",
     "switching_conditions",
+    "GRID_CHECKS",
 ]
+
+#: the checks that compare a minimum of the discrete problem (RK4 on n_grid steps) with the
+#: continuous conditions on its costate: |H| (Eqs 17, 20), the transversality (Eq. 16) and
+#: H_ui(t_ij) = 0 (Eq. 27). A discrete minimum meets them only to the RK4 error, O(h^4) in
+#: the step h; the terminal residual (exact on the discrete map) and the signs of Eq. (21)
+#: do not shrink with h (sto.core.optimize refines the grid where only these fail)
+GRID_CHECKS = ("hamiltonian", "transversality", "switch_gradient")
 
 
 @dataclass(frozen=True)

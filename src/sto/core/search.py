@@ -17,8 +17,9 @@ The generic part of the no-guess search, for any bang-bang system:
    problem (``problem.start_images``; the arm: reversal + mirror of symmetric fixed end
    points) is skipped, as is an exact repeat, and a generated start that cannot be
    restored onto Psi = 0 is dropped (:data:`PHASE1_UNRESTORED`).
-3. **Phase 2**: the fastest results that fail only Eq. (21) get switch pairs inserted
-   where H_ui has the wrong sign (how singular arcs are approximated).
+3. **Phase 2**: the fastest results that fail only Eq. (21) (and at most the checks that
+   a finer RK4 grid passes, :data:`sto.core.pontryagin.GRID_CHECKS`) get switch pairs
+   inserted where H_ui has the wrong sign (how singular arcs are approximated).
 4. **Phase 3**: where the best minimum has a singular-arc candidate, a switch pair inside
    it may still lower tf.
 
@@ -53,7 +54,7 @@ from sto.core.optimize import (
     insert_pairs,
     solve_structure,
 )
-from sto.core.pontryagin import Tolerances, certify
+from sto.core.pontryagin import GRID_CHECKS, Tolerances, certify
 from sto.core.problem import Problem, sign_patterns
 from sto.core.second_order import attach_ssc
 from sto.core.simulate import H_MAX, Structure, evaluate, grid_count
@@ -481,7 +482,7 @@ class _Search:
                 self.n_rejected += 1
             self.record(r, s.name)
             self.n_ok += r.certificate.passed
-            if r.certificate.failed == ["switching"]:
+            if _insertion_candidate(r.certificate):
                 self.candidates.append((r, s.name))
 
     def phase2(self) -> None:
@@ -573,6 +574,14 @@ class _Search:
         if self.fallback_ran:
             line += f"; the enumeration ran ({len(self.fallback)} starts)"
         return line
+
+
+def _insertion_candidate(cert) -> bool:
+    """A phase-1 result that phase 2 refines: converged, Eq. (21) violated, and no other
+    failed check but those of the RK4 grid (:data:`sto.core.pontryagin.GRID_CHECKS`: the
+    solve after the insertion refines the grid where they still fail)."""
+    failed = set(cert.failed)
+    return "switching" in failed and failed - {"switching"} <= set(GRID_CHECKS)
 
 
 def _start_key(structure: Structure, z0: np.ndarray) -> tuple:
