@@ -46,7 +46,10 @@ def solve(
         default), ``"slsqp"`` (quasi-Newton SQP) or ``"gradient"`` (the
         paper's Eqs 28-30).
     tol : pass marks of the certificate.
-    h_max : largest RK4 step.
+    h_max : largest RK4 step. A converged solve that fails only the checks of the
+        costate conditions, whose RK4 error falls as h^4
+        (:data:`sto.core.pontryagin.GRID_CHECKS`), is solved again on h_max / 2 and
+        h_max / 4 and kept on the first grid where it passes (``sol.n_grid``).
     insert : insert switch pairs where Eq. (21) is violated (singular-arc approximation).
     use_canonical : report solutions in the problem's canonical form (:meth:`Problem.canonical`).
     options : passed to the method (e.g. ``W``, ``V``, ``b`` of Eqs 28-30).
