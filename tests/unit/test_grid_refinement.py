@@ -99,3 +99,14 @@ def test_planar3_c_insertion_reaches_the_four_switch_minimum():
     assert sol.status == "strict local minimum"
     assert [len(s) for s in sol.switches] == [4, 2, 2]
     assert sol.tf <= PLANAR3_C_COLLOCATION_TF + PLANAR3_C_MESH_ERROR
+
+
+@pytest.mark.slow
+def test_planar3_b_no_guess_search_certifies_its_relaxation_minimum():
+    """The no-guess search on (45, 45, 45) deg: the relaxation's [1, 2, 2] start now
+    certifies (on the refined grid), below the collocation's 4.310924 (N = 200, mesh
+    error 7.6e-5; benchmarks/RESULTS.md, "Robots workflow")."""
+    sol = sto.solve(planar3([45, 45, 45]))
+    assert sol.status == "strict local minimum"
+    assert [len(s) for s in sol.switches] == [1, 2, 2]
+    assert sol.tf <= 4.310924
