@@ -7,6 +7,7 @@
 #   snakemake --report report.html                 # after a run: Snakemake's HTML report
 #   snakemake -j2 atlas --configfile config/atlas.yaml  # the regime atlas (own target)
 #   snakemake -j2 --configfile config/robots.yaml  # robot arms (target robots, robots.smk)
+#   snakemake -j2 robots_map --configfile config/robots.yaml  # three-link regime map (own target)
 #
 # All logic lives in the package; every rule calls the `sto` command line.
 #

@@ -22,16 +22,9 @@ from pathlib import Path
 
 def problems():
     """``build(D)`` of the three-link arm's given-distance problems (one system, compiled once)."""
-    from sto.robots import frame_position, given_distance, planar_urdf, robot_system, urdf_dynamics
+    from sto.robots.regime_map import planar_map_problems
 
-    urdf = planar_urdf(3, payload=1.0)
-    dyn = urdf_dynamics(urdf, gravity=0.0)
-    system, tip = robot_system(dyn), frame_position(urdf, dyn)
-
-    def build(D: float):  # the search's time scale grows as sqrt(D) (bang-bang travel)
-        return given_distance(system, D, tip, rough_tf=1.5 * math.sqrt(D))
-
-    return build
+    return planar_map_problems(3, payload=1.0, gravity=0.0)
 
 
 def summary(recs: list[dict], bounds: list[dict], stats: dict) -> str:

@@ -8,6 +8,13 @@
 # table results/robots.parquet, a figure and a GIF per move, paper_figures/ROBOTS.md.
 # The paper's run (no robots section) is unchanged. Keys: config/README.md.
 #
+# The three-link regime map (robots.map) is its own target, not part of `robots`:
+#
+#   snakemake -j2 robots_map --configfile config/robots.yaml
+#
+# benchmarks/bench_robots_map.py's grid (benchmarks/RESULTS.md, "Three-link regime map"),
+# cut into four jobs.
+#
 # The catalogue, chosen by measurement (benchmarks/RESULTS.md, "Robots workflow"): the
 # three-link planar arm of bench_robots (unit rods, tip mass 1, |tau_i| <= 1) from rest at
 # (0, 0, 0) to four end configurations (10-40 s of STO each), and two UR5 moves of the first
@@ -65,6 +72,16 @@ robots:
       q0_deg: [0, -90, 0]
       qf_deg: [45, -90, 45]
       rough_tf: 5.0
+
+  map:  # three unit rods, tip mass 1, D = 0.3, 0.5, ..., 5.5 (the reach is 6)
+    links: 3
+    payload: 1.0
+    gravity: 0.0
+    d_start: 0.3
+    d_stop: 5.5
+    d_step: 0.2
+    anchor_every: 5  # no-guess searches at D = 0.3, 1.3, ..., 5.3 and 5.5
+    parts: 4
 
 figures:
   dpi: 150

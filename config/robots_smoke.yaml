@@ -7,6 +7,8 @@
 # collocation mesh. Two UR5 joints, not three: a fresh $STO_CACHE compiles the model's
 # kernels, ~60 s for two joints against ~400 s for three on a loaded machine
 # (benchmarks/RESULTS.md, "Robots workflow"). Merged over config/config.yaml.
+# Four points of the three-link regime map (target robots_map), across its first
+# boundary (one switch per joint -> a second shoulder switch at D ~ 0.8), in two parts.
 
 robots:
   N: 40
@@ -27,6 +29,16 @@ robots:
       q0_deg: [0, -90]
       qf_deg: [60, -60]
       rough_tf: 3.0
+
+  map:
+    links: 3
+    payload: 1.0
+    gravity: 0.0
+    d_start: 0.5
+    d_stop: 1.1
+    d_step: 0.2
+    anchor_every: 3  # no-guess searches at D = 0.5 and 1.1
+    parts: 2
 
 figures:
   dpi: 72

@@ -377,3 +377,54 @@ properties:
               exclusiveMinimum: 0
               default: 1
               description: A rough final time (units T) for the no-guess search's starts.
+      map:
+        type: object
+        additionalProperties: false
+        description: >
+          The regime map of a planar arm (rules robot_map_part, robot_map_merge,
+          robot_map_figure, robot_map_report; target `robots_map`, not part of `robots`;
+          sto.robots.regime_map): tf against the given tip distance D (Eqs 33-36 for n
+          links) with the optimal structure marked, the analogue of Fig. 4. Absent: the
+          map's rules have no inputs.
+        required: [d_start, d_stop, d_step]
+        properties:
+          links:
+            type: integer
+            minimum: 2
+            maximum: 6
+            default: 3
+            description: Number of links (sto.robots.planar_urdf; unit length and mass, |tau_i| <= 1).
+          payload:
+            type: number
+            minimum: 0
+            default: 1
+            description: Point mass at the tip (units of the link mass; mu of Eqs 1-2).
+          gravity:
+            type: number
+            minimum: 0
+            default: 0
+            description: Gravity along -z (m/s^2); the planar arm's joints are about z.
+          d_start:
+            type: number
+            exclusiveMinimum: 0
+            description: First given tip distance D (link lengths).
+          d_stop:
+            type: number
+            exclusiveMinimum: 0
+            description: Last D (link lengths), below the reach (2 x links, the workspace diameter).
+          d_step:
+            type: number
+            exclusiveMinimum: 0
+            description: Step in D (link lengths).
+          anchor_every:
+            type: integer
+            minimum: 1
+            default: 5
+            description: A no-guess search at every this many grid points (and the last).
+          parts:
+            type: integer
+            minimum: 1
+            default: 4
+            description: >
+              Jobs the grid is cut into, each starting at a no-guess point
+              (sto.robots.regime_map.map_parts; fewer where there are fewer such points).

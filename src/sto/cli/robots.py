@@ -14,6 +14,9 @@ Examples::
     sto robot animate --record ... --history ... --out paper_figures/robots/planar3_a.gif
     sto robot report --table results/robots.parquet --out paper_figures/ROBOTS.md
 
+The regime map's steps (``map-part``, ``map-merge``, ``map-figure``, ``map-report``):
+:mod:`sto.cli.robot_map`.
+
 Bad input raises :class:`sto.errors.InputError` (exit status 2, one line naming the field).
 """
 
@@ -24,6 +27,7 @@ import sys
 from collections.abc import Mapping
 from pathlib import Path
 
+from sto.cli.robot_map import MAP_STEPS, add_map_parsers
 from sto.errors import InputError, check_number
 from sto.io.records import read_json, write_json
 
@@ -239,6 +243,7 @@ def add_parser(sub) -> None:
     r = s.add_parser("report", help="the robots section of the report (Markdown)")
     r.add_argument("--table", required=True, metavar="PARQUET")
     r.add_argument("--out", required=True, metavar="MD")
+    add_map_parsers(s)
 
 
 def cmd_robot(a) -> int:
@@ -249,6 +254,7 @@ def cmd_robot(a) -> int:
         "figure": cmd_figure,
         "animate": cmd_animate,
         "report": cmd_report,
+        **MAP_STEPS,
     }
     return steps[a.robot_command](a)
 

@@ -9,7 +9,13 @@
   STO's answer: its tf, IPOPT status, success, mesh error |tf_N - tf_2N| and
   ``tf_collocation - tf``;
 - ``results/robots/histories/<move>.parquet`` (:data:`ROBOT_HISTORY_SCHEMA`): the long
-  time history of :func:`sto.robots.records.move_history`.
+  time history of :func:`sto.robots.records.move_history`;
+- ``results/robots_map.parquet`` (:data:`ROBOT_MAP_SCHEMA`): the regime map of a planar
+  arm (:mod:`sto.robots.regime_map`), one row per given distance D: the best tf found,
+  its status, the regime (switch counts per joint), the record's switch times, initial
+  signs and free initial angles (in the canonical form u_1(0) = -1), the branch it came
+  from and whether the point had a no-guess search; ``results/robots_map_boundaries.parquet``
+  (:data:`ROBOT_MAP_BOUNDARY_SCHEMA`): one row per regime change between neighbours.
 
 File metadata as the other tables: package version, config hash, table name.
 """
@@ -32,6 +38,10 @@ __all__ = [
     "robot_row",
     "robots_table",
     "robot_history_table",
+    "ROBOT_MAP_SCHEMA",
+    "ROBOT_MAP_BOUNDARY_SCHEMA",
+    "robot_map_table",
+    "robot_map_boundary_table",
 ]
 
 ROBOTS_SCHEMA = pa.schema(
@@ -134,3 +144,76 @@ def robot_history_table(history, move: str, config: str = "") -> pa.Table:
     return pa.Table.from_pandas(
         history[list(ROBOT_HISTORY_SCHEMA.names)], schema=schema, preserve_index=False
     )
+
+
+ROBOT_MAP_SCHEMA = pa.schema(
+    [
+        pa.field("links", pa.int64(), nullable=False),
+        pa.field("payload", pa.float64(), nullable=False),
+        pa.field("D", pa.float64(), nullable=False),
+        pa.field("tf", pa.float64(), nullable=False),
+        pa.field("status", pa.string(), nullable=False),
+        pa.field("converged", pa.bool_(), nullable=False),
+        pa.field("certified", pa.bool_(), nullable=False),
+        pa.field("regime", pa.string(), nullable=False),
+        pa.field("singular", pa.bool_(), nullable=False),
+        pa.field("switch_counts", pa.list_(pa.int64()), nullable=False),
+        pa.field("switches", pa.list_(pa.list_(pa.float64())), nullable=False),
+        pa.field("signs0", pa.list_(pa.int8()), nullable=False),
+        pa.field("free0", pa.list_(pa.float64()), nullable=False),
+        pa.field("mirrored", pa.bool_(), nullable=False),
+        pa.field("terminal_residual", pa.float64()),
+        pa.field("branch", pa.string(), nullable=False),
+        pa.field("n_candidates", pa.int64(), nullable=False),
+        pa.field("no_guess_search", pa.bool_(), nullable=False),
+    ]
+)
+
+ROBOT_MAP_BOUNDARY_SCHEMA = pa.schema(
+    [
+        pa.field("D_lo", pa.float64(), nullable=False),
+        pa.field("D_hi", pa.float64(), nullable=False),
+        pa.field("regime_lo", pa.string(), nullable=False),
+        pa.field("regime_hi", pa.string(), nullable=False),
+        pa.field("kind", pa.string(), nullable=False),
+        pa.field("D", pa.float64(), nullable=False),
+        pa.field("tf_lo_at_lo", pa.float64(), nullable=False),
+        pa.field("tf_hi_at_hi", pa.float64(), nullable=False),
+        pa.field("tf_lo_at_hi", pa.float64()),
+        pa.field("tf_hi_at_lo", pa.float64()),
+        pa.field("D_end", pa.float64()),
+        pa.field("jump", pa.float64()),
+    ]
+)
+
+
+def robot_map_table(
+    records: Iterable[Mapping], links: int, payload: float, config: str = ""
+) -> pa.Table:
+    """The regime map's table: one row per :func:`sto.robots.regime_map.record` (with
+    ``n_candidates`` and ``no_guess_search``), ascending D."""
+    rows = []
+    for r in sorted(records, key=lambda r: r["D"]):
+        row = {k: r[k] for k in ROBOT_MAP_SCHEMA.names if k in r}
+        row["certified"] = Status.parse(r["status"]) in CERTIFIED
+        row["terminal_residual"] = _finite(r.get("terminal_residual"))
+        rows.append({**row, "links": int(links), "payload": float(payload)})
+    meta = _metadata("robots_map", config, {"links": links, "payload": payload})
+    return pa.Table.from_pylist(rows, schema=ROBOT_MAP_SCHEMA.with_metadata(meta))
+
+
+def robot_map_boundary_table(bounds: Iterable[Mapping], config: str = "") -> pa.Table:
+    """The regime map's boundaries (:func:`sto.robots.regime_map.boundaries`), NaN as null."""
+    rows = [
+        {
+            k: (
+                _finite(b.get(k))
+                if ROBOT_MAP_BOUNDARY_SCHEMA.field(k).type == pa.float64()
+                else b[k]
+            )
+            for k in ROBOT_MAP_BOUNDARY_SCHEMA.names
+        }
+        for b in sorted(bounds, key=lambda b: b["D_lo"])
+    ]
+    schema = ROBOT_MAP_BOUNDARY_SCHEMA.with_metadata(_metadata("robots_map_boundaries", config))
+    return pa.Table.from_pylist(rows, schema=schema)

@@ -18,6 +18,13 @@ an ascending grid; the map is computed as the two-link arm's sweep
 4. **Best per point**: the converged solution (an extremal: Eqs 15-21) with the lowest
    tf; global only as evidence.
 
+Split into jobs as the two-link atlas is (:mod:`sto.arm.atlas`: rows, then a merge):
+:func:`map_parts` cuts the grid into contiguous parts, each starting at an anchor;
+:func:`regime_part` runs steps 1-3 on one part alone (no step search: a part's edges have
+no neighbour) and keeps every converged candidate of its two edge points;
+:func:`merge_parts` re-solves the parts' best records, follows every edge candidate into
+the neighbouring part (step 2 across the cut), and runs steps 3, 3b and 4 on the whole grid.
+
 A **regime** (:func:`regime`) is the switch count of each joint's torque, with
 ``singular`` added where a singular arc is approximated (the status says so, or one
 torque switches :data:`MANY_SWITCHES` times or more, a chattering approximation as in
@@ -45,14 +52,22 @@ from sto.core.status import Status
 
 __all__ = [
     "ANCHOR_EVERY",
+    "ROUGH_TF_PER_SQRT_D",
     "regime",
     "record",
     "regime_sweep",
+    "map_grid",
+    "map_anchors",
+    "map_parts",
+    "planar_map_problems",
+    "regime_part",
+    "merge_parts",
     "boundaries",
     "continue_to",
 ]
 
 ANCHOR_EVERY = 5  # a no-guess search at every this many grid points
+ROUGH_TF_PER_SQRT_D = 1.5  # the search's time scale: 1.5 sqrt(D) (bang-bang travel ~ tf^2)
 STEP_FACTOR = 2.0  # a tf step between neighbours this many times both adjacent ones ...
 MAX_GAP_SEARCHES = 4  # ... gets a no-guess search (at most this many per map)
 SUBSTEPS = 2  # a failed continuation step is retried in 2, then 4 steps
@@ -209,6 +224,11 @@ class _Map:
             out.append(rec)
         return out
 
+    def candidates(self, D: float) -> list[dict]:
+        """The records of every converged candidate at D, fastest first."""
+        ok = sorted((c for c in self.results[D] if c[0].converged), key=lambda c: c[0].tf)
+        return [record(sol, D, name) for sol, name in ok]
+
 
 def regime_sweep(
     build: Callable[[float], Problem],
@@ -236,7 +256,7 @@ def regime_sweep(
     t0 = time.perf_counter()
     Ds = [float(d) for d in Ds]
     run = _Map(build, Ds, progress or (lambda msg: None))
-    anchors = sorted({Ds[-1], *Ds[:: max(1, int(anchor_every))]})
+    anchors = map_anchors(Ds, anchor_every)
     run.anchors = anchors
     for i, Da in enumerate(anchors):
         run.anchor(Da, f"anchor {i + 1}/{len(anchors)}")
@@ -251,6 +271,157 @@ def regime_sweep(
         "anchors": anchors,
         "step_searches": gaps,
         "solves": run.solves,
+        "seconds": time.perf_counter() - t0,
+    }
+    return recs, stats
+
+
+def map_grid(d_start: float, d_stop: float, d_step: float) -> list[float]:
+    """The ascending grid d_start, d_start + d_step, ... (rounded to 1e-9), d_stop on it."""
+    n = int(round((d_stop - d_start) / d_step)) + 1
+    return [float(d) for d in np.round(d_start + d_step * np.arange(n), 9)]
+
+
+def map_anchors(Ds: Sequence[float], anchor_every: int = ANCHOR_EVERY) -> list[float]:
+    """The no-guess points of a grid: every ``anchor_every``-th and the last."""
+    Ds = [float(d) for d in Ds]
+    return sorted({Ds[-1], *Ds[:: max(1, int(anchor_every))]})
+
+
+def map_parts(Ds: Sequence[float], anchor_every: int, parts: int) -> list[tuple[int, int]]:
+    """The grid cut into at most ``parts`` contiguous index ranges [lo, hi), each starting
+    at an anchor (:func:`map_anchors`), the anchors shared out as evenly as they go.
+
+    ``Ds`` of 27 points, ``anchor_every`` 5 (anchors 0, 5, ..., 25, 26), ``parts`` 4 ->
+    ``[(0, 10), (10, 20), (20, 26), (26, 27)]``.
+    """
+    Ds = [float(d) for d in Ds]
+    idx = [Ds.index(a) for a in map_anchors(Ds, anchor_every)]
+    groups = [g for g in np.array_split(np.array(idx), max(1, int(parts))) if len(g)]
+    starts = [int(g[0]) for g in groups]
+    return list(zip(starts, [*starts[1:], len(Ds)], strict=True))
+
+
+def planar_map_problems(
+    links: int, payload: float, gravity: float = 0.0
+) -> Callable[[float], Problem]:
+    """``build(D)``: the given-distance problems (:func:`sto.robots.given_distance`) of
+    an n-link planar arm (:func:`sto.robots.planar_urdf`: unit rods, |tau_i| <= 1), one
+    system compiled once, the search's time scale :data:`ROUGH_TF_PER_SQRT_D` sqrt(D)."""
+    from sto.robots.distance import frame_position, given_distance
+    from sto.robots.dynamics import urdf_dynamics
+    from sto.robots.system import robot_system
+    from sto.robots.urdf import planar_urdf
+
+    urdf = planar_urdf(int(links), payload=float(payload))
+    dyn = urdf_dynamics(urdf, gravity=float(gravity))
+    system, tip = robot_system(dyn), frame_position(urdf, dyn)
+
+    def build(D: float) -> Problem:
+        return given_distance(system, D, tip, rough_tf=ROUGH_TF_PER_SQRT_D * float(np.sqrt(D)))
+
+    return build
+
+
+def regime_part(
+    build: Callable[[float], Problem],
+    Ds: Sequence[float],
+    anchors: Sequence[float],
+    progress: Callable[[str], None] | None = None,
+) -> dict:
+    """Steps 1-3 of the module on one part of a map's grid (:func:`map_parts`).
+
+    Parameters
+    ----------
+    build : ``build(D)`` -> the problem at D.
+    Ds : (k,) the part's ascending distances.
+    anchors : the part's no-guess points (a subset of ``Ds``).
+    progress : receives one line per step.
+
+    Returns
+    -------
+    dict
+        ``D`` (the part's grid), ``records`` (:func:`record` rows of the best per point,
+        with ``n_candidates``), ``edges`` (the records of every converged candidate at
+        ``D[0]`` and ``D[-1]``, fastest first, for :func:`merge_parts` to follow across),
+        ``anchors``, ``solves`` and ``seconds``.
+    """
+    t0 = time.perf_counter()
+    Ds = [float(d) for d in Ds]
+    run = _Map(build, Ds, progress or (lambda msg: None))
+    run.anchors = sorted(float(a) for a in anchors)
+    for i, Da in enumerate(run.anchors):
+        run.anchor(Da, f"anchor {i + 1}/{len(run.anchors)}")
+    run.polish()
+    recs = run.records()
+    edges = {"lo": run.candidates(Ds[0]), "hi": run.candidates(Ds[-1])}
+    return {
+        "D": Ds,
+        "records": recs,
+        "edges": edges,
+        "anchors": run.anchors,
+        "solves": run.solves,
+        "seconds": time.perf_counter() - t0,
+    }
+
+
+def merge_parts(
+    build: Callable[[float], Problem],
+    parts: Sequence[dict],
+    progress: Callable[[str], None] | None = None,
+) -> tuple[list[dict], dict]:
+    """The map of the whole grid from its parts (:func:`regime_part`, in grid order).
+
+    Each part's best records are solved again from themselves (the solutions the polish
+    and the records need); every edge candidate is followed into the neighbouring part
+    (step 2 across the cut: until a solve fails or lands on a solution held there); then
+    the polish, the step searches (3b) over the whole grid, and the best per point.
+
+    Returns
+    -------
+    records, stats : as :func:`regime_sweep`; ``stats["solves"]`` counts the parts'
+        solves too, ``stats["seconds"]`` the merge's alone.
+    """
+    t0 = time.perf_counter()
+    say = progress or (lambda msg: None)
+    Ds = [float(d) for p in parts for d in p["D"]]
+    if Ds != sorted(set(Ds)):
+        raise ValueError("the parts' grids must follow one another, ascending, disjoint")
+    run = _Map(build, Ds, say)
+    run.anchors = sorted(float(a) for p in parts for a in p["anchors"])
+    for p in parts:
+        for rec in p["records"]:
+            sol = run.solve_at(rec["D"], Guess.from_record(rec))
+            run.results[rec["D"]].append((sol, rec["branch"]))
+    for k in range(len(parts) - 1):
+        for side, direction in (("hi", +1), ("lo", -1)):
+            part = parts[k] if direction > 0 else parts[k + 1]
+            D = part["D"][-1] if direction > 0 else part["D"][0]
+            ka = Ds.index(float(D))
+            for rec in part["edges"][side]:
+                start = run.solve_at(D, Guess.from_record(rec))
+                if not start.converged:
+                    continue
+                if not run.known(D, start):
+                    run.results[D].append((start, rec["branch"]))
+                run.follow(start, ka, direction, rec["branch"])
+        say(
+            f"cut {k + 1}/{len(parts) - 1} (D = {parts[k]['D'][-1]:g} | "
+            f"{parts[k + 1]['D'][0]:g}): edge candidates followed across"
+        )
+    run.polish()
+    gaps = run.steps()
+    for i, D in enumerate(gaps):
+        run.anchor(D, f"step search {i + 1}/{len(gaps)}")
+    if gaps:
+        run.polish()
+    recs = run.records()
+    for r in recs:
+        r["no_guess_search"] = r["D"] in run.anchors or r["D"] in gaps
+    stats = {
+        "anchors": run.anchors,
+        "step_searches": gaps,
+        "solves": run.solves + sum(int(p["solves"]) for p in parts),
         "seconds": time.perf_counter() - t0,
     }
     return recs, stats

@@ -1,5 +1,7 @@
-"""The robots section of the report (Markdown): one row per move of the robots table,
-every status word as it is, the moves without a certified status listed by name.
+"""The robots sections of the report (Markdown): one row per move of the robots table,
+every status word as it is, the moves without a certified status listed by name
+(:func:`robots_section`); the regime map of a planar arm, its regimes' D ranges, its
+boundaries and every point with its status (:func:`regime_map_section`).
 
 Certified means STO's status is ``strict local minimum`` or ``extremal, singular arc
 (...)`` (:data:`sto.robots.moves.CERTIFIED`); a move with any other status is reported,
@@ -14,7 +16,7 @@ import pandas as pd
 
 from sto.core.status import residual_text
 
-__all__ = ["robots_section", "BELOW_COLLOCATION_TOL"]
+__all__ = ["robots_section", "regime_map_section", "BELOW_COLLOCATION_TOL"]
 
 BELOW_COLLOCATION_TOL = 1e-6  # tf - tf_collocation at most this: "at or below" (time units)
 
@@ -79,4 +81,94 @@ def robots_section(df: pd.DataFrame) -> str:
         )
     else:
         lines.append(f"Every move ({len(df)}) has a certified status.")
+    return "\n".join(lines) + "\n"
+
+
+_NUMBER_WORDS = {2: "two", 3: "three", 4: "four", 5: "five", 6: "six"}
+
+
+def _tf(v) -> str:
+    return "-" if pd.isna(v) else f"{v:.5f}"
+
+
+def regime_map_section(points: pd.DataFrame, bounds: pd.DataFrame, figure: str) -> str:
+    """The regime map's section: the figure, the regimes' D ranges (runs of one regime
+    along the grid), the boundaries with their kind, and tf, regime and status per D.
+
+    Parameters
+    ----------
+    points : the map's table (:data:`sto.io.robot_tables.ROBOT_MAP_SCHEMA`).
+    bounds : its boundaries (:data:`sto.io.robot_tables.ROBOT_MAP_BOUNDARY_SCHEMA`).
+    figure : the figure's file name, relative to the report.
+    """
+    pts = points.sort_values("D").reset_index(drop=True)
+    links, payload = int(pts["links"].iloc[0]), float(pts["payload"].iloc[0])
+    arm = f"{_NUMBER_WORDS.get(links, links)}-link planar arm"
+    lines = [
+        f"## Robots: the regime map of a {arm} (issue 31)",
+        "",
+        f"Unit rods, tip mass {payload:g}, |tau_i| <= 1, gravity off; the given tip distance "
+        "D (link lengths), q1(0) = 0 and the other initial angles free "
+        "(`sto.robots.regime_map`: no-guess searches at the marked points, continuation, "
+        "polish; the best tf found per point, global only as evidence). A regime is the "
+        "number of switches of each joint's torque, shoulder first; `singular` where a "
+        "singular arc is approximated by switches.",
+        "",
+        f"![regime map]({figure})",
+        "",
+        "| regime | D from | D to | points |",
+        "|---|---|---|---|",
+    ]
+    runs: list[list] = []
+    for _, r in pts.iterrows():
+        g = r["regime"] if r["converged"] else "not converged"
+        if runs and runs[-1][0] == g:
+            runs[-1][2], runs[-1][3] = r["D"], runs[-1][3] + 1
+        else:
+            runs.append([g, r["D"], r["D"], 1])
+    lines += [f"| {g} | {a:g} | {b:g} | {n} |" for g, a, b, n in runs]
+    lines += [
+        "",
+        "Boundaries (each side's solution continued to the other side): `continuous`, a "
+        "continuation lands on the other side's solution; `kink`, both branches on both "
+        "sides, D where their chords cross; `jump`, the best branch ends at D_end and the "
+        "other is slower there by `jump`; `unresolved`, a branch ends and no jump is measured.",
+        "",
+        "| between | regimes | kind | D | tf low branch at D_hi | tf high branch at D_lo "
+        "| D_end | jump |",
+        "|---|---|---|---|---|---|---|---|",
+    ]
+    for _, b in bounds.sort_values("D_lo").iterrows():
+        jump = "-" if pd.isna(b["jump"]) else f"{b['jump']:.3g}"
+        end = "-" if pd.isna(b["D_end"]) else f"{b['D_end']:g}"
+        lines.append(
+            f"| {b['D_lo']:g}-{b['D_hi']:g} | {b['regime_lo']} -> {b['regime_hi']} | "
+            f"{b['kind']} | {b['D']:.3f} | {_tf(b['tf_lo_at_hi'])} | {_tf(b['tf_hi_at_lo'])} "
+            f"| {end} | {jump} |"
+        )
+    if bounds.empty:
+        lines.append("| - | - | no regime changes | - | - | - | - | - |")
+    lines += [
+        "",
+        "| D | tf | regime | status | no-guess search | terminal residual |",
+        "|---|---|---|---|---|---|",
+    ]
+    for _, r in pts.iterrows():
+        regime = r["regime"] if r["converged"] else f"({r['regime']})"
+        status = r["status"] if r["certified"] else f"{r['status']} (not certified)"
+        lines.append(
+            f"| {r['D']:g} | {r['tf']:.5f} | {regime} | {status} | "
+            f"{'yes' if r['no_guess_search'] else '-'} | "
+            f"{residual_text(r['terminal_residual'])} |"
+        )
+    open_ = pts.loc[~pts["converged"], "D"]
+    lines.append("")
+    if len(open_):
+        lines.append(
+            f"Not converged ({len(open_)} of {len(pts)} points): D = "
+            f"{', '.join(f'{d:g}' for d in open_)}; their regime (in brackets) is the "
+            "attempt's with the smallest terminal residual."
+        )
+    else:
+        lines.append(f"Every point ({len(pts)}) converged.")
     return "\n".join(lines) + "\n"
