@@ -61,6 +61,10 @@ groups:
   - robot_animation=robot_outputs
   - robot_table=robot_summary
   - robot_report=robot_summary
+  # the regime map (target robots_map): each part and the merge one SLURM job each (minutes);
+  # the figure and the report, seconds each, one submission
+  - robot_map_figure=robot_map_outputs
+  - robot_map_report=robot_map_outputs
 group-components:
   - cases=6
   - case_outputs=6
