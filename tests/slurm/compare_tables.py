@@ -1,7 +1,10 @@
 """Do two runs of the workflow give the same tables? ``compare_tables.py REF_DIR OTHER_DIR``.
 
-Compares ``results/{cases,sweeps,crosscheck}.parquet`` of two work directories row by row:
-every column but the wall times (names containing ``seconds``) must agree, numbers within
+Compares the tables of :data:`TABLES` that the reference directory holds (the paper's
+``results/{cases,sweeps,crosscheck}.parquet``; the robots workflow's
+``results/robots.parquet``, its move histories and the regime map's two tables) with the
+other directory's, row by row: each must exist there too, and every column but the wall
+times (names containing ``seconds``) must agree, numbers within
 :data:`RTOL` (switch times within :data:`SWITCH_RTOL`): the same solutions to well below
 their accuracy (RK4, ~1e-9 in tf), not the same last digits (the suite's SLURM run emulates
 another CPU, tests/conftest.py ``OTHER_CPU_ENV``, whose BLAS kernel and numba target round
@@ -17,7 +20,16 @@ from pathlib import Path
 import numpy as np
 import pyarrow.parquet as pq
 
-TABLES = ("cases", "sweeps", "crosscheck")
+#: the tables compared, as patterns under results/ (those the reference run made)
+TABLES = (
+    "cases.parquet",
+    "sweeps.parquet",
+    "crosscheck.parquet",
+    "robots.parquet",
+    "robots/histories/*.parquet",
+    "robots_map.parquet",
+    "robots_map_boundaries.parquet",
+)
 RTOL = 1e-9  # relative, and absolute for values near zero
 # Switch times are determined less sharply than tf: Newton-KKT stops on its KKT residual
 # (~1e-9), and a switch time moves by about residual / curvature, the curvature down to
@@ -25,7 +37,8 @@ RTOL = 1e-9  # relative, and absolute for values near zero
 # bang-bang approximation (mu = 1, D = 2.6: 8.2e-4); two CPUs' 11-switch approximations
 # there differ by up to 5e-9 in their switch times, with tf equal to 1e-13
 SWITCH_RTOL = 1e-6
-SWITCH_COLUMNS = ("ts", "te")
+# (the robots' and the map's switch lists and the map's free initial angles likewise)
+SWITCH_COLUMNS = ("ts", "te", "switches", "free0")
 SKIP = "seconds"  # wall-time columns differ between any two runs
 
 
@@ -41,14 +54,24 @@ def _same(a, b, rtol: float = RTOL) -> bool:
     return a == b
 
 
+def tables(ref: Path) -> list[str]:
+    """The tables of :data:`TABLES` in work directory ``ref``, as paths under results/."""
+    found = []
+    for pattern in TABLES:
+        found += sorted(
+            p.relative_to(ref / "results").as_posix() for p in (ref / "results").glob(pattern)
+        )
+    return found
+
+
 def compare(ref: Path, other: Path) -> list[str]:
     """Differences between the tables of two work directories, one line each.
 
     Parameters
     ----------
     ref, other : Path
-        Work directories holding ``results/<table>.parquet`` for every table of
-        :data:`TABLES`.
+        Work directories; every table of :data:`TABLES` that ``ref/results`` holds must
+        be in ``other/results`` too (at least one must be).
 
     Returns
     -------
@@ -56,18 +79,25 @@ def compare(ref: Path, other: Path) -> list[str]:
         Empty when every table agrees.
     """
     out = []
-    for name in TABLES:
-        a = pq.read_table(ref / "results" / f"{name}.parquet").to_pylist()
-        b = pq.read_table(other / "results" / f"{name}.parquet").to_pylist()
+    names = tables(ref)
+    if not names:
+        return [f"{ref}/results: none of the tables {', '.join(TABLES)}"]
+    for name in names:
+        label = name.removesuffix(".parquet")
+        if not (other / "results" / name).is_file():
+            out.append(f"{label}: missing in {other}")
+            continue
+        a = pq.read_table(ref / "results" / name).to_pylist()
+        b = pq.read_table(other / "results" / name).to_pylist()
         if len(a) != len(b):
-            out.append(f"{name}: {len(a)} rows against {len(b)}")
+            out.append(f"{label}: {len(a)} rows against {len(b)}")
             continue
         for i, (ra, rb) in enumerate(zip(a, b, strict=True)):
             for col in ra:
                 rtol = SWITCH_RTOL if col in SWITCH_COLUMNS else RTOL
                 if SKIP in col or _same(ra[col], rb.get(col), rtol):
                     continue
-                out.append(f"{name}[{i}].{col}: {ra[col]!r} against {rb.get(col)!r}")
+                out.append(f"{label}[{i}].{col}: {ra[col]!r} against {rb.get(col)!r}")
     return out
 
 
@@ -78,8 +108,10 @@ def main(argv: list[str]) -> int:
     diffs = compare(Path(argv[0]), Path(argv[1]))
     for line in diffs[:50]:
         print(line, file=sys.stderr)
-    n = sum(pq.read_metadata(Path(argv[0]) / "results" / f"{t}.parquet").num_rows for t in TABLES)
-    print(f"compare_tables: {n} rows of {', '.join(TABLES)}: {len(diffs)} differences")
+    names = tables(Path(argv[0]))
+    n = sum(pq.read_metadata(Path(argv[0]) / "results" / t).num_rows for t in names)
+    shown = ", ".join(t.removesuffix(".parquet") for t in names)
+    print(f"compare_tables: {n} rows of {shown}: {len(diffs)} differences")
     return 1 if diffs else 0
 
 

@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
-# A real SLURM run of the smoke workflow through workflow/profiles/slurm.
+# A real SLURM run of the smoke workflow (or of any config) through workflow/profiles/slurm.
 #
 #   bash tests/slurm/run.sh [REFERENCE_DIR]
+#   STO_SLURM_CONFIG=config/robots_smoke.yaml STO_SLURM_TARGETS="robots robots_map" \
+#       bash tests/slurm/run.sh
 #
 # 1. installs Debian's slurm-wlm and munge (apt-get; needs root) unless already there;
 # 2. starts a single-node cluster on this machine, every daemon in the foreground of a
@@ -11,7 +13,7 @@
 #    srun there reads the default /etc/slurm/slurm.conf: the script writes it (refusing
 #    to replace one it did not write) and removes it at the end;
 # 3. runs `snakemake --workflow-profile workflow/profiles/slurm --configfile
-#    config/smoke.yaml` in a temporary copy of the workflow;
+#    $STO_SLURM_CONFIG $STO_SLURM_TARGETS` in a temporary copy of the workflow;
 # 4. checks that its tables equal those of a local `snakemake -j2` run of the same config
 #    (REFERENCE_DIR: the work directory of such a run, e.g. the e2e test's; without it the
 #    local run is made here) with tests/slurm/compare_tables.py;
@@ -21,6 +23,8 @@
 #    directory or working in the run's directory.
 #
 # Environment: STO_PYTHON (default: python3 on PATH, which must import sto and snakemake),
+# STO_SLURM_CONFIG (the config file, default config/smoke.yaml; the local reference run
+# uses it too), STO_SLURM_TARGETS (space-separated targets, default: the config's default),
 # STO_SLURM_PORT (slurmctld port, default 6817; slurmd uses the next one), STO_SLURM_KEEP=1
 # keeps the temporary directory (logs) for inspection, STO_SLURM_WORKDIR=DIR runs the
 # workflow copy in DIR (new or empty; kept, so that its outputs can be compared further:
@@ -30,6 +34,8 @@ set -euo pipefail
 REPO="$(cd "$(dirname "$0")/../.." && pwd)"
 PY="${STO_PYTHON:-python3}"
 PORT="${STO_SLURM_PORT:-6817}"
+CONFIG="${STO_SLURM_CONFIG:-config/smoke.yaml}"
+read -r -a TARGETS <<<"${STO_SLURM_TARGETS:-}"
 REFERENCE="${1:-}"
 T0=$(date +%s)
 
@@ -187,14 +193,15 @@ if [ -n "${STO_SLURM_WORKDIR:-}" ] && [ -n "$(ls -A "$RUN_DIR" 2>/dev/null)" ]; 
     exit 2
 fi
 copy "$RUN_DIR"
-say "snakemake --workflow-profile workflow/profiles/slurm --configfile config/smoke.yaml"
+[ -f "$REPO/$CONFIG" ] || { echo "tests/slurm/run.sh: no config $REPO/$CONFIG" >&2; exit 2; }
+say "snakemake --workflow-profile workflow/profiles/slurm --configfile $CONFIG ${TARGETS[*]}"
 # in the background and waited for, so that a TERM reaches the trap at once
 (
     cd "$RUN_DIR"
     MPLBACKEND=Agg exec "$PY" -m snakemake --workflow-profile workflow/profiles/slurm \
-        --configfile config/smoke.yaml --slurm-no-account \
+        --configfile "$CONFIG" --slurm-no-account \
         --default-resources slurm_partition=debug mem_mb=1000 runtime=30 \
-        >"$WORK/snakemake-slurm.log" 2>&1
+        ${TARGETS[@]+-- "${TARGETS[@]}"} >"$WORK/snakemake-slurm.log" 2>&1
 ) &
 SMK_PID=$!
 wait "$SMK_PID"
@@ -205,10 +212,11 @@ say "slurm run done: $NJOBS SLURM jobs"
 
 if [ -z "$REFERENCE" ]; then
     copy "$WORK/local"
-    say "local reference: snakemake -j2 --configfile config/smoke.yaml"
-    (cd "$WORK/local" && MPLBACKEND=Agg "$PY" -m snakemake -j2 --configfile config/smoke.yaml \
-        --quiet >"$WORK/snakemake-local.log" 2>&1)
+    say "local reference: snakemake -j2 --configfile $CONFIG ${TARGETS[*]}"
+    (cd "$WORK/local" && MPLBACKEND=Agg "$PY" -m snakemake -j2 --configfile "$CONFIG" \
+        --quiet ${TARGETS[@]+-- "${TARGETS[@]}"} >"$WORK/snakemake-local.log" 2>&1)
     REFERENCE="$WORK/local"
 fi
 "$PY" "$REPO/tests/slurm/compare_tables.py" "$REFERENCE" "$RUN_DIR"
-say "tables agree with the local run (slurm part ${T_SLURM} s, total $(($(date +%s) - T0)) s)"
+T_LOCAL=$(($(date +%s) - T0 - T_SLURM))
+say "tables agree with the local run (slurm part ${T_SLURM} s, local part ${T_LOCAL} s, total $(($(date +%s) - T0)) s)"

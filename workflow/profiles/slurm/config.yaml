@@ -62,7 +62,8 @@ groups:
   - robot_table=robot_summary
   - robot_report=robot_summary
   # the regime map (target robots_map): each part and the merge one SLURM job each (minutes);
-  # the figure and the report, seconds each, one submission
+  # the figure and the report, seconds each, one submission (two components: both need
+  # only the merge's tables)
   - robot_map_figure=robot_map_outputs
   - robot_map_report=robot_map_outputs
 group-components:
@@ -71,6 +72,7 @@ group-components:
   - case_figures=10
   - sweep_figures=3
   - robot_outputs=6
+  - robot_map_outputs=2
 default-resources:
   mem_mb: 1000
   runtime: 30
