@@ -81,7 +81,7 @@ robots:
     d_stop: 5.5
     d_step: 0.2
     anchor_every: 5  # no-guess searches at D = 0.3, 1.3, ..., 5.3 and 5.5
-    parts: 4
+    parts: 7  # one job per no-guess point
 
 figures:
   dpi: 150

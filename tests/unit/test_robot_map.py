@@ -85,3 +85,29 @@ def test_tables_and_section():
     assert "| not converged | 0.9 | 0.9 | 1 |" in text
     assert "(1-1-4) | not converged: transversality (not certified)" in text
     assert "Not converged (1 of 3 points): D = 0.9" in text
+
+
+def test_an_anchor_that_does_not_converge_is_searched_once(monkeypatch):
+    """D = 5.5 of the three-link map: the no-guess search fails (transversality) and no
+    branch reaches; its attempt is the point's record, without a second search."""
+    from types import SimpleNamespace
+
+    import sto.robots.regime_map as rm
+    from sto.core.status import Status
+
+    calls = []
+
+    def fake_solve(problem, guess):
+        calls.append(guess is None)
+        return SimpleNamespace(
+            converged=False, tf=3.9, local_minima=[], switches=[[1.0], [1.5], [2.0]],
+            signs0=[-1, 1, 1], free0=[0.1, 0.2], status="not converged: transversality",
+            verdict=Status.NOT_CONVERGED, certificate=SimpleNamespace(terminal_residual=1e-14),
+        )  # fmt: skip
+
+    monkeypatch.setattr(rm, "solve", fake_solve)
+    part = rm.regime_part(lambda D: None, [5.5], [5.5])
+    assert calls.count(True) == 1
+    (rec,) = part["records"]
+    assert not rec["converged"] and rec["branch"] == "search at D=5.5"
+    assert part["edges"] == {"lo": [], "hi": []}

@@ -150,6 +150,8 @@ class _Map:
             f"({found.status}, {time.perf_counter() - t0:.1f} s)"
         )
         minima = [Guess.from_record(m) for m in found.local_minima] or [_guess(found)]
+        if not found.converged:  # kept, so that :meth:`records` need not search again
+            self.results[Da].append((found, f"search at D={Da:g}"))
         ka = self.Ds.index(Da)
         for j, g in enumerate(minima):
             name = f"anchor D={Da:g} #{j + 1}"
