@@ -87,9 +87,9 @@ def test_tables_and_section():
     assert "Not converged (1 of 3 points): D = 0.9" in text
 
 
-def test_an_anchor_that_does_not_converge_is_searched_once(monkeypatch):
-    """D = 5.5 of the three-link map: the no-guess search fails (transversality) and no
-    branch reaches; its attempt is the point's record, without a second search."""
+def _fake_solver(monkeypatch, converges):
+    """``sto.solve`` replaced: ``converges(D, guess)`` says whether the solve at D (the
+    problem is D itself) converges; returns the list of (D, no guess) of every call."""
     from types import SimpleNamespace
 
     import sto.robots.regime_map as rm
@@ -97,17 +97,39 @@ def test_an_anchor_that_does_not_converge_is_searched_once(monkeypatch):
 
     calls = []
 
-    def fake_solve(problem, guess):
-        calls.append(guess is None)
+    def fake_solve(D, guess):
+        calls.append((D, guess is None))
+        ok = converges(D, guess)
         return SimpleNamespace(
-            converged=False, tf=3.9, local_minima=[], switches=[[1.0], [1.5], [2.0]],
-            signs0=[-1, 1, 1], free0=[0.1, 0.2], status="not converged: transversality",
-            verdict=Status.NOT_CONVERGED, certificate=SimpleNamespace(terminal_residual=1e-14),
+            converged=ok, tf=D + 1.0, local_minima=[], switches=[[0.5], [0.6], [0.7]],
+            signs0=[-1, 1, 1], free0=[0.1, 0.2],
+            status="strict local minimum" if ok else "not converged: transversality",
+            verdict=Status.STRICT_LOCAL_MINIMUM if ok else Status.NOT_CONVERGED,
+            certificate=SimpleNamespace(terminal_residual=1e-14),
         )  # fmt: skip
 
     monkeypatch.setattr(rm, "solve", fake_solve)
-    part = rm.regime_part(lambda D: None, [5.5], [5.5])
-    assert calls.count(True) == 1
+    return rm, calls
+
+
+def test_an_anchor_that_does_not_converge_is_searched_once(monkeypatch):
+    """D = 5.5 of the three-link map: the no-guess search fails (transversality) and no
+    branch reaches; its attempt is the point's record, without a second search."""
+    rm, calls = _fake_solver(monkeypatch, lambda D, guess: False)
+    part = rm.regime_part(lambda D: D, [5.5], [5.5])
+    assert [c for c in calls if c[1]] == [(5.5, True)]
     (rec,) = part["records"]
     assert not rec["converged"] and rec["branch"] == "search at D=5.5"
     assert part["edges"] == {"lo": [], "hi": []}
+
+
+def test_a_part_leaves_a_point_no_branch_reached_to_the_merge(monkeypatch):
+    """A part's branch fails before its last point: no search there (the merge continues
+    the next part's solutions back to it first); the merge's polish reaches it."""
+    rm, calls = _fake_solver(monkeypatch, lambda D, guess: D != 1.1 or guess is None)
+    part = rm.regime_part(lambda D: D, [1.0, 1.1], [1.0])
+    assert [r["D"] for r in part["records"]] == [1.0]
+    assert (1.1, True) not in calls
+    # the merge: the neighbour's warm start fails there too, so the last resort searches
+    recs, _ = rm.merge_parts(lambda D: D, [{**part, "part": 0}])
+    assert [r["D"] for r in recs] == [1.0, 1.1] and recs[1]["branch"] == "search at D=1.1"

@@ -21,7 +21,8 @@ an ascending grid; the map is computed as the two-link arm's sweep
 Split into jobs as the two-link atlas is (:mod:`sto.arm.atlas`: rows, then a merge):
 :func:`map_parts` cuts the grid into contiguous parts, each starting at an anchor;
 :func:`regime_part` runs steps 1-3 on one part alone (no step search: a part's edges have
-no neighbour) and keeps every converged candidate of its two edge points;
+no neighbour; no search at a point no branch reached: the merge continues the neighbours
+there first) and keeps every converged candidate of its two edge points;
 :func:`merge_parts` re-solves the parts' best records, follows every edge candidate into
 the neighbouring part (step 2 across the cut), and runs steps 3, 3b and 4 on the whole grid.
 
@@ -212,12 +213,16 @@ class _Map:
         found = [D for _, D in sorted(out, reverse=True) if D not in self.anchors]
         return list(dict.fromkeys(found))[:MAX_GAP_SEARCHES]
 
-    def records(self) -> list[dict]:
-        """The best candidate's record at every D (the best attempt where none converged)."""
+    def records(self, search_missing: bool = True) -> list[dict]:
+        """The best candidate's record at every D (the best attempt where none converged);
+        a point without any attempt gets a no-guess search, or, ``search_missing`` False
+        (a part of a map: the merge continues its neighbours there first), no record."""
         out = []
         for D in self.Ds:
             best = self.best(D)
             if best is None:
+                if not self.results[D] and not search_missing:
+                    continue
                 if not self.results[D]:
                     self.results[D].append((self.solve_at(D, None), f"search at D={D:g}"))
                 best = min(self.results[D], key=lambda c: c[0].certificate.terminal_residual)
@@ -344,8 +349,10 @@ def regime_part(
     -------
     dict
         ``D`` (the part's grid), ``records`` (:func:`record` rows of the best per point,
-        with ``n_candidates``), ``edges`` (the records of every converged candidate at
-        ``D[0]`` and ``D[-1]``, fastest first, for :func:`merge_parts` to follow across),
+        with ``n_candidates``; none where no branch reached and no search was made: the
+        merge continues the neighbours there), ``edges`` (the records of every converged
+        candidate at ``D[0]`` and ``D[-1]``, fastest first, for :func:`merge_parts` to
+        follow across),
         ``anchors``, ``solves`` and ``seconds``.
     """
     t0 = time.perf_counter()
@@ -355,7 +362,7 @@ def regime_part(
     for i, Da in enumerate(run.anchors):
         run.anchor(Da, f"anchor {i + 1}/{len(run.anchors)}")
     run.polish()
-    recs = run.records()
+    recs = run.records(search_missing=False)
     edges = {"lo": run.candidates(Ds[0]), "hi": run.candidates(Ds[-1])}
     return {
         "D": Ds,
@@ -377,7 +384,9 @@ def merge_parts(
     Each part's best records are solved again from themselves (the solutions the polish
     and the records need); every edge candidate is followed into the neighbouring part
     (step 2 across the cut: until a solve fails or lands on a solution held there); then
-    the polish, the step searches (3b) over the whole grid, and the best per point.
+    the polish (which continues the neighbours to a point no part reached), the step
+    searches (3b) over the whole grid, and the best per point (a no-guess search where
+    there is still no attempt).
 
     Returns
     -------
