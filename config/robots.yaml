@@ -13,7 +13,8 @@
 #   snakemake -j2 robots_map --configfile config/robots.yaml
 #
 # benchmarks/bench_robots_map.py's grid (benchmarks/RESULTS.md, "Three-link regime map"),
-# cut into four jobs.
+# one job per no-guess point (seven), then the merge: 501 s of `snakemake -j2` on the
+# loaded 2-core machine, most of it the no-guess searches at D = 4.3, 5.3 and 5.5.
 #
 # The catalogue, chosen by measurement (benchmarks/RESULTS.md, "Robots workflow"): the
 # three-link planar arm of bench_robots (unit rods, tip mass 1, |tau_i| <= 1) from rest at
