@@ -139,13 +139,14 @@ def test_step_kernels_compile_one_library_per_function_at_its_own_level(tmp_path
     """A model's ``compile_opt`` may give a level per step function (the singular-arc
     Hessian at -O0): one library per function, each built at its level, and the
     compiled derivatives are those of CasADi's virtual machine."""
+    import sto.core.ccache as ccache
     import sto.core.second_order as so
 
     monkeypatch.setenv("STO_CACHE", str(tmp_path))
     built = []
-    build = so._build
+    build = ccache._build
     monkeypatch.setattr(
-        so, "_build", lambda src, lib, c, opt: (built.append(opt), build(src, lib, c, opt))
+        ccache, "_build", lambda src, lib, c, opt: (built.append(opt), build(src, lib, c, opt))
     )
     system = RestToRest(1.0).system
     monkeypatch.setattr(system, "compile_opt", {"sto_step_ww": "-O0"}, raising=False)

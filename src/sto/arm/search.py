@@ -40,11 +40,8 @@ from collections.abc import Iterator
 
 import numpy as np
 
-from sto.arm.seed import default_tf0, lowfreq_u0
-from sto.arm.seed import seed as run_seed
 from sto.core.problem import Problem
 from sto.core.search import SPREADS, Start, structure_starts
-from sto.core.seed import SEED_MAXITER  # the Seed's iteration budget as a start
 
 __all__ = [
     "arm_starts",
@@ -66,6 +63,8 @@ def rough_tf(problem: Problem) -> float:
     double-integrator estimate from D and the bounds) stretched by the square root of
     the shoulder inertia 4/3 + mu relative to mu = 1 (Eqs 1-2: time scales as
     sqrt(inertia / torque))."""
+    from sto.arm.seed import default_tf0  # the Seed's modules import numba: where it runs
+
     return default_tf0(problem) * math.sqrt((4.0 / 3.0 + problem.system.mu) / (7.0 / 3.0))
 
 
@@ -77,6 +76,10 @@ def _mirror_signs(problem: Problem, signs):
 
 
 def _from_seed(problem: Problem, name: str, u0=None, tf0=None, progress=None) -> Start | None:
+    # imported where a Seed runs (numba's kernels): a solve from a guess needs none of it
+    from sto.arm.seed import seed as run_seed
+    from sto.core.seed import SEED_MAXITER  # the Seed's iteration budget as a start
+
     try:
         r = run_seed(problem, u0=u0, tf0=tf0, maxiter=SEED_MAXITER)
     except SEED_ERRORS:
@@ -108,6 +111,8 @@ def branch_starts(problem: Problem, progress=None) -> Iterator[Start]:
     kinematic branches (elbow net rotation near 0 or winding, shoulder either way and
     far). Fixed end points: the first mode only (all four sign patterns). A generator:
     each Seed runs only when the search draws its start."""
+    from sto.arm.seed import default_tf0, lowfreq_u0
+
     N = 100
     tf0 = default_tf0(problem)
     bounds = np.asarray(problem.system.bounds, float)

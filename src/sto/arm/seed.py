@@ -32,7 +32,8 @@ import numba as nb
 import numpy as np
 
 from sto.arm.guess import ArmGuess
-from sto.arm.model import TwoLinkArm, accel_kernel, affine_kernel, jac_entries_kernel
+from sto.arm.kernels.arm_numba import accel_kernel, affine_kernel, jac_entries_kernel
+from sto.arm.model import TwoLinkArm
 from sto.core import seed as _core
 from sto.core.problem import Problem
 from sto.core.seed import (  # noqa: F401 (re-exported: importable from here as before)

@@ -19,9 +19,9 @@ from __future__ import annotations
 
 from dataclasses import asdict, dataclass, field
 
-import numba as nb
 import numpy as np
 
+from sto.core import kernels
 from sto.core.linalg import lstsq
 from sto.core.problem import Problem
 from sto.core.simulate import Evaluation, Structure
@@ -148,9 +148,10 @@ def switching_conditions(
     singular candidates [(control, t_start, t_end)] (|H_ui| below ``tol.singular`` of its
     maximum for at least ``tol.singular_min_length`` tf), the largest violation of
     Eq. (21) away from the switches and outside the candidates, and the largest inside
-    them (both relative to max |H_ui|). The loops run in :func:`_switching_kernel`, the
-    same comparisons and products as :func:`_switching_conditions_numpy`, the reference
-    it is tested against bit for bit.
+    them (both relative to max |H_ui|). The loops run compiled
+    (:func:`sto.core.kernels.core_numba.switching_kernel` and its C twin), the same
+    comparisons and products as :func:`_switching_conditions_numpy`, the reference they
+    are tested against bit for bit.
     """
     T = np.ascontiguousarray(T, dtype=float)
     Hu = np.ascontiguousarray(Hu, dtype=float)
@@ -158,7 +159,7 @@ def switching_conditions(
     scale = np.array([max(np.max(np.abs(Hu[:, i])), 1e-300) for i in range(Hu.shape[1])])
     sw_t = np.array([t for s in switches for t in s], dtype=float)
     sw_c = np.array([i for i, s in enumerate(switches) for _ in s], dtype=np.int64)
-    cand, nc, viol, sing_viol = _switching_kernel(
+    cand, nc, viol, sing_viol = kernels.core().switching_kernel(
         T, Hu, signs, scale, sw_t, sw_c, tf, 2.0 * tf / n_grid, tol.singular,
         tol.singular_min_length * tf,
     )  # fmt: skip
@@ -166,68 +167,6 @@ def switching_conditions(
         (control_names[int(cand[k, 0])], float(cand[k, 1]), float(cand[k, 2])) for k in range(nc)
     ]
     return singular, float(viol), float(sing_viol)
-
-
-@nb.njit(cache=True)
-def _switching_kernel(T, Hu, signs, scale, sw_t, sw_c, tf, margin, tol_singular, min_length):
-    """The loops of :func:`switching_conditions`: candidates (control, t0, t1) in order of
-    control then time, their count, and the two violations. A NaN among a control's
-    violations leaves the running maximum as it was, as Python's max does there."""
-    M, m = Hu.shape
-    cand = np.empty((M * m + 1, 3))
-    nc = 0
-    for i in range(m):
-        thr = tol_singular * scale[i]
-        k = 0
-        while k < M:
-            if abs(Hu[k, i]) < thr:
-                j = k
-                while j + 1 < M and abs(Hu[j + 1, i]) < thr:
-                    j += 1
-                if T[j] - T[k] >= min_length:
-                    cand[nc, 0] = i
-                    cand[nc, 1] = T[k]
-                    cand[nc, 2] = T[j]
-                    nc += 1
-                k = j + 1
-            else:
-                k += 1
-    viol = 0.0
-    sing_viol = 0.0
-    for i in range(m):
-        best_out, best_in = -np.inf, -np.inf
-        nan_out, nan_in = False, False
-        any_out, any_in = False, False
-        for k in range(M):
-            far = True
-            for s in range(sw_t.shape[0]):
-                if sw_c[s] == i and not (abs(T[k] - sw_t[s]) > margin):
-                    far = False
-            if not far:
-                continue
-            inside = False
-            for c in range(nc):
-                if cand[c, 0] == i and T[k] >= cand[c, 1] and T[k] <= cand[c, 2]:
-                    inside = True
-            a = signs[k, i] * Hu[k, i]
-            v = (a if a > 0.0 or a != a else 0.0) / scale[i]
-            if inside:
-                any_in = True
-                if v != v:
-                    nan_in = True
-                elif v > best_in:
-                    best_in = v
-            else:
-                any_out = True
-                if v != v:
-                    nan_out = True
-                elif v > best_out:
-                    best_out = v
-        if any_out and not nan_out and best_out > viol:
-            viol = best_out
-        if any_in and not nan_in and best_in > sing_viol:
-            sing_viol = best_in
-    return cand, nc, viol, sing_viol
 
 
 def _switching_conditions_numpy(

@@ -28,17 +28,13 @@ bang-bang extremal a strict (strong) local minimum.
 from __future__ import annotations
 
 import collections
-import hashlib
-import os
 import subprocess
-import tempfile
 from dataclasses import asdict, dataclass
-from pathlib import Path
 
-import numba as nb
 import numpy as np
-from filelock import FileLock
 
+from sto.core import kernels
+from sto.core.ccache import cached_library
 from sto.core.constants import MERGE_TOL
 from sto.core.linalg import lstsq
 from sto.core.problem import Problem
@@ -162,7 +158,7 @@ def _compile(functions, n: int, m: int, opt: dict | str = "-O2", sequential=("st
         )
         src += f"/* {level} */\n"
         try:
-            dll = ctypes.CDLL(str(_cached_library(src, "sto_steps", level)))
+            dll = ctypes.CDLL(str(cached_library(src, "sto_steps", level)))
         except (OSError, subprocess.CalledProcessError):
             return None
         c = getattr(dll, f"{fn.name()}_many")
@@ -184,39 +180,9 @@ def compiled_external(fn, opt: str = "-O1"):
     cg.add(fn)
     src = cg.dump() + f"/* {opt} */\n"
     try:
-        return ca.external(fn.name(), str(_cached_library(src, "sto_fn", opt)))
+        return ca.external(fn.name(), str(cached_library(src, "sto_fn", opt)))
     except (OSError, RuntimeError, subprocess.CalledProcessError):
         return fn
-
-
-def _cached_library(src: str, prefix: str, opt: str) -> Path:
-    """The shared library of the C code ``src`` under ``$STO_CACHE``, named by the hash
-    of the code (which ends with its optimisation level), compiled where missing: one
-    process compiles, the others wait on its lock."""
-    cache = Path(os.environ.get("STO_CACHE", Path.home() / ".cache" / "sto"))
-    key = hashlib.sha1(src.encode()).hexdigest()[:16]
-    lib = cache / f"{prefix}_{key}.so"
-    if not lib.exists():
-        cache.mkdir(parents=True, exist_ok=True)
-        with FileLock(cache / f".{prefix}_{key}.lock"):
-            if not lib.exists():
-                _build(src, lib, cache, opt)
-    return lib
-
-
-def _build(src: str, lib: Path, cache: Path, opt: str) -> None:
-    """Compile ``src`` into the shared library ``lib`` (atomic rename into place)."""
-    with tempfile.TemporaryDirectory(dir=cache) as tmp:
-        c_file = Path(tmp) / "steps.c"
-        c_file.write_text(src)
-        out = Path(tmp) / "steps.so"
-        cc = os.environ.get("CC", "cc")
-        subprocess.run(
-            [cc, opt, "-shared", "-fPIC", str(c_file), "-o", str(out)],
-            check=True,
-            capture_output=True,
-        )
-        os.replace(out, lib)  # atomic: a reader never sees a partial file
 
 
 class _Steps:
@@ -362,49 +328,16 @@ class _Buffered:
 
 
 # -- recursions through the steps (compiled: a few hundred small products) -------------
-@nb.njit(cache=True)
 def _forward_w(D0, Sw, dh):
-    """D_{j+1} = S_x D_j + S_h dh_j on the step Jacobians as they come, Sw[j, a, i] =
-    d S_i / d w_a (no transposed copies): the sensitivities of the step nodes, written as
-    W_j = d(x_j, h_j)/dz (M, n + 1, nz) for the Hessian sum; returns (W, D_M)."""
-    M, n1, n = Sw.shape
-    nz = D0.shape[1]
-    W = np.empty((M, n1, nz))
-    D = D0.copy()
-    Dn = np.empty((n, nz))
-    for j in range(M):
-        for i in range(n):
-            for c in range(nz):
-                W[j, i, c] = D[i, c]
-        for c in range(nz):
-            W[j, n, c] = dh[j, c]
-        for i in range(n):
-            # c innermost: independent sums the compiler vectorises; each is still
-            # S_h dh + S_x[0] D[0] + S_x[1] D[1] + ..., in that order
-            for c in range(nz):
-                Dn[i, c] = Sw[j, n, i] * dh[j, c]
-            for a in range(n):
-                s = Sw[j, a, i]
-                for c in range(nz):
-                    Dn[i, c] += s * D[a, c]
-        D, Dn = Dn, D
-    return W, D
+    """D_{j+1} = S_x D_j + S_h dh_j through the steps: (W, D_M), W_j = d(x_j, h_j)/dz
+    (M, n + 1, nz) (:func:`sto.core.kernels.core_numba.forward_w`, or its C twin)."""
+    return kernels.core().forward_w(D0, Sw, dh)
 
 
-@nb.njit(cache=True)
 def _backward_w(lamN, Sw):
-    """lambda_j = S_x^T lambda_{j+1} on Sw[j, a, i] = d S_i / d w_a: (M + 1, n) adjoints
-    of the step nodes."""
-    M, n = Sw.shape[0], Sw.shape[2]
-    lam = np.empty((M + 1, n))
-    lam[M] = lamN
-    for j in range(M - 1, -1, -1):
-        for a in range(n):
-            acc = 0.0
-            for i in range(n):
-                acc += Sw[j, a, i] * lam[j + 1, i]
-            lam[j, a] = acc
-    return lam
+    """lambda_j = S_x^T lambda_{j+1}: (M + 1, n) adjoints of the step nodes
+    (:func:`sto.core.kernels.core_numba.backward_w`, or its C twin)."""
+    return kernels.core().backward_w(lamN, Sw)
 
 
 @dataclass
@@ -441,38 +374,8 @@ def _node_derivatives(structure: Structure, sched, T, arc, tf: float, nz: int):
     dtimes = np.full(K + 1, -1, dtype=np.int64)
     dtimes[K] = nz - 1
     dtimes[1:K] = sched.event_z
-    return _node_derivatives_kernel(dtimes, np.asarray(sched.times, float), T, arc, tf, nz)
-
-
-@nb.njit(cache=True)
-def _node_derivatives_kernel(dtimes, times, T, arc, tf, nz):
-    """The loop of :func:`_node_derivatives`: step j runs from node j to node j + 1 of arc
-    ``arc[j + 1]``; a node is an arc boundary (its z entry, or none at t = 0) or a grid
-    node m tf / N (d/dtf = T / tf)."""
-    M = T.shape[0] - 1
-    dh = np.zeros((M, nz))
-    prev = -1  # the node before step 0 is t = 0
-    prev_grid = 0.0  # its d/dtf when it is a grid node (prev == -2)
-    for j in range(M):
-        a = arc[j + 1]
-        if j == 0 or arc[j] != a:  # the first step of an arc starts on its boundary
-            start, start_grid = dtimes[a], 0.0
-        else:
-            start, start_grid = prev, prev_grid
-        if T[j + 1] == times[a + 1]:  # ends on the arc's end
-            end, end_grid = dtimes[a + 1], 0.0
-        else:  # on a grid node m tf / N
-            end, end_grid = -2, T[j + 1] / tf
-        if end >= 0:
-            dh[j, end] = 1.0
-        elif end == -2:
-            dh[j, nz - 1] = end_grid
-        if start >= 0:
-            dh[j, start] -= 1.0
-        elif start == -2:
-            dh[j, nz - 1] -= start_grid
-        prev, prev_grid = end, end_grid
-    return dh
+    times = np.asarray(sched.times, float)
+    return kernels.core().node_derivatives_kernel(dtimes, times, T, arc, tf, nz)
 
 
 def derivatives(

@@ -23,9 +23,9 @@ from __future__ import annotations
 import functools
 from dataclasses import dataclass, field
 
-import numba as nb
 import numpy as np
 
+from sto.core import kernels
 from sto.core.constants import H_MAX
 from sto.core.problem import Problem
 
@@ -104,65 +104,16 @@ def schedule(structure: Structure, z: np.ndarray) -> Schedule:
     tf = float(z[-1])
     ev_c, rows, signs0 = _layout(tuple(structure.signs0), tuple(structure.counts))
     zs = np.asarray(z[:nsw], float)
-    times, signs, ev_i, order = _schedule_kernel(zs, tf, ev_c, signs0)
+    # the loop in C (numba where no compiler works), the numbers of _schedule_numpy
+    times, signs, ev_i, order = kernels.core().schedule_kernel(zs, tf, ev_c, signs0)
     if times.shape[0] == nsw + 2:
         return Schedule(times, signs, ev_i, order)
     return _schedule_numpy(zs, tf, ev_c, rows, signs0)  # tf or a switch time is NaN
 
 
-@nb.njit(cache=True)
-def _schedule_kernel(zs, tf, ev_c, signs0):
-    """:func:`_schedule_numpy` compiled, by the same operations (clipping, a stable sort
-    by time and then control, products of +-1: every number is the same), at a tenth of
-    its cost: the arcs are rebuilt at every evaluation of Psi. Returns an empty
-    ``order`` where tf or a switch time is NaN (the NumPy code then decides)."""
-    nsw = zs.shape[0]
-    m = signs0.shape[0]
-    if tf != tf:
-        return _no_schedule(m)
-    ev_t = np.empty(nsw)
-    for i in range(nsw):
-        v = zs[i]
-        if v != v:
-            return _no_schedule(m)
-        if v <= 0.0:  # np.maximum(v, 0.0): -0.0 becomes +0.0
-            v = 0.0
-        if v >= tf:  # np.minimum(v, tf)
-            v = tf
-        ev_t[i] = v
-    order = np.arange(nsw)
-    for i in range(1, nsw):  # insertion sort, stable: np.lexsort((ev_c, ev_t))
-        k = order[i]
-        j = i - 1
-        while j >= 0 and (
-            ev_t[order[j]] > ev_t[k] or (ev_t[order[j]] == ev_t[k] and ev_c[order[j]] > ev_c[k])
-        ):
-            order[j + 1] = order[j]
-            j -= 1
-        order[j + 1] = k
-    times = np.empty(nsw + 2)
-    times[0] = 0.0
-    times[nsw + 1] = tf
-    ev_i = np.empty(nsw, np.int64)
-    signs = np.empty((nsw + 1, m))
-    for c in range(m):
-        signs[0, c] = signs0[c]
-    for r in range(nsw):
-        times[r + 1] = ev_t[order[r]]
-        ev_i[r] = ev_c[order[r]]
-        for c in range(m):
-            signs[r + 1, c] = -signs[r, c] if c == ev_i[r] else signs[r, c]
-    return times, signs, ev_i, order
-
-
-@nb.njit(cache=True)
-def _no_schedule(m):
-    """The empty result of :func:`_schedule_kernel` (built only where it is returned)."""
-    return np.empty(0), np.empty((0, m)), np.empty(0, np.int64), np.empty(0, np.int64)
-
-
 def _schedule_numpy(zs, tf, ev_c, rows, signs0) -> Schedule:
-    """The arcs by NumPy operations (the reference of :func:`_schedule_kernel`)."""
+    """The arcs by NumPy operations (the reference of the compiled
+    :func:`sto.core.kernels.core_numba.schedule_kernel` and its C twin)."""
     nsw = zs.shape[0]
     # np.minimum/np.maximum: np.clip's result, at half its cost on these short arrays
     ev_t = np.minimum(np.maximum(zs, 0.0), tf)

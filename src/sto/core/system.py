@@ -12,8 +12,9 @@ state transition matrix (STM) Phi = dx(end)/dx(start) is integrated with the sam
 steps (variational equation Phi' = f_x Phi), so it is the exact derivative of the
 discrete flow.
 
-Subclasses may override the ``*_arcs`` kernels with compiled versions (the arm
-does, with numba); the defaults here are plain numpy and serve small or user systems.
+Subclasses may override the ``*_arcs`` kernels with compiled versions (the arm does,
+in C with numba twins: :mod:`sto.arm.kernels`); the defaults here are plain numpy and
+serve small or user systems.
 """
 
 from __future__ import annotations

@@ -1,0 +1,37 @@
+"""Where the C kernels come from: the package's C files compiled with :data:`CFLAGS` into
+``$STO_CACHE`` (:mod:`sto.core.ccache`) and loaded by ctypes, unless ``STO_KERNELS=numba``
+asks for the numba twins (:mod:`sto.core.kernels`)."""
+
+from __future__ import annotations
+
+import ctypes
+import functools
+import os
+import subprocess
+from pathlib import Path
+
+from sto.core.ccache import cached_library
+
+__all__ = ["CFLAGS", "BACKEND_ENV", "use_numba", "c_library"]
+
+# no -ffast-math, no contraction into FMA: every operation rounds as in the numba twin
+CFLAGS = "-O2 -ffp-contract=off -fno-fast-math"
+BACKEND_ENV = "STO_KERNELS"  # "numba": the numba twins; unset or "c": C where it compiles
+
+
+def use_numba() -> bool:
+    """True where ``STO_KERNELS=numba`` asks for the numba twins."""
+    return os.environ.get(BACKEND_ENV, "c").strip().lower() == "numba"
+
+
+@functools.cache
+def c_library(source: str) -> ctypes.CDLL | None:
+    """The C file ``source`` (a path) compiled with :data:`CFLAGS` and loaded; None where
+    ``STO_KERNELS=numba`` or no C compiler works."""
+    if use_numba():
+        return None
+    src = Path(source).read_text() + f"/* {CFLAGS} */\n"
+    try:
+        return ctypes.CDLL(str(cached_library(src, "sto_kernels", CFLAGS)))
+    except (OSError, subprocess.CalledProcessError):
+        return None

@@ -1,0 +1,218 @@
+"""The C kernels and their numba twins give the same numbers, bit for bit.
+
+:mod:`sto.core.kernels` runs the loops of a solve as C (``core.c``, the arm's ``arm.c``)
+where a compiler works and as numba otherwise; a solve's record must not depend on which.
+Each kernel is compared on random inputs (ties, clipped and NaN switch times, near-zero
+switching functions) and on the trajectories of printed cases, by the bytes of every
+result (NaN and the sign of zero included).
+"""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from sto.arm.kernels import arm_c, arm_numba
+from sto.arm.model import TwoLinkArm
+from sto.arm.problems import FixedEndpoints, GivenDistance
+from sto.core.kernels import core_c, core_numba
+from sto.core.simulate import Structure, grid_count, schedule
+
+pytestmark = pytest.mark.skipif(
+    not (core_c.available() and arm_c.available()), reason="no C compiler (or STO_KERNELS=numba)"
+)
+
+# printed cases as (problem, structure, z): Fig. 5 (D = 1.4), a three-switch D = 3.9 and
+# the fixed end points of Fig. 3
+CASES = [
+    (
+        GivenDistance(TwoLinkArm(), 1.4),
+        Structure((-1, 1), (1, 1), 1),
+        [1.0794293081185578, 0.5629689731911354, 0.15965572686747417, 2.1588586155046747],
+    ),
+    (
+        GivenDistance(TwoLinkArm(), 3.9),
+        Structure((-1, 1), (3, 1), 1),
+        [1.13, 1.44, 1.77, 1.46, 0.1, 2.91],
+    ),
+    (
+        FixedEndpoints(TwoLinkArm(0.5, 1.0, 0.7), (0.0, 0.0), (np.radians(135), -2 * np.pi)),
+        Structure((1, -1), (3, 1), 0),
+        [0.4, 1.5, 2.6, 1.5, 3.0],
+    ),
+]
+
+
+def same(a, b) -> bool:
+    """The same results: equal structure, dtypes, shapes and bytes."""
+    if isinstance(a, tuple):
+        return len(a) == len(b) and all(same(x, y) for x, y in zip(a, b, strict=True))
+    if isinstance(a, np.ndarray):
+        return a.dtype == b.dtype and a.shape == b.shape and a.tobytes() == b.tobytes()
+    return type(a) is type(b) and np.asarray(a).tobytes() == np.asarray(b).tobytes()
+
+
+def both(name, module_c, module_numba, *args):
+    out_c = getattr(module_c, name)(*args)
+    out_nb = getattr(module_numba, name)(*args)
+    assert same(out_c, out_nb), name
+    return out_c
+
+
+# -- sto.core ------------------------------------------------------------------------------
+def test_schedule_kernel_random():
+    rng = np.random.default_rng(0)
+    for _ in range(300):
+        nsw, m = int(rng.integers(0, 7)), int(rng.integers(1, 4))
+        tf = float(rng.uniform(0.5, 3.0))
+        zs = rng.uniform(-0.5, tf + 0.5, nsw)
+        if nsw > 1 and rng.random() < 0.3:
+            zs[1] = zs[0]  # simultaneous switches: the control decides
+        if nsw and rng.random() < 0.2:
+            zs[0] = -0.0
+        ev_c = np.sort(rng.integers(0, m, nsw)).astype(np.int64)
+        signs0 = rng.choice([-1.0, 1.0], m)
+        both("schedule_kernel", core_c, core_numba, zs, tf, ev_c, signs0)
+    zs = np.array([0.3, np.nan])
+    ev_c = np.array([0, 1], np.int64)
+    out = both("schedule_kernel", core_c, core_numba, zs, 1.0, ev_c, np.ones(2))
+    assert out[3].shape == (0,)
+    both("schedule_kernel", core_c, core_numba, zs[:1], np.nan, ev_c[:1], np.ones(2))
+
+
+def test_switching_kernel_random():
+    rng = np.random.default_rng(1)
+    for _ in range(100):
+        M, m = int(rng.integers(5, 60)), int(rng.integers(1, 3))
+        T = np.sort(rng.uniform(0, 2, M))
+        Hu = rng.normal(size=(M, m))
+        Hu[rng.random((M, m)) < 0.4] *= 1e-4  # near-zero runs: singular candidates
+        if rng.random() < 0.2:
+            Hu[int(rng.integers(M)), 0] = np.nan
+        signs = rng.choice([-1.0, 1.0], (M, m))
+        scale = np.array([max(np.nanmax(np.abs(Hu[:, i])), 1e-300) for i in range(m)])
+        nsw = int(rng.integers(0, 4))
+        sw_t, sw_c = rng.uniform(0, 2, nsw), rng.integers(0, m, nsw).astype(np.int64)
+        cand_c, *rest_c = core_c.switching_kernel(
+            T, Hu, signs, scale, sw_t, sw_c, 2.0, 0.04, 2e-2, 0.05
+        )
+        cand_nb, *rest_nb = core_numba.switching_kernel(
+            T, Hu, signs, scale, sw_t, sw_c, 2.0, 0.04, 2e-2, 0.05
+        )
+        nc = rest_c[0]
+        assert same(tuple(rest_c), tuple(rest_nb)) and same(cand_c[:nc], cand_nb[:nc])
+
+
+def test_step_recursions_random():
+    rng = np.random.default_rng(2)
+    for _ in range(50):
+        M, n, nz = int(rng.integers(0, 40)), int(rng.integers(1, 6)), int(rng.integers(1, 8))
+        D0, Sw, dh = (
+            rng.normal(size=(n, nz)),
+            rng.normal(size=(M, n + 1, n)),
+            rng.normal(size=(M, nz)),
+        )
+        both("forward_w", core_c, core_numba, D0, Sw, dh)
+        both("backward_w", core_c, core_numba, rng.normal(size=n), Sw)
+
+
+@pytest.mark.parametrize("case", range(len(CASES)))
+def test_core_kernels_on_printed_cases(case):
+    problem, st, z = CASES[case]
+    z = np.asarray(z, float)
+    arm = problem.system
+    sched = schedule(st, z)
+    _, p0, tf = st.split(z)
+    x0, _ = problem.initial_state(p0)
+    U = sched.signs * arm.bounds
+    T, X, arc = arm_c._nodes_arcs(x0, sched.times, U, tf / grid_count(tf), arm.mu)
+    K = sched.n_arcs
+    dtimes = np.full(K + 1, -1, dtype=np.int64)
+    dtimes[K] = st.nz - 1
+    dtimes[1:K] = sched.event_z
+    dh = both("node_derivatives_kernel", core_c, core_numba, dtimes, sched.times, T, arc, tf, st.nz)
+    assert np.count_nonzero(dh)
+    from sto.core.second_order import _steps
+
+    steps = _steps(arm)
+    a = arc[1:]
+    Sw = steps.jacobians(X[:-1].copy(), U[a].copy(), np.diff(T))
+    D0 = np.zeros((arm.n, st.nz))
+    D0[2, st.n_switch : st.n_switch + st.k1] = 1.0
+    both("forward_w", core_c, core_numba, D0, Sw, dh)
+    both("backward_w", core_c, core_numba, np.arange(1.0, 5.0), Sw)
+
+
+# -- the arm -------------------------------------------------------------------------------
+def random_states(rng, M):
+    X = rng.normal(scale=[2.0, 2.0, 3.0, 3.0], size=(M, 4))
+    U = rng.choice([-1.0, 1.0], (M, 2)) * rng.uniform(0.1, 3.0, (M, 2))
+    return X, U
+
+
+def test_arm_formulas_random():
+    rng = np.random.default_rng(4)
+    X, U = random_states(rng, 500)
+    for mu in (0.0, 1.0, 0.37, 12.5):
+        both("_rhs_many", arm_c, arm_numba, X, U, mu)
+        both("_fu_many", arm_c, arm_numba, X, mu)
+        for x, u in zip(X[:50], U[:50], strict=True):
+            both("rhs_kernel", arm_c, arm_numba, x, u[0], u[1], mu)
+            both("jac_kernel", arm_c, arm_numba, x, u[0], u[1], mu)
+            both("fu_kernel", arm_c, arm_numba, x, mu)
+
+
+def test_arm_arcs_random():
+    rng = np.random.default_rng(5)
+    for _ in range(40):
+        K = int(rng.integers(1, 6))
+        tf = float(rng.uniform(0.5, 3.0))
+        times = np.concatenate(([0.0], np.sort(rng.uniform(0, tf, K - 1)), [tf]))
+        if K > 2 and rng.random() < 0.3:
+            times[2] = times[1]  # an empty arc
+        hgrid = tf / grid_count(tf)
+        if K > 1 and rng.random() < 0.3:
+            times[1] = hgrid * 3 * (1 + 1e-12)  # a switch on a grid node to rounding
+        U = rng.choice([-1.0, 1.0], (K, 2)) * rng.uniform(0.5, 2.0, 2)
+        x0 = rng.normal(size=4)
+        mu = float(rng.uniform(0, 3))
+        both("_flow_arcs", arm_c, arm_numba, x0, times, U, hgrid, mu, True)
+        both("_flow_arcs", arm_c, arm_numba, x0, times, U, hgrid, mu, False)
+        both("_nodes_arcs", arm_c, arm_numba, x0, times, U, hgrid, mu)
+        both("_costate_arcs", arm_c, arm_numba, x0, rng.normal(size=4), times, U, hgrid, mu)
+
+
+@pytest.mark.parametrize("case", range(len(CASES)))
+def test_arm_arcs_on_printed_cases(case):
+    problem, st, z = CASES[case]
+    z = np.asarray(z, float)
+    arm = problem.system
+    sched = schedule(st, z)
+    _, p0, tf = st.split(z)
+    x0, _ = problem.initial_state(p0)
+    U = sched.signs * arm.bounds
+    hgrid = tf / grid_count(tf)
+    X, _ = both("_flow_arcs", arm_c, arm_numba, x0, sched.times, U, hgrid, arm.mu, True)
+    both("_flow_arcs", arm_c, arm_numba, x0, sched.times, U, hgrid, arm.mu, False)
+    T, XN, arc = both("_nodes_arcs", arm_c, arm_numba, x0, sched.times, U, hgrid, arm.mu)
+    lamf = np.array([0.3, -1.2, 0.8, 0.1])
+    both("_costate_arcs", arm_c, arm_numba, X[-1], lamf, sched.times, U, hgrid, arm.mu)
+    both("_rhs_many", arm_c, arm_numba, XN, U[arc], arm.mu)
+    both("_fu_many", arm_c, arm_numba, XN, arm.mu)
+
+
+def test_a_warm_solve_imports_neither_numba_nor_scipy():
+    """A solve from a guess runs the C kernels: numba (and scipy, which numba imports)
+    stay out of the process."""
+    code = (
+        "import sys, sto\n"
+        "problem = sto.GivenDistance(sto.TwoLinkArm(), 1.4)\n"
+        "guess = sto.Guess(ts=[1.08], te=[0.56], tf=2.16, theta_e0=0.16, us0=-1, ue0=1)\n"
+        "assert sto.solve(problem, guess).status == 'strict local minimum'\n"
+        "print(sorted(m for m in ('numba', 'scipy') if m in sys.modules))\n"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.split("\n")[-2] == "[]", out.stdout + out.stderr
