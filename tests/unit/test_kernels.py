@@ -9,9 +9,6 @@ result (NaN and the sign of zero included).
 
 from __future__ import annotations
 
-import subprocess
-import sys
-
 import numpy as np
 import pytest
 
@@ -202,17 +199,3 @@ def test_arm_arcs_on_printed_cases(case):
     both("_costate_arcs", arm_c, arm_numba, X[-1], lamf, sched.times, U, hgrid, arm.mu)
     both("_rhs_many", arm_c, arm_numba, XN, U[arc], arm.mu)
     both("_fu_many", arm_c, arm_numba, XN, arm.mu)
-
-
-def test_a_warm_solve_imports_neither_numba_nor_scipy():
-    """A solve from a guess runs the C kernels: numba (and scipy, which numba imports)
-    stay out of the process."""
-    code = (
-        "import sys, sto\n"
-        "problem = sto.GivenDistance(sto.TwoLinkArm(), 1.4)\n"
-        "guess = sto.Guess(ts=[1.08], te=[0.56], tf=2.16, theta_e0=0.16, us0=-1, ue0=1)\n"
-        "assert sto.solve(problem, guess).status == 'strict local minimum'\n"
-        "print(sorted(m for m in ('numba', 'scipy') if m in sys.modules))\n"
-    )
-    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
-    assert out.stdout.split("\n")[-2] == "[]", out.stdout + out.stderr

@@ -33,8 +33,8 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 
-from sto.core import kernels
-from sto.core.ccache import cached_library
+from sto.core import kernels, libindex
+from sto.core.ccache import cache_dir, cached_library
 from sto.core.constants import MERGE_TOL
 from sto.core.linalg import lstsq
 from sto.core.problem import Problem
@@ -136,11 +136,14 @@ def _compile(functions, n: int, m: int, opt: dict | str = "-O2", sequential=("st
     lines) takes gcc 28-40 s at -O1 and 2-3 s at -O0 (register allocation is most of it),
     while its step and Jacobian stay at -O1 (sto.core.singular_arc). The level changes the
     speed only: no flag here allows floating-point contraction or reassociation."""
-    import ctypes
+    libs = _compile_libraries(functions, n, m, opt, sequential)
+    return None if libs is None else [_bind_steps(lib, name) for name, lib in libs]
 
+
+def _compile_libraries(functions, n: int, m: int, opt, sequential=("sto_step",)):
+    """The libraries of :func:`_compile`: [(function name, library path)], or None."""
     import casadi as ca
 
-    ptr = np.ctypeslib.ndpointer(dtype=np.float64, flags="C_CONTIGUOUS")
     out = []
     for fn in functions:
         level = opt.get(fn.name(), "-O2") if isinstance(opt, dict) else opt
@@ -158,14 +161,21 @@ def _compile(functions, n: int, m: int, opt: dict | str = "-O2", sequential=("st
         )
         src += f"/* {level} */\n"
         try:
-            dll = ctypes.CDLL(str(cached_library(src, "sto_steps", level)))
+            out.append((fn.name(), cached_library(src, "sto_steps", level)))
         except (OSError, subprocess.CalledProcessError):
             return None
-        c = getattr(dll, f"{fn.name()}_many")
-        c.argtypes = [ctypes.c_long, ptr, ptr, ptr, ptr, ptr]
-        c.restype = ctypes.c_int
-        out.append(c)
     return out
+
+
+def _bind_steps(lib, name: str):
+    """The loop ``{name}_many`` of the library ``lib`` (a path), typed for ctypes."""
+    import ctypes
+
+    ptr = np.ctypeslib.ndpointer(dtype=np.float64, flags="C_CONTIGUOUS")
+    c = getattr(ctypes.CDLL(str(lib)), f"{name}_many")
+    c.argtypes = [ctypes.c_long, ptr, ptr, ptr, ptr, ptr]
+    c.restype = ctypes.c_int
+    return c
 
 
 def compiled_external(fn, opt: str = "-O1"):
@@ -190,9 +200,11 @@ class _Steps:
 
     Compiled C (CasADi code generation, one compile per system model, cached on disk)
     where a C compiler is available, else CasADi's virtual machine (same numbers, slower).
+    A model with a ``rhs_symbolic_key`` finds its cached libraries through
+    :mod:`sto.core.libindex` without CasADi (:meth:`load`).
     """
 
-    def __init__(self, system):
+    def __init__(self, system, index_key: str | None = None):
         self.n, self.m = system.n, system.m
         self.fw, self.fww = _step_expressions(system)
         # a model may ask for cheaper optimisation levels, per function: the singular-arc
@@ -202,15 +214,56 @@ class _Steps:
         self.fstep = _step_function(system) if getattr(system, "compile_flow", False) else None
         if self.fstep is not None:
             fns.append(self.fstep)
-        self.compiled = _compile(fns, self.n, self.m, opt)
+        libs = _compile_libraries(fns, self.n, self.m, opt)
+        self.compiled = None if libs is None else [_bind_steps(lib, nm) for nm, lib in libs]
+        if libs is not None:
+            entry = {
+                "functions": [nm for nm, _ in libs],
+                "libraries": [lib.name for _, lib in libs],
+            }
+            libindex.record(index_key, entry)
 
-    def _run(self, k, fn, X, U, H, L, nout):
+    @staticmethod
+    def index_key(system) -> str | None:
+        """The :mod:`sto.core.libindex` key of the step libraries of ``system`` (None
+        without a ``rhs_symbolic_key``)."""
+        flags = (getattr(system, "compile_opt", "-O2"), getattr(system, "compile_flow", False))
+        own = system.rhs_symbolic_key()
+        return libindex.index_key("steps", type(system), own, system.n, system.m, *flags)
+
+    @classmethod
+    def load(cls, system) -> _Steps:
+        """The steps of ``system`` from the libraries indexed under its key, else built
+        (through CasADi, and indexed)."""
+        key = cls.index_key(system)
+        entry = libindex.lookup(key)
+        if entry is None:
+            return cls(system, key)
+        self = cls.__new__(cls)
+        self.n, self.m = system.n, system.m
+        pairs = zip(entry["functions"], entry["libraries"], strict=True)
+        self.compiled = [_bind_steps(cache_dir() / lib, nm) for nm, lib in pairs]
+        self._system = system  # the CasADi functions, built only if asked for
+        return self
+
+    def __getattr__(self, name):
+        # fw, fww, fstep of a _Steps loaded from the index: CasADi builds them on demand
+        if name in ("fw", "fww", "fstep") and "_system" in self.__dict__:
+            system = self.__dict__["_system"]
+            self.fw, self.fww = _step_expressions(system)
+            flow = getattr(system, "compile_flow", False)
+            self.fstep = _step_function(system) if flow else None
+            return self.__dict__[name]
+        raise AttributeError(name)
+
+    def _run(self, k, X, U, H, L, nout):
         M = len(H)
         if self.compiled is not None:
             out = np.empty((M, nout))
             if self.compiled[k](M, X, U, H, L, out):
                 raise FloatingPointError("RK4 step derivatives failed")
             return out
+        fn = self.fww if k else self.fw  # CasADi's virtual machine
         args = (X.T, U.T, H[None, :]) + ((L.T,) if k else ())
         return np.asarray(fn.map(M)(*args)).T
 
@@ -231,13 +284,13 @@ class _Steps:
     def jacobians(self, X, U, H):
         """(M, n + 1, n): [j, a, i] = d S_i / d w_a at step j."""
         n = self.n
-        out = self._run(0, self.fw, X, U, H, X, n * (n + 1))
+        out = self._run(0, X, U, H, X, n * (n + 1))
         return out.reshape(len(H), n + 1, n)
 
     def hessians(self, X, U, H, L):
         """(M, n + 1, n + 1): d^2 (lam_{j+1}^T S) / dw^2 at step j."""
         n1 = self.n + 1
-        return self._run(1, self.fww, X, U, H, L, n1 * n1).reshape(len(H), n1, n1)
+        return self._run(1, X, U, H, L, n1 * n1).reshape(len(H), n1, n1)
 
 
 def _steps(system) -> _Steps:
@@ -250,7 +303,7 @@ def _steps(system) -> _Steps:
         return system.__dict__["_sto_steps"]
     key = (type(system).__module__, type(system).__qualname__, repr(own))
     if key not in _STEPS:
-        _STEPS[key] = _Steps(system)
+        _STEPS[key] = _Steps.load(system)
     return _STEPS[key]
 
 
@@ -258,11 +311,13 @@ _STEPS: dict = {}
 
 
 def _terminal_function(problem: Problem):
-    """CasADi function (xf, p0, nu, lam0) -> (Hessian of nu^T Psi in (xf, p0), Hessian
-    of lam0^T x0(p0) in p0), and the symbolic (Psi, Psi_x, Psi_p0) for checks; cached
-    on the problem and, by its ``symbolic_key``, across problems of the same class (a
-    sweep or an atlas builds a new problem for every solve: building these costs more
-    than a Newton iteration)."""
+    """The function (xf, p0, nu, lam0) -> (Hessian of nu^T Psi in (xf, p0), Hessian of
+    lam0^T x0(p0) in p0), and the symbolic (Psi, Psi_x, Psi_p0) for checks; cached on
+    the problem and, by its ``symbolic_key``, across problems of the same class (a sweep
+    or an atlas builds a new problem for every solve: building these costs more than a
+    Newton iteration). The first is compiled C where a process finds it in
+    :mod:`sto.core.libindex` (no CasADi in a warm solve), else CasADi's virtual machine
+    (:class:`_Buffered`), the same numbers."""
     cache = problem.__dict__.setdefault("_sto_second_order", {})
     if "terminal" in cache:
         return cache["terminal"]
@@ -272,7 +327,7 @@ def _terminal_function(problem: Problem):
         _TERMINALS.move_to_end(key)
         cache["terminal"] = _TERMINALS[key]
         return cache["terminal"]
-    cache["terminal"] = _build_terminal(problem)
+    cache["terminal"] = _indexed_terminal(problem, own)
     if key is not None:
         _TERMINALS[key] = cache["terminal"]
         if len(_TERMINALS) > TERMINALS_KEPT:
@@ -282,6 +337,122 @@ def _terminal_function(problem: Problem):
 
 TERMINALS_KEPT = 256  # terminal functions shared across problems (a bisection makes many D)
 _TERMINALS: collections.OrderedDict = collections.OrderedDict()
+# terminal libraries a process compiles and indexes: the first it needs (the one the next
+# warm solve of the same problem loads without CasADi); a sweep's further problems, each
+# its own key, stay on CasADi's virtual machine rather than pay a compile each
+TERMINAL_COMPILES = 1
+_terminal_compiles = [0]
+
+
+def _indexed_terminal(problem: Problem, own):
+    """:func:`_terminal_function`'s pair for a problem not cached in this process."""
+    n, k1, q = problem.system.n, problem.k1, problem.q
+    ikey = libindex.index_key("terminal", type(problem), own, n, k1, q)
+    entry = libindex.lookup(ikey)
+    if entry is not None:
+        try:
+            return _CompiledTerminal(entry, problem), _LazyCheck(problem)
+        except (OSError, AttributeError):
+            pass  # a library that does not load: built again below
+    term, check = _build_terminal(problem)
+    if ikey is None or _terminal_compiles[0] >= TERMINAL_COMPILES:
+        return term, check
+    _terminal_compiles[0] += 1
+    entry = _compile_terminal(term.fn)
+    if entry is None:
+        return term, check
+    libindex.record(ikey, entry)
+    return _CompiledTerminal(entry, problem, term.fn), check
+
+
+# a CasADi function called once on dense arrays: arg[i], res[i] as its buffers
+_CALL = """
+int {name}_eval(const double** arg, double** res) {{
+  const casadi_real* a[{sz_arg}]; casadi_real* r[{sz_res}];
+  casadi_int iw[{sz_iw}]; casadi_real w[{sz_w}];
+  int i;
+  for (i = 0; i < {n_in}; ++i) a[i] = arg[i];
+  for (i = 0; i < {n_out}; ++i) r[i] = res[i];
+  return {name}(a, r, iw, w, 0);
+}}
+"""
+
+
+def _compile_terminal(fn, opt: str = "-O2") -> dict | None:
+    """The index entry of ``fn`` compiled to C (the library, the sizes of its arguments
+    and the shapes of its results), or None where no C compiler works."""
+    import casadi as ca
+
+    cg = ca.CodeGenerator("sto_terminal.c", {"with_header": False})
+    cg.add(fn)
+    src = cg.dump() + _CALL.format(
+        name=fn.name(),
+        sz_arg=max(fn.sz_arg(), 1),
+        sz_res=max(fn.sz_res(), 1),
+        sz_iw=fn.sz_iw() + 1,
+        sz_w=fn.sz_w() + 1,
+        n_in=fn.n_in(),
+        n_out=fn.n_out(),
+    )
+    src += f"/* {opt} */\n"
+    try:
+        lib = cached_library(src, "sto_terminal", opt)
+    except (OSError, subprocess.CalledProcessError):
+        return None
+    return {
+        "libraries": [lib.name],
+        "name": fn.name(),
+        "numel_in": [fn.numel_in(i) for i in range(fn.n_in())],
+        "shapes_out": [list(fn.size_out(i)) for i in range(fn.n_out())],
+    }
+
+
+class _CompiledTerminal:
+    """A terminal function of :func:`_terminal_function` compiled to C (CasADi's code of
+    the same expressions, the operations of its virtual machine in the same order) and
+    called through ctypes on buffers bound once: the interface and the numbers of
+    :class:`_Buffered`. ``fn`` (the CasADi function) is built only if asked for."""
+
+    def __init__(self, entry: dict, problem: Problem, fn=None):
+        import ctypes
+
+        self._problem, self._fn = problem, fn
+        self.args = [np.zeros(k) for k in entry["numel_in"]]
+        self.shapes = [tuple(s) for s in entry["shapes_out"]]
+        self.res = [np.zeros(r * c) for r, c in self.shapes]
+        self._arg = (ctypes.c_void_p * max(len(self.args), 1))(*(a.ctypes.data for a in self.args))
+        self._res = (ctypes.c_void_p * max(len(self.res), 1))(*(r.ctypes.data for r in self.res))
+        call = getattr(
+            ctypes.CDLL(str(cache_dir() / entry["libraries"][0])), entry["name"] + "_eval"
+        )
+        call.argtypes, call.restype = [ctypes.c_void_p, ctypes.c_void_p], ctypes.c_int
+        self._call = call
+
+    @property
+    def fn(self):
+        """The CasADi function compiled here (built from the problem on first use)."""
+        if self._fn is None:
+            self._fn = _build_terminal(self._problem)[0].fn
+        return self._fn
+
+    def __call__(self, *args) -> list[np.ndarray]:
+        for a, v in zip(self.args, args, strict=True):
+            a[:] = np.ravel(v)
+        if self._call(self._arg, self._res):
+            raise FloatingPointError("terminal second derivatives failed")
+        return [r.reshape(s, order="F").copy() for r, s in zip(self.res, self.shapes, strict=True)]
+
+
+class _LazyCheck:
+    """The check function of :func:`_build_terminal`, built (through CasADi) on first call."""
+
+    def __init__(self, problem: Problem):
+        self._problem, self._check = problem, None
+
+    def __call__(self, *args):
+        if self._check is None:
+            self._check = _build_terminal(self._problem)[1]
+        return self._check(*args)
 
 
 def _build_terminal(problem: Problem):

@@ -1,0 +1,107 @@
+"""An index of the CasADi-generated libraries under ``$STO_CACHE``, by keys computed
+without CasADi.
+
+A compiled library of generated C (:mod:`sto.core.ccache`) is named by the hash of its
+code, which only CasADi can write: finding a cached one that way imports CasADi (~0.1 s
+of a process) and generates the code again. The index names the same libraries by what
+determines the code instead: the model's class and its own key (``rhs_symbolic_key``,
+``symbolic_key``), the shapes and flags, CasADi's version and the hash of sto's source
+(every ``.py`` file of the package, and the file that defines the model's class where it
+lies outside): a change of any of them is a new key, so a library built for another
+model, another generator or another CasADi is never found. A key that is missing is built
+through CasADi and recorded. One JSON file per key, written atomically.
+"""
+
+from __future__ import annotations
+
+import functools
+import hashlib
+import json
+import os
+import sys
+import tempfile
+from pathlib import Path
+
+from sto.core.ccache import cache_dir
+
+__all__ = ["index_key", "lookup", "record"]
+
+INDEX_DIR = "sto_index"  # under the cache directory
+
+
+@functools.cache
+def _package_hash() -> str:
+    """sha1 of every ``.py`` file of the installed sto package (path and contents)."""
+    root = Path(__file__).resolve().parents[1]
+    h = hashlib.sha1()
+    for p in sorted(root.rglob("*.py")):
+        h.update(str(p.relative_to(root)).encode() + b"\0" + p.read_bytes() + b"\0")
+    return h.hexdigest()
+
+
+@functools.cache
+def _file_hash(path: str) -> str:
+    return hashlib.sha1(Path(path).read_bytes()).hexdigest()
+
+
+@functools.cache
+def _casadi_version() -> str | None:
+    """The installed CasADi's distribution name and version (its ``dist-info`` folder),
+    read without importing it; None where it cannot be found (then nothing is indexed)."""
+    from importlib.util import find_spec
+
+    spec = find_spec("casadi")
+    if spec is None or not spec.origin:
+        return None
+    site = Path(spec.origin).resolve().parents[1]
+    infos = sorted(p.name for p in site.glob("casadi-*.dist-info"))
+    return infos[0] if len(infos) == 1 else None
+
+
+def index_key(kind: str, cls: type, own, *parts) -> str | None:
+    """The index key of a library of ``kind`` for a model of class ``cls`` with its own
+    key ``own`` (None: not indexed) and further ``parts`` (shapes, flags; their reprs)."""
+    version = _casadi_version()
+    if own is None or version is None:
+        return None
+    module = sys.modules.get(cls.__module__)
+    src = getattr(module, "__file__", None)
+    package = Path(__file__).resolve().parents[1]
+    outside = src is not None and package not in Path(src).resolve().parents
+    fields = [kind, cls.__module__, cls.__qualname__, repr(own), [repr(p) for p in parts]]
+    fields += [version, _package_hash(), _file_hash(src) if outside else None]
+    return hashlib.sha1(json.dumps(fields).encode()).hexdigest()[:24]
+
+
+def _path(key: str) -> Path:
+    return cache_dir() / INDEX_DIR / f"{key}.json"
+
+
+def lookup(key: str | None) -> dict | None:
+    """The entry recorded under ``key``, where every library it names exists; else None."""
+    if key is None:
+        return None
+    try:
+        entry = json.loads(_path(key).read_text())
+    except (OSError, ValueError):
+        return None
+    libs = entry.get("libraries", [])
+    if not libs or not all((cache_dir() / lib).is_file() for lib in libs):
+        return None
+    return entry
+
+
+def record(key: str | None, entry: dict) -> None:
+    """Record ``entry`` (JSON; ``libraries``: file names under the cache directory) under
+    ``key``; a cache that cannot be written is skipped (the next process builds again)."""
+    if key is None:
+        return
+    path = _path(key)
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        fd, tmp = tempfile.mkstemp(dir=path.parent, suffix=".tmp")
+        with os.fdopen(fd, "w") as f:
+            json.dump(entry, f)
+        os.replace(tmp, path)  # atomic: a reader never sees a partial entry
+    except OSError:
+        pass
