@@ -31,12 +31,12 @@ def cached_library(src: str, prefix: str, opt: str) -> Path:
     Raises OSError where no C compiler runs, ``subprocess.CalledProcessError`` where the
     code does not compile.
     """
-    from filelock import FileLock
-
     cache = cache_dir()
     key = hashlib.sha1(src.encode()).hexdigest()[:16]
     lib = cache / f"{prefix}_{key}.so"
     if not lib.exists():
+        from filelock import FileLock  # only where a library is built (~0.05 s to import)
+
         cache.mkdir(parents=True, exist_ok=True)
         with FileLock(cache / f".{prefix}_{key}.lock"):
             if not lib.exists():
