@@ -2,8 +2,9 @@
 under the environments of other machines give the same answers.
 
 Each variant is a process of its own (OpenBLAS reads its kernel, and numba its target
-CPU, when they load): OpenBLAS's Prescott and Sandybridge kernels, one BLAS thread, numba
-compiling for a generic x86-64, and the guesses perturbed by a relative 1e-9. Pass: the
+CPU, when they load): OpenBLAS's Prescott and Sandybridge kernels, one BLAS thread, the
+numba twins of the C kernels compiled for a generic x86-64, and the guesses perturbed by
+a relative 1e-9. Pass: the
 same status word and switch counts, tf within 1e-8, for every solve. This is how CI sees
 the CPUs it never runs on.
 """
@@ -23,7 +24,8 @@ VARIANTS = {
     "prescott": ({"OPENBLAS_CORETYPE": "Prescott"}, ()),
     "sandybridge": ({"OPENBLAS_CORETYPE": "Sandybridge"}, ()),
     "one_blas_thread": ({"OPENBLAS_NUM_THREADS": "1"}, ()),
-    "numba_generic": ({"NUMBA_CPU_NAME": "generic"}, ()),
+    # the numba twins of the C kernels (sto.core.kernels), compiled for a generic x86-64
+    "numba_generic": ({"NUMBA_CPU_NAME": "generic", "STO_KERNELS": "numba"}, ()),
     "perturbed_1e-9": ({}, ("--perturb", "1e-9")),
 }
 TIMEOUT_S = 900
