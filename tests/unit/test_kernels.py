@@ -132,7 +132,7 @@ def test_core_kernels_on_printed_cases(case):
     dtimes[1:K] = sched.event_z
     dh = both("node_derivatives_kernel", core_c, core_numba, dtimes, sched.times, T, arc, tf, st.nz)
     assert np.count_nonzero(dh)
-    from sto.core.second_order import _steps
+    from sto.core.codegen import _steps
 
     steps = _steps(arm)
     a = arc[1:]

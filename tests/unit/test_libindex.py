@@ -18,8 +18,8 @@ import pytest
 
 import sto
 from sto.arm.problems import FixedEndpoints, GivenDistance
+from sto.core import codegen as so
 from sto.core import libindex
-from sto.core import second_order as so
 from sto.examples.double_integrator import RestToRest
 
 

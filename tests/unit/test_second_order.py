@@ -93,7 +93,7 @@ def test_exact_jacobian_matches_finite_differences_of_psi(problem, st, z):
 def test_symbolic_terminal_conditions_match_the_numeric_ones(problem, st, z):
     """Problem.terminal_symbolic (differentiated for the Hessian) is the same Psi as
     Problem.terminal (Eq. 8), with the same Jacobians."""
-    from sto.core.second_order import _terminal_function
+    from sto.core.codegen import _terminal_function
 
     _, check = _terminal_function(problem)
     xf = evaluate(problem, st, z, grid_count(z[-1])).xf
@@ -109,7 +109,7 @@ def test_symbolic_terminal_conditions_match_the_numeric_ones(problem, st, z):
 def test_buffered_terminal_hessian_is_the_casadi_call(problem, st, z):
     """The terminal Hessian through CasADi's buffer interface (2 us a call) gives the very
     numbers of the ordinary call of the same function (160 us), for random arguments."""
-    from sto.core.second_order import _terminal_function
+    from sto.core.codegen import _terminal_function
 
     term, _ = _terminal_function(problem)
     rng = np.random.default_rng(3)
@@ -140,7 +140,7 @@ def test_step_kernels_compile_one_library_per_function_at_its_own_level(tmp_path
     Hessian at -O0): one library per function, each built at its level, and the
     compiled derivatives are those of CasADi's virtual machine."""
     import sto.core.ccache as ccache
-    import sto.core.second_order as so
+    import sto.core.codegen as so
 
     monkeypatch.setenv("STO_CACHE", str(tmp_path))
     built = []
@@ -242,7 +242,7 @@ def test_terminal_functions_are_shared_by_symbolic_key():
     solve) share one set of terminal second derivatives; another key builds its own, a
     problem without a key keeps its own, and the shared functions give the numbers of
     functions built for the problem itself."""
-    from sto.core import second_order as so
+    from sto.core import codegen as so
 
     a = GivenDistance(sto.TwoLinkArm(1.0), 2.345678)
     b = GivenDistance(sto.TwoLinkArm(2.0, 0.5, 1.0), 2.345678)  # mu, bounds: not in Psi

@@ -31,8 +31,8 @@ from dataclasses import dataclass, field
 import casadi as ca
 import numpy as np
 
+from sto.core.codegen import _Buffered, compiled_external
 from sto.core.problem import Problem
-from sto.core.second_order import _Buffered, compiled_external
 from sto.core.seed import SEED_MAXITER, _Discrete, lowfreq_u0, seed
 from sto.core.start import RELAXATION_PREFIX, Start
 
@@ -75,7 +75,7 @@ _TRAJECTORIES: dict = {}
 
 def _trajectory_function(system, N: int):
     """The N steps of :func:`_step_function` as one CasADi function (``mapaccum``),
-    compiled to C (:func:`sto.core.second_order.compiled_external`: the Seed spends
+    compiled to C (:func:`sto.core.codegen.compiled_external`: the Seed spends
     nearly all its time in this call), built once per model and N (keyed like the
     second-order kernels by the system's class and ``rhs_symbolic_key``; a system
     without a key keeps its own)."""

@@ -9,7 +9,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from sto.core.second_order import _Buffered, _steps
+from sto.core.codegen import _Buffered, _steps
 
 
 def _bracket(a, b, x):
@@ -222,7 +222,7 @@ class ArcSolution:
 
 # -- the compiled steps -------------------------------------------------------------------
 class _StepModel:
-    """What :func:`sto.core.second_order._steps` needs of a model: n, m, rhs_symbolic."""
+    """What :func:`sto.core.codegen._steps` needs of a model: n, m, rhs_symbolic."""
 
     def __init__(self, n: int, m: int, rhs: Callable, key):
         self.n, self.m = n, m

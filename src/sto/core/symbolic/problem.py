@@ -15,8 +15,8 @@ from collections.abc import Callable, Mapping, Sequence
 import casadi as ca
 import numpy as np
 
+from sto.core.codegen import _Buffered
 from sto.core.problem import Problem
-from sto.core.second_order import _Buffered
 from sto.core.system import BangBangSystem
 from sto.errors import InputError, check_number
 

@@ -3,7 +3,7 @@
 The user writes f(x, u) of Eq. (6) once, for CasADi symbols; f_x and f_u follow by
 automatic differentiation, and the arc integrators of
 :class:`sto.core.system.BangBangSystem` are generated from them and compiled to C with
-the machinery of :mod:`sto.core.second_order` (CasADi code generation, the system's C
+the machinery of :mod:`sto.core.codegen` (CasADi code generation, the system's C
 compiler, one library per function cached on disk under ``$STO_CACHE``).
 
 Each kernel is one CasADi RK4 step chained over the steps of the whole trajectory by a C
@@ -27,8 +27,8 @@ import casadi as ca
 import numba as nb
 import numpy as np
 
+from sto.core.codegen import _Buffered, _compile, _step_function
 from sto.core.constants import NODE_TOL
-from sto.core.second_order import _Buffered, _compile, _step_function
 from sto.core.system import BangBangSystem
 
 __all__ = ["SymbolicSystem"]
@@ -87,7 +87,7 @@ def _step_nodes(times, U, hgrid):
 
 
 def _raw(fn):
-    """The C function ``fn`` of :func:`sto.core.second_order._compile` taking raw
+    """The C function ``fn`` of :func:`sto.core.codegen._compile` taking raw
     addresses (``array.ctypes.data``): the callers pass contiguous float64 arrays they
     made themselves, so the per-argument checks of ``ndpointer`` are not needed."""
     out = ctypes.cast(fn, type(fn))  # a new function object: the caller's stays as it was
