@@ -9,6 +9,10 @@ result (NaN and the sign of zero included).
 
 from __future__ import annotations
 
+import os
+import subprocess
+import sys
+
 import numpy as np
 import pytest
 
@@ -199,3 +203,19 @@ def test_arm_arcs_on_printed_cases(case):
     both("_costate_arcs", arm_c, arm_numba, X[-1], lamf, sched.times, U, hgrid, arm.mu)
     both("_rhs_many", arm_c, arm_numba, XN, U[arc], arm.mu)
     both("_fu_many", arm_c, arm_numba, XN, arm.mu)
+
+
+@pytest.mark.parametrize(
+    "env", [{"STO_KERNELS": "numba"}, {"CC": "/bin/false"}], ids=["asked", "no_compiler"]
+)
+def test_numba_twins_run_where_asked_or_without_a_compiler(env, tmp_path):
+    code = (
+        "from sto.arm.kernels import arm\n"
+        "from sto.core.kernels import core\n"
+        "print(core().__name__, arm().__name__)\n"
+    )
+    env = dict(os.environ, STO_CACHE=str(tmp_path), **env)
+    out = subprocess.run(
+        [sys.executable, "-c", code], capture_output=True, text=True, check=True, env=env
+    )
+    assert out.stdout.split() == ["sto.core.kernels.core_numba", "sto.arm.kernels.arm_numba"]

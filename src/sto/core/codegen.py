@@ -220,7 +220,10 @@ class _Steps:
         self = cls.__new__(cls)
         self.n, self.m = system.n, system.m
         pairs = zip(entry["functions"], entry["libraries"], strict=True)
-        self.compiled = [_bind_steps(cache_dir() / lib, nm) for nm, lib in pairs]
+        try:
+            self.compiled = [_bind_steps(cache_dir() / lib, nm) for nm, lib in pairs]
+        except (OSError, AttributeError):  # a library that does not load: built again
+            return cls(system, key)
         self._system = system  # the CasADi functions, built only if asked for
         return self
 
