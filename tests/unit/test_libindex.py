@@ -40,6 +40,10 @@ def test_index_keys_name_the_model():
     assert k != libindex.index_key("terminal", arm, 1.0, 4, 2, "-O2", False)
     assert k != libindex.index_key("steps", GivenDistance, 1.0, 4, 2, "-O2", False)
     assert libindex.index_key("steps", arm, None, 4, 2) is None  # no key: not indexed
+    typed = type("Typed", (), {"__module__": "__no_such_module__"})  # no file: not indexed
+    assert libindex.index_key("steps", typed, 1.0, 4, 2) is None
+    outside = type("Outside", (), {"__module__": "pytest"})  # outside sto: not indexed
+    assert libindex.index_key("steps", outside, 1.0, 4, 2) is None
 
 
 def test_the_index_names_a_changed_package_anew(monkeypatch):

@@ -6,10 +6,12 @@ code, which only CasADi can write: finding a cached one that way imports CasADi 
 of a process) and generates the code again. The index names the same libraries by what
 determines the code instead: the model's class and its own key (``rhs_symbolic_key``,
 ``symbolic_key``), the shapes and flags, CasADi's version and the hash of sto's source
-(every ``.py`` file of the package, and the file that defines the model's class where it
-lies outside): a change of any of them is a new key, so a library built for another
-model, another generator or another CasADi is never found. A key that is missing is built
-through CasADi and recorded. One JSON file per key, written atomically.
+(every ``.py`` file of the package): a change of any of them is a new key, so a library
+built for another model, another generator or another CasADi is never found. Only
+classes of the package are indexed (a user's class may import code outside the hash;
+:class:`sto.SymbolicSystem`, whose key hashes its expressions, is one of the package's).
+A key that is missing is built through CasADi and recorded. One JSON file per key,
+written atomically.
 """
 
 from __future__ import annotations
@@ -45,11 +47,6 @@ def _package_hash() -> str:
 
 
 @functools.cache
-def _file_hash(path: str) -> str:
-    return hashlib.sha1(Path(path).read_bytes()).hexdigest()
-
-
-@functools.cache
 def _casadi_version() -> str | None:
     """The installed CasADi's distribution name and version (its ``dist-info`` folder),
     read without importing it; None where it cannot be found (then nothing is indexed)."""
@@ -69,12 +66,13 @@ def index_key(kind: str, cls: type, own, *parts) -> str | None:
     version = _casadi_version()
     if own is None or version is None:
         return None
-    module = sys.modules.get(cls.__module__)
-    src = getattr(module, "__file__", None)
-    package = Path(__file__).resolve().parents[1]
-    outside = src is not None and package not in Path(src).resolve().parents
+    src = getattr(sys.modules.get(cls.__module__), "__file__", None)
+    if src is None or Path(__file__).resolve().parents[1] not in Path(src).resolve().parents:
+        # a class outside sto (or typed at a prompt): its code, and what it imports, is
+        # not in the hash, so its libraries are found through CasADi as before
+        return None
     fields = [kind, cls.__module__, cls.__qualname__, repr(own), [repr(p) for p in parts]]
-    fields += [version, _package_hash(), _file_hash(src) if outside else None]
+    fields += [version, _package_hash()]
     return hashlib.sha1(json.dumps(fields).encode()).hexdigest()[:24]
 
 
