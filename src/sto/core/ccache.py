@@ -11,11 +11,17 @@ from __future__ import annotations
 
 import hashlib
 import os
-import subprocess
-import tempfile
 from pathlib import Path
 
-__all__ = ["cache_dir", "cached_library"]
+__all__ = ["CompileError", "cache_dir", "cached_library"]
+
+
+class CompileError(OSError):
+    """The C compiler ran and failed (its message in ``stderr``)."""
+
+    def __init__(self, message: str, stderr: str = ""):
+        super().__init__(message)
+        self.stderr = stderr
 
 
 def cache_dir() -> Path:
@@ -28,8 +34,8 @@ def cached_library(src: str, prefix: str, opt: str) -> Path:
     of the code (which ends with its flags ``opt``), compiled where missing.
 
     ``opt``: the compiler flags, separated by spaces (``"-O2"``, ``"-O2 -ffp-contract=off"``).
-    Raises OSError where no C compiler runs, ``subprocess.CalledProcessError`` where the
-    code does not compile.
+    Raises OSError where no C compiler runs, :class:`CompileError` (an OSError too) where
+    the code does not compile.
     """
     cache = cache_dir()
     key = hashlib.sha1(src.encode()).hexdigest()[:16]
@@ -46,14 +52,21 @@ def cached_library(src: str, prefix: str, opt: str) -> Path:
 
 def _build(src: str, lib: Path, cache: Path, opt: str) -> None:
     """Compile ``src`` into the shared library ``lib`` (atomic rename into place)."""
+    import subprocess  # here: a warm process builds nothing and imports neither
+    import tempfile
+
     with tempfile.TemporaryDirectory(dir=cache) as tmp:
         c_file = Path(tmp) / "steps.c"
         c_file.write_text(src)
         out = Path(tmp) / "steps.so"
         cc = os.environ.get("CC", "cc")
-        subprocess.run(
-            [cc, *opt.split(), "-shared", "-fPIC", str(c_file), "-o", str(out)],
-            check=True,
-            capture_output=True,
-        )
+        try:
+            subprocess.run(
+                [cc, *opt.split(), "-shared", "-fPIC", str(c_file), "-o", str(out)],
+                check=True,
+                capture_output=True,
+            )
+        except subprocess.CalledProcessError as exc:
+            err = exc.stderr.decode(errors="replace") if exc.stderr else ""
+            raise CompileError(f"{cc} failed on {lib.name} (exit {exc.returncode})", err) from exc
         os.replace(out, lib)  # atomic: a reader never sees a partial file

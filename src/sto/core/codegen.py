@@ -13,7 +13,6 @@ expressions.
 from __future__ import annotations
 
 import collections
-import subprocess
 
 import numpy as np
 
@@ -140,7 +139,7 @@ def _compile_libraries(functions, n: int, m: int, opt, sequential=("sto_step",))
         src += f"/* {level} */\n"
         try:
             out.append((fn.name(), cached_library(src, "sto_steps", level)))
-        except (OSError, subprocess.CalledProcessError):
+        except OSError:  # no compiler, or it failed (ccache.CompileError)
             return None
     return out
 
@@ -169,7 +168,7 @@ def compiled_external(fn, opt: str = "-O1"):
     src = cg.dump() + f"/* {opt} */\n"
     try:
         return ca.external(fn.name(), str(cached_library(src, "sto_fn", opt)))
-    except (OSError, RuntimeError, subprocess.CalledProcessError):
+    except (OSError, RuntimeError):
         return fn
 
 
@@ -378,7 +377,7 @@ def _compile_terminal(fn, opt: str = "-O2") -> dict | None:
     src += f"/* {opt} */\n"
     try:
         lib = cached_library(src, "sto_terminal", opt)
-    except (OSError, subprocess.CalledProcessError):
+    except OSError:  # no compiler, or it failed (ccache.CompileError)
         return None
     return {
         "libraries": [lib.name],

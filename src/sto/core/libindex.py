@@ -21,7 +21,6 @@ import hashlib
 import json
 import os
 import sys
-import tempfile
 from pathlib import Path
 
 from sto.core.ccache import cache_dir
@@ -99,6 +98,8 @@ def record(key: str | None, entry: dict) -> None:
     ``key``; a cache that cannot be written is skipped (the next process builds again)."""
     if key is None:
         return
+    import tempfile  # here: a warm process records nothing
+
     path = _path(key)
     try:
         path.parent.mkdir(parents=True, exist_ok=True)

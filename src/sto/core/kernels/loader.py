@@ -7,7 +7,6 @@ from __future__ import annotations
 import ctypes
 import functools
 import os
-import subprocess
 from pathlib import Path
 
 from sto.core.ccache import cached_library
@@ -33,5 +32,5 @@ def c_library(source: str) -> ctypes.CDLL | None:
     src = Path(source).read_text() + f"/* {CFLAGS} */\n"
     try:
         return ctypes.CDLL(str(cached_library(src, "sto_kernels", CFLAGS)))
-    except (OSError, subprocess.CalledProcessError):
+    except OSError:  # no compiler, or it failed (ccache.CompileError)
         return None
