@@ -303,3 +303,51 @@ def test_cross_rows_ties_an_approximation_with_a_regular_extremal():
         "status": "extremal, singular arc approximated",
     }
     assert not _better(approx, regular) and not _better(regular, approx)
+
+
+def test_a_branch_that_fails_from_its_side_is_continued_from_the_other(monkeypatch):
+    """A branch's continuation to a mid-point that fails from the bracket end on its side
+    (a singular arc's approximation, on one CPU: mu = 1.4, D = 2.12, the boundary at
+    2.1160 or 2.1254) is tried again from the same branch's solution on the other side, so
+    the boundary does not move with that one solve. A model: the low branch tf = D, the
+    high (singular) one tf = D + (2.03 - D) / 2, faster above D = 2.03; the high branch's
+    solves from D = 2.1 to the open interval (2.0, 2.1) fail."""
+    import sto.arm.atlas as atlas_mod
+
+    def resolve(target, source, origin):
+        D = target["D"]
+        if source["regime"] == "singular":
+            if source["D"] == 2.1 and 2.0 < D < 2.1:
+                return None
+            return {**source, "D": D, "tf": D + 0.5 * (2.03 - D)}
+        return {**source, "D": D, "tf": D}
+
+    monkeypatch.setattr(atlas_mod, "_resolve", resolve)
+    monkeypatch.setattr(atlas_mod, "_at", lambda rec, D: {**rec, "D": D})
+    monkeypatch.setattr(atlas_mod, "is_extremal", lambda status: True)
+    lo = {"D": 2.0, "tf": 2.0, "regime": "two_shoulder", "status": "ok"}
+    hi = {"D": 2.1, "tf": 2.095, "regime": "singular", "status": "ok"}
+    b = bisect_boundary(lo, hi)
+    assert b.located
+    assert 2.03 - BISECT_TOL <= b.D_lo < b.D_hi <= 2.03 + BISECT_TOL
+
+
+def test_branch_at_tries_the_far_side(monkeypatch):
+    """_branch_at: the near start first; where it fails, the far one; None where both do."""
+    import sto.arm.atlas as atlas_mod
+    from sto.arm.atlas import _branch_at
+
+    tried = []
+
+    def resolve(target, source, origin):
+        tried.append(source["D"])
+        return None if source["D"] == 2.1 else {"D": target["D"], "from": source["D"]}
+
+    monkeypatch.setattr(atlas_mod, "_resolve", resolve)
+    monkeypatch.setattr(atlas_mod, "_at", lambda rec, D: {**rec, "D": D})
+    near, far = {"D": 2.1}, {"D": 2.0}
+    assert _branch_at({}, 2.05, near, far) == {"D": 2.05, "from": 2.0}
+    assert tried == [2.1, 2.0]
+    assert _branch_at({}, 2.05, near, None) is None
+    tried.clear()
+    assert _branch_at({}, 2.05, far, near) == {"D": 2.05, "from": 2.0} and tried == [2.0]

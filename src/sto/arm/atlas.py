@@ -352,6 +352,19 @@ def _fastest(L_m: dict | None, R_m: dict | None) -> dict:
     return L_m if L_m["tf"] < R_m["tf"] else R_m
 
 
+def _branch_at(target: dict, D: float, near: dict, far: dict | None) -> dict | None:
+    """One branch continued to ``D``: from its solution ``near`` (the bracket end on its
+    own side), and where that solve fails, from ``far`` (the same branch continued to the
+    other end; D lies between them). A continuation of a singular arc's approximation
+    (many switches) a bisection step away fails on one CPU and converges on another
+    (mu = 1.4, D = 2.12: the boundary at 2.1160 or 2.1254, issue 30); the second start
+    makes the branch's record at D not hang on that one solve."""
+    rec = _resolve(_at(target, D), near, "bisection")
+    if rec is None and far is not None:
+        rec = _resolve(_at(target, D), far, "bisection")
+    return rec
+
+
 def bisect_boundary(lo: dict, hi: dict, tol: float = BISECT_TOL) -> Boundary:
     """Bisect the regime change between two neighbouring records of one row.
 
@@ -366,7 +379,8 @@ def bisect_boundary(lo: dict, hi: dict, tol: float = BISECT_TOL) -> Boundary:
     -------
     Boundary
         At each mid-point both branches are continued (warm starts from the nearest
-        solution of each side); the regime of the faster solution (:func:`_fastest`)
+        solution of each side, else from that branch's solution on the other side,
+        :func:`_branch_at`); the regime of the faster solution (:func:`_fastest`)
         decides the side: ``hi``'s regime goes high, any other low, and that solution
         holds its side. The final bracket carries both branches' tf on both sides.
     """
@@ -378,8 +392,8 @@ def bisect_boundary(lo: dict, hi: dict, tol: float = BISECT_TOL) -> Boundary:
     while R_hi["D"] - L_lo["D"] > tol * (1 + 1e-9) and steps < MAX_BISECT_STEPS:
         steps += 1
         m = 0.5 * (L_lo["D"] + R_hi["D"])
-        L_m = _resolve(_at(lo, m), L_lo, "bisection")
-        R_m = _resolve(_at(hi, m), R_hi, "bisection")
+        L_m = _branch_at(lo, m, L_lo, L_hi)
+        R_m = _branch_at(hi, m, R_hi, R_lo)
         if L_m is None and R_m is None:
             break
         # the side is decided by the regime of the fastest solution at m, not by which
