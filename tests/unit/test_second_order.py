@@ -280,3 +280,24 @@ def test_residuals_are_printed_at_the_precision_they_carry(v, text):
 
     assert residual_text(v) == text
     assert residual_text(float("nan")) == "-"
+
+
+def test_a_huge_generated_function_is_compiled_at_O0(monkeypatch):
+    """A generated function longer than LARGE_C_LINES that its model does not give a level
+    is compiled at -O0 (the six-joint UR5's step Hessian: 535k lines, gcc -O2 unfinished
+    after 20 min); one the model names keeps its level."""
+    import casadi as ca
+
+    import sto.core.codegen as cg
+
+    levels = []
+    monkeypatch.setattr(cg, "LARGE_C_LINES", 10)
+    monkeypatch.setattr(cg, "cached_library", lambda src, prefix, level: levels.append(level))
+    x, u, h = ca.SX.sym("x", 2), ca.SX.sym("u", 1), ca.SX.sym("h")
+    fn = ca.Function("sto_step", [x, u, h], [x + h * ca.vertcat(x[1], u)])
+    cg._compile_libraries([fn], 2, 1, "-O2")
+    cg._compile_libraries([fn], 2, 1, {"sto_step": "-O1"})
+    assert levels == ["-O0", "-O1"]
+    monkeypatch.setattr(cg, "LARGE_C_LINES", 10**9)
+    cg._compile_libraries([fn], 2, 1, "-O2")
+    assert levels[-1] == "-O2"

@@ -98,6 +98,13 @@ int {name}_many(long M, const double* X, const double* U, const double* H,
 """
 
 
+# a generated function longer than this (lines of C) is compiled at -O0 unless its model
+# names its level: gcc -O2 on the six-joint UR5's RK4-step Hessian (sto_step_ww, 535k
+# lines, 12 MB) had not finished after 20 min of CPU; -O0 changes the speed only (no
+# flag here allows contraction or reassociation, so the numbers are the same)
+LARGE_C_LINES = 200_000
+
+
 def _compile(functions, n: int, m: int, opt: dict | str = "-O2", sequential=("sto_step",)):
     """C code of each CasADi function of ``functions`` plus a loop over the steps,
     compiled once and cached on disk, one library per function (keyed by the hash of its
@@ -111,8 +118,10 @@ def _compile(functions, n: int, m: int, opt: dict | str = "-O2", sequential=("st
     -O2 for a name it does not give). One library per function lets a model compile its
     largest function at a lower level: the singular-arc Hessian (``sto_step_ww``, ~74k
     lines) takes gcc 28-40 s at -O1 and 2-3 s at -O0 (register allocation is most of it),
-    while its step and Jacobian stay at -O1 (sto.core.singular_arc). The level changes the
-    speed only: no flag here allows floating-point contraction or reassociation."""
+    while its step and Jacobian stay at -O1 (sto.core.singular_arc). A function the model
+    does not name that is longer than :data:`LARGE_C_LINES` is compiled at -O0. The level
+    changes the speed only: no flag here allows floating-point contraction or
+    reassociation."""
     libs = _compile_libraries(functions, n, m, opt, sequential)
     return None if libs is None else [_bind_steps(lib, name) for name, lib in libs]
 
@@ -123,6 +132,7 @@ def _compile_libraries(functions, n: int, m: int, opt, sequential=("sto_step",))
 
     out = []
     for fn in functions:
+        given = isinstance(opt, dict) and fn.name() in opt
         level = opt.get(fn.name(), "-O2") if isinstance(opt, dict) else opt
         cg = ca.CodeGenerator("sto_steps.c", {"with_header": False})
         cg.add(fn)
@@ -136,6 +146,8 @@ def _compile_libraries(functions, n: int, m: int, opt, sequential=("sto_step",))
             m=m,
             nout=fn.size1_out(0),
         )
+        if not given and level != "-O0" and src.count("\n") > LARGE_C_LINES:
+            level = "-O0"  # a model's huge function: compiled in minutes, not hours
         src += f"/* {level} */\n"
         try:
             out.append((fn.name(), cached_library(src, "sto_steps", level)))
