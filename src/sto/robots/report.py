@@ -91,6 +91,18 @@ def _tf(v) -> str:
     return "-" if pd.isna(v) else f"{v:.5f}"
 
 
+def _regime_runs(pts: pd.DataFrame) -> list[list]:
+    """Runs of one regime along the D grid: [regime, D from, D to, points] each."""
+    runs: list[list] = []
+    for _, r in pts.iterrows():
+        g = r["regime"] if r["converged"] else "not converged"
+        if runs and runs[-1][0] == g:
+            runs[-1][2], runs[-1][3] = r["D"], runs[-1][3] + 1
+        else:
+            runs.append([g, r["D"], r["D"], 1])
+    return runs
+
+
 def regime_map_section(points: pd.DataFrame, bounds: pd.DataFrame, figure: str) -> str:
     """The regime map's section: the figure, the regimes' D ranges (runs of one regime
     along the grid), the boundaries with their kind, and tf, regime and status per D.
@@ -119,14 +131,7 @@ def regime_map_section(points: pd.DataFrame, bounds: pd.DataFrame, figure: str) 
         "| regime | D from | D to | points |",
         "|---|---|---|---|",
     ]
-    runs: list[list] = []
-    for _, r in pts.iterrows():
-        g = r["regime"] if r["converged"] else "not converged"
-        if runs and runs[-1][0] == g:
-            runs[-1][2], runs[-1][3] = r["D"], runs[-1][3] + 1
-        else:
-            runs.append([g, r["D"], r["D"], 1])
-    lines += [f"| {g} | {a:g} | {b:g} | {n} |" for g, a, b, n in runs]
+    lines += [f"| {g} | {a:g} | {b:g} | {n} |" for g, a, b, n in _regime_runs(pts)]
     lines += [
         "",
         "Boundaries (each side's solution continued to the other side): `continuous`, a "
