@@ -886,9 +886,10 @@ def _refined(problem, res: StructureResult, step, tol, h_max, options) -> Struct
 
     The minimum of the discrete problem on n_grid RK4 steps meets H_ui(t_ij) = 0 (Eq. 27),
     H = 0 (Eq. 20) and Eq. (16) on its costate only to the RK4 error; where that error is
-    above the pass marks (the three-link planar moves of config/robots.yaml), the finer grid's minimum -- a warm
-    start a few Newton-KKT iterations away -- is the certified one. No probe and no switch
-    management: a solution whose structure changes on the finer grid is not kept.
+    above the pass marks (the three-link planar moves of config/robots.yaml), the finer
+    grid's minimum -- a warm start a few Newton-KKT iterations away -- is the certified
+    one. No probe and no switch management: a solution whose structure changes on the
+    finer grid is not kept.
     """
     fine, h = res, h_max
     for _ in range(GRID_REFINEMENTS):
