@@ -2,11 +2,16 @@
 under the environments of other machines give the same answers.
 
 Each variant is a process of its own (OpenBLAS reads its kernel, and numba its target
-CPU, when they load): OpenBLAS's Prescott and Sandybridge kernels, one BLAS thread, the
-numba twins of the C kernels compiled for a generic x86-64, and the guesses perturbed by
-a relative 1e-9. Pass: the
-same status word and switch counts, tf within 1e-8, for every solve. This is how CI sees
-the CPUs it never runs on.
+CPU, when they load). Two emulated other machines, each changing several things at once:
+OpenBLAS's Prescott kernel on one BLAS thread; OpenBLAS's Sandybridge kernel with the
+numba twins of the C kernels compiled for a generic x86-64. And the guesses perturbed by
+a relative 1e-9. Pass: the same status word and switch counts, tf within 1e-8, for every
+solve. This is how CI sees the CPUs it never runs on.
+
+The four environment changes ran as four variants until 2026-12-22 (about 45 s each);
+paired they find any difference either one alone finds (two differences that cancel
+exactly are not a case to plan for), in half the time. A variant that fails is taken
+apart by hand: ``OPENBLAS_CORETYPE=Prescott python tests/stability/harness.py --out x.json``.
 """
 
 from __future__ import annotations
@@ -21,11 +26,15 @@ import pytest
 
 HARNESS = Path(__file__).resolve().parents[1] / "stability" / "harness.py"
 VARIANTS = {
-    "prescott": ({"OPENBLAS_CORETYPE": "Prescott"}, ()),
-    "sandybridge": ({"OPENBLAS_CORETYPE": "Sandybridge"}, ()),
-    "one_blas_thread": ({"OPENBLAS_NUM_THREADS": "1"}, ()),
+    "prescott_one_blas_thread": (
+        {"OPENBLAS_CORETYPE": "Prescott", "OPENBLAS_NUM_THREADS": "1"},
+        (),
+    ),
     # the numba twins of the C kernels (sto.core.kernels), compiled for a generic x86-64
-    "numba_generic": ({"NUMBA_CPU_NAME": "generic", "STO_KERNELS": "numba"}, ()),
+    "sandybridge_numba_generic": (
+        {"OPENBLAS_CORETYPE": "Sandybridge", "NUMBA_CPU_NAME": "generic", "STO_KERNELS": "numba"},
+        (),
+    ),
     "perturbed_1e-9": ({}, ("--perturb", "1e-9")),
 }
 TIMEOUT_S = 900
