@@ -219,3 +219,61 @@ def test_numba_twins_run_where_asked_or_without_a_compiler(env, tmp_path):
         [sys.executable, "-c", code], capture_output=True, text=True, check=True, env=env
     )
     assert out.stdout.split() == ["sto.core.kernels.core_numba", "sto.arm.kernels.arm_numba"]
+
+
+# -- a symbolic system: the arcs of arcs.c against the numba node walk ---------------------
+def symbolic_systems():
+    import casadi as ca
+
+    from sto.core.symbolic import SymbolicSystem
+
+    yield SymbolicSystem(
+        lambda x, u: [x[1], -x[0] + x[1] * (1.4 - 0.14 * x[1] ** 2) + 4.0 * u[0]],
+        ("x1", "x2"),
+        ("u",),
+        [1.0],
+    )  # Rayleigh
+    yield SymbolicSystem(
+        lambda x, u: [x[1], -ca.sin(x[0]) - 0.1 * x[1] * x[2] + u[0], ca.cos(x[0]) * u[1] - x[2]],
+        ("a", "b", "c"),
+        ("u1", "u2"),
+        [1.0, 0.5],
+    )
+
+
+def symbolic_arcs(ker, reference, x0, lamf, times, U, hgrid):
+    ker.reference = reference
+    try:
+        return (
+            ker.flow(x0, times, U, hgrid),
+            ker.states(x0, times, U, hgrid),
+            ker.nodes(x0, times, U, hgrid),
+            ker.costate(x0, lamf, times, U, hgrid),
+        )
+    finally:
+        ker.reference = False
+
+
+@pytest.mark.parametrize("system", range(2))
+def test_symbolic_arcs_random(system):
+    sy = list(symbolic_systems())[system]
+    ker = sy.kernels()
+    if ker is None:
+        pytest.skip("no C compiler")
+    rng = np.random.default_rng(6)
+    for trial in range(60):
+        K = int(rng.integers(1, 7))
+        tf = float(rng.uniform(0.5, 3.0)) if trial else 0.0  # tf = 0: no steps at all
+        times = np.concatenate(([0.0], np.sort(rng.uniform(0, tf, K - 1)), [tf]))
+        if K > 2 and rng.random() < 0.3:
+            times[2] = times[1]  # an empty arc
+        hgrid = tf / grid_count(tf) if tf else 0.0
+        if K > 1 and rng.random() < 0.3:
+            times[1] = hgrid * 3 * (1 + 1e-12)  # a switch on a grid node to rounding
+        if trial == 1:
+            hgrid = tf / 600  # more steps than the node buffers first hold
+        U = rng.choice([-1.0, 1.0], (K, sy.m)) * sy.bounds
+        x0, lamf = rng.normal(size=sy.n), rng.normal(size=sy.n)
+        c = symbolic_arcs(ker, False, x0, lamf, times, U, hgrid)
+        r = symbolic_arcs(ker, True, x0, lamf, times, U, hgrid)
+        assert same(c, r), trial

@@ -6,94 +6,30 @@ automatic differentiation, and the arc integrators of
 the machinery of :mod:`sto.core.codegen` (CasADi code generation, the system's C
 compiler, one library per function cached on disk under ``$STO_CACHE``).
 
-Each kernel is one CasADi RK4 step chained over the steps of the whole trajectory by a C
-loop (``out[j + 1] = S(out[j], U[j], H[j])``), so one call integrates every arc. The step
-nodes, the per-step controls and step lengths are computed beforehand exactly as
-:func:`sto.core.system.substeps` does, and the steps are the operations of the numpy
-defaults: :meth:`BangBangSystem._rk4`, :meth:`BangBangSystem._rk4_stm` with the state
-transition matrix restarted at the identity on each arc's first step, and the backward
-RK4 of (x, Lambda) of :meth:`BangBangSystem.costate_arcs` (Eq. 10). Where no C compiler
+Each kernel is one CasADi RK4 step chained over the steps of the whole trajectory by the
+C loops of :mod:`sto.core.symbolic.kernels` (``arcs.c``: the step nodes of
+:func:`sto.core.system.substeps` and the steps over them in one call; with
+``STO_KERNELS=numba`` the nodes come from their numba twin, the same numbers). The steps
+are the operations of the numpy defaults: :meth:`BangBangSystem._rk4`,
+:meth:`BangBangSystem._rk4_stm` with the state transition matrix restarted at the
+identity on each arc's first step, and the backward RK4 of (x, Lambda) of
+:meth:`BangBangSystem.costate_arcs` (Eq. 10). Where no C compiler
 works the numpy defaults run instead (the same numbers, slower).
 """
 
 from __future__ import annotations
 
-import ctypes
 import hashlib
-import math
 from collections.abc import Callable, Sequence
 
 import casadi as ca
-import numba as nb
 import numpy as np
 
-from sto.core.codegen import _Buffered, _compile, _step_function
-from sto.core.constants import NODE_TOL
+from sto.core.codegen import _Buffered, _step_function
+from sto.core.symbolic.kernels import Kernels, compile_kernels
 from sto.core.system import BangBangSystem
 
 __all__ = ["SymbolicSystem"]
-
-
-@nb.njit(cache=True)
-def _next_node(t, b, hgrid):
-    """The node after t of an arc ending at b: :func:`sto.core.system.substeps`, one step."""
-    g = (math.floor(t / hgrid) + 1.0) * hgrid
-    if g - t < NODE_TOL * hgrid:
-        g += hgrid
-    if b - g < NODE_TOL * hgrid:  # a node at the arc's end to rounding: the end
-        return b
-    return min(g, b)
-
-
-@nb.njit(cache=True)
-def _step_nodes(times, U, hgrid):
-    """The steps of all arcs, on the nodes :func:`sto.core.system.substeps` makes.
-
-    Returns T (M + 1,) the node times (T[0] = times[0]), H (M,) the step lengths
-    T[j + 1] - T[j], Ur (M, m + 1) each step's control with a last column 1.0 on the
-    first step of an arc (else 0.0), arc (M,) the arc of each step and ends (K + 1,) the
-    index in T of each arc boundary (an arc without steps ends where it starts).
-    """
-    K = times.shape[0] - 1
-    m = U.shape[1]
-    M = 0
-    for k in range(K):
-        t, b = times[k], times[k + 1]
-        while t < b:
-            t = _next_node(t, b, hgrid)
-            M += 1
-    T = np.empty(M + 1)
-    H = np.empty(M)
-    Ur = np.zeros((M, m + 1))
-    arc = np.empty(M, dtype=np.int64)
-    ends = np.empty(K + 1, dtype=np.int64)
-    T[0] = times[0]
-    ends[0] = 0
-    j = 0
-    for k in range(K):
-        t, b = times[k], times[k + 1]
-        start = j
-        while t < b:
-            t = _next_node(t, b, hgrid)
-            arc[j] = k
-            T[j + 1] = t
-            H[j] = T[j + 1] - T[j]
-            Ur[j, :m] = U[k]
-            j += 1
-        if j > start:
-            Ur[start, m] = 1.0
-        ends[k + 1] = j
-    return T, H, Ur, arc, ends
-
-
-def _raw(fn):
-    """The C function ``fn`` of :func:`sto.core.codegen._compile` taking raw
-    addresses (``array.ctypes.data``): the callers pass contiguous float64 arrays they
-    made themselves, so the per-argument checks of ``ndpointer`` are not needed."""
-    out = ctypes.cast(fn, type(fn))  # a new function object: the caller's stays as it was
-    out.argtypes = [ctypes.c_long] + [ctypes.c_void_p] * 5
-    out.restype = ctypes.c_int
-    return out
 
 
 class SymbolicSystem(BangBangSystem):
@@ -211,36 +147,15 @@ class SymbolicSystem(BangBangSystem):
             "sto_step_costate", [y, u, h], [y + h / 6.0 * (k1 + 2 * k2 + 2 * k3 + k4)]
         )
 
-    def kernels(self):
-        """The compiled C functions, built on first use: a dict name -> ctypes function,
-        or None where no C compiler works."""
+    def kernels(self) -> Kernels | None:
+        """The compiled functions (:class:`sto.core.symbolic.kernels.Kernels`), built on
+        first use; None where no C compiler works."""
         if self._kernels is None:
-            n, m = self.n, self.m
-            base = _compile([_step_function(self), self._rhs_fn, self._fu_fn], n, m)
-            stm = _compile([self._step_stm()], n + n * n, m + 1, sequential=("sto_step_stm",))
-            cos = _compile([self._step_costate()], 2 * n, m, sequential=("sto_step_costate",))
-            if base is None or stm is None or cos is None:
-                self._kernels = {}
-            else:
-                names = ("step", "rhs", "fu", "stm", "costate")
-                self._kernels = dict(zip(names, map(_raw, [*base, *stm, *cos]), strict=True))
+            fns = [_step_function(self), self._rhs_fn, self._fu_fn]
+            fns += [self._step_stm(), self._step_costate()]
+            paths = compile_kernels(fns, self.n, self.m)
+            self._kernels = False if paths is None else Kernels(paths, self.n, self.m)
         return self._kernels or None
-
-    @staticmethod
-    def _run(kernel, y0, U, H, width) -> np.ndarray:
-        """The trajectory (M + 1, width) of ``kernel`` from y0 over the steps (U, H)."""
-        y0 = np.ascontiguousarray(y0, dtype=float)
-        U, H = np.ascontiguousarray(U, dtype=float), np.ascontiguousarray(H, dtype=float)
-        out = np.empty((len(H) + 1, width))
-        y = y0.ctypes.data
-        if kernel(len(H), y, U.ctypes.data, H.ctypes.data, y, out.ctypes.data):
-            raise FloatingPointError("compiled RK4 steps failed")
-        return out
-
-    def _schedule(self, times, U, hgrid):
-        """The steps of :func:`_step_nodes`: T, H, Ur, arc, ends."""
-        U = np.asarray(U, dtype=float).reshape(len(times) - 1, self.m)
-        return _step_nodes(np.asarray(times, float), U, float(hgrid))
 
     def flow_arcs(self, x0, times, U, hgrid):
         """States at the arc boundaries and each arc's transition matrix (compiled; the
@@ -248,32 +163,21 @@ class SymbolicSystem(BangBangSystem):
         ker = self.kernels()
         if ker is None:
             return super().flow_arcs(x0, times, U, hgrid)
-        n = self.n
-        _, H, Ur, _, ends = self._schedule(times, U, hgrid)
-        y0 = np.concatenate([np.asarray(x0, float), np.eye(n).ravel()])
-        out = self._run(ker["stm"], y0, Ur, H, n + n * n)
-        X = out[ends, :n]
-        PHI = out[ends[1:], n:].reshape(-1, n, n)
-        PHI[ends[1:] == ends[:-1]] = np.eye(n)  # an arc without steps: Phi = I
-        return X, PHI
+        return ker.flow(x0, times, U, hgrid)
 
     def states_arcs(self, x0, times, U, hgrid):
         """The states (K + 1, n) of :meth:`flow_arcs`, without transition matrices."""
         ker = self.kernels()
         if ker is None:
             return super().states_arcs(x0, times, U, hgrid)
-        _, H, Ur, _, ends = self._schedule(times, U, hgrid)
-        return self._run(ker["step"], x0, Ur[:, : self.m], H, self.n)[ends]
+        return ker.states(x0, times, U, hgrid)
 
     def nodes_arcs(self, x0, times, U, hgrid):
         """States at every step node: times (M,), states (M, n), arc index (M,)."""
         ker = self.kernels()
         if ker is None:
             return super().nodes_arcs(x0, times, U, hgrid)
-        T, H, Ur, arc, _ = self._schedule(times, U, hgrid)
-        T[0] = 0.0  # as the numpy default
-        X = self._run(ker["step"], x0, Ur[:, : self.m], H, self.n)
-        return T, X, np.concatenate([np.zeros(1, np.int64), arc])
+        return ker.nodes(x0, times, U, hgrid)
 
     def costate_arcs(self, xf, lamf, times, U, hgrid):
         """Backward RK4 of state and costate from tf (Eq. 10) on the forward step nodes:
@@ -281,30 +185,18 @@ class SymbolicSystem(BangBangSystem):
         ker = self.kernels()
         if ker is None:
             return super().costate_arcs(xf, lamf, times, U, hgrid)
-        n = self.n
-        T, H, Ur, _, _ = self._schedule(times, U, hgrid)
-        T[-1] = times[-1]
-        y0 = np.concatenate([np.asarray(xf, float), np.asarray(lamf, float)])
-        out = self._run(ker["costate"], y0, Ur[::-1, : self.m], -H[::-1], 2 * n)[::-1]  # h < 0
-        return T, np.ascontiguousarray(out[:, :n]), np.ascontiguousarray(out[:, n:])
-
-    def _map(self, name, X, U, width):
-        X = np.ascontiguousarray(X, dtype=float).reshape(-1, self.n)
-        U = np.ascontiguousarray(U, dtype=float).reshape(-1, self.m)
-        out = np.empty((len(X), width))
-        x = X.ctypes.data
-        if self.kernels()[name](len(X), x, U.ctypes.data, x, x, out.ctypes.data):
-            raise FloatingPointError(f"compiled {name} failed")
-        return out
+        return ker.costate(xf, lamf, times, U, hgrid)
 
     def rhs_many(self, X, U):
         """f at many points: X (M, n), U (M, m) -> (M, n) (compiled)."""
-        if self.kernels() is None:
+        ker = self.kernels()
+        if ker is None:
             return super().rhs_many(X, U)
-        return self._map("rhs", X, U, self.n)
+        return ker.map("sto_rhs", X, U, self.n)
 
     def jac_u_many(self, X, U):
         """f_u at many points: (M, n, m) (compiled)."""
-        if self.kernels() is None:
+        ker = self.kernels()
+        if ker is None:
             return super().jac_u_many(X, U)
-        return self._map("fu", X, U, self.n * self.m).reshape(-1, self.n, self.m)
+        return ker.map("sto_fu", X, U, self.n * self.m).reshape(-1, self.n, self.m)

@@ -1,0 +1,263 @@
+"""The compiled kernels of a :class:`~sto.core.symbolic.SymbolicSystem`: CasADi's C code of
+its RK4 steps and of f and f_u, with the arcs of ``arcs.c`` around the steps.
+
+One library per function (CasADi code generation, the system's C compiler, cached under
+``$STO_CACHE``: :mod:`sto.core.ccache`), as :func:`sto.core.codegen._compile` builds
+them; a step function's library also holds the loops of ``arcs.c``, which walk the step
+nodes and chain the steps over every arc in one call. The node walk has a numba twin
+(:mod:`sto.core.symbolic.nodes_numba`, the same operations in the same order) that runs,
+with the library's sequential loop ``{name}_many`` over its steps, where
+``STO_KERNELS=numba`` asks for the numba twins: both give the same bytes
+(tests/unit/test_kernels.py). The arrays passed to C are buffers of this module, bound
+once (an address read by ``ndarray.ctypes`` costs more than most of these calls), so
+the results are copies.
+"""
+
+from __future__ import annotations
+
+import ctypes
+from pathlib import Path
+
+import numpy as np
+
+from sto.core.ccache import cached_library
+from sto.core.codegen import _FLOW, _WRAPPER, LARGE_C_LINES
+from sto.core.constants import NODE_TOL
+from sto.core.kernels.loader import use_numba
+
+__all__ = ["Kernels", "compile_kernels", "FUNCTIONS"]
+
+ARCS = Path(__file__).with_name("arcs.c")
+# the functions of a system, in the order of :func:`compile_kernels`; the step functions
+# name their kind of arcs.c (1: states, 2: states and transition matrices, 3: costates)
+FUNCTIONS = ("sto_step", "sto_rhs", "sto_fu", "sto_step_stm", "sto_step_costate")
+KINDS = {"sto_step": 1, "sto_step_stm": 2, "sto_step_costate": 3}
+# as sto.core.kernels.CFLAGS: every operation rounds as in the numba twin and CasADi's VM
+FLAGS = "-ffp-contract=off -fno-fast-math"
+
+NODES = 512  # steps the node buffers first hold (grown on demand)
+
+_i64, _f64, _p, _int = ctypes.c_int64, ctypes.c_double, ctypes.c_void_p, ctypes.c_int
+_ARCS = {
+    "sto_sym_states": ([_i64, _p, _p, _p, _f64, _f64, _p], _int),
+    "sto_sym_nodes": ([_i64, _p, _p, _p, _f64, _f64, _i64, _p, _p, _p], _i64),
+    "sto_sym_flow": ([_i64, _p, _p, _p, _f64, _f64, _p, _p], _int),
+    "sto_sym_costate": ([_i64, _p, _p, _p, _p, _f64, _f64, _i64, _p, _p, _p, _p], _i64),
+}
+_MANY = ([ctypes.c_long] + [_p] * 5, _int)  # the loops of sto.core.codegen
+
+
+def _source(fn, n: int, m: int) -> tuple[str, str]:
+    """The C code of the CasADi function ``fn`` of a system of n states and m controls,
+    with its loop over M steps or points and, for a step function, the arcs; and its
+    compiler flags (:data:`LARGE_C_LINES` as in :func:`sto.core.codegen._compile`)."""
+    import casadi as ca
+
+    name = fn.name()
+    kind = KINDS.get(name)
+    width, controls = {2: (n + n * n, m + 1), 3: (2 * n, m)}.get(kind, (n, m))
+    cg = ca.CodeGenerator("sto_sym.c", {"with_header": False})
+    cg.add(fn)
+    sizes = dict(
+        sz_arg=max(fn.sz_arg(), 4), sz_res=max(fn.sz_res(), 1), sz_iw=fn.sz_iw() + 1,
+        sz_w=fn.sz_w() + 1,
+    )  # fmt: skip
+    loop = _FLOW if kind else _WRAPPER
+    src = cg.dump() + loop.format(name=name, n=width, m=controls, nout=fn.size1_out(0), **sizes)
+    if kind:
+        macros = dict(STO_STEP=name, STO_KIND=kind, STO_N=n, STO_M=m)
+        macros.update({f"STO_{k.upper()}": v for k, v in sizes.items()})
+        src += "".join(f"#define {k} {v}\n" for k, v in macros.items()) + ARCS.read_text()
+    level = "-O0" if src.count("\n") > LARGE_C_LINES else "-O2"
+    flags = f"{level} {FLAGS}"
+    return src + f"/* {flags} */\n", flags
+
+
+def compile_kernels(functions, n: int, m: int) -> list[str] | None:
+    """The library file names (under ``$STO_CACHE``) of the CasADi ``functions`` (those
+    of :data:`FUNCTIONS`, in that order), compiled where missing; None where no C
+    compiler works."""
+    out = []
+    for fn in functions:
+        src, flags = _source(fn, n, m)
+        try:
+            out.append(cached_library(src, "sto_sym", flags))
+        except OSError:  # no compiler, or it failed (ccache.CompileError)
+            return None
+    return [str(p) for p in out]
+
+
+class _Buffer:
+    """A float64 (or int64) array reused from call to call, and its address."""
+
+    __slots__ = ("a", "addr")
+
+    def __init__(self, dtype=np.float64, size: int = 64):
+        self.a = np.empty(size, dtype)
+        self.addr = self.a.ctypes.data
+
+    def need(self, size: int) -> np.ndarray:
+        if size > self.a.shape[0]:
+            self.a = np.empty(max(size, 2 * self.a.shape[0]), self.a.dtype)
+            self.addr = self.a.ctypes.data
+        return self.a
+
+
+def _bind(lib: ctypes.CDLL, name: str, signature):
+    fn = getattr(lib, name)
+    fn.argtypes, fn.restype = signature
+    return fn
+
+
+class Kernels:
+    """The compiled functions of one system (n states, m controls) from its libraries
+    ``paths`` (:func:`compile_kernels`): the arcs of ``arcs.c``, or with ``STO_KERNELS=numba``
+    the numba node walk and the libraries' step loops, and f, f_u at many points.
+    One call at a time (the buffers are shared)."""
+
+    def __init__(self, paths, n: int, m: int):
+        self.n, self.m = n, m
+        libs = dict(zip(FUNCTIONS, (ctypes.CDLL(p) for p in paths), strict=True))
+        self.many = {nm: _bind(lib, f"{nm}_many", _MANY) for nm, lib in libs.items()}
+        arcs = ("sto_sym_states", "sto_sym_nodes"), ("sto_sym_flow",), ("sto_sym_costate",)
+        self.arcs = {}
+        for lib, names in zip(("sto_step", "sto_step_stm", "sto_step_costate"), arcs, strict=True):
+            self.arcs.update({nm: _bind(libs[lib], nm, _ARCS[nm]) for nm in names})
+        self.reference = use_numba()
+        self._in, self._out, self._out2 = _Buffer(), _Buffer(), _Buffer()
+        self._cap = NODES  # the node buffers: times, states, costates, arcs
+        self._T, self._A = _Buffer(size=NODES + 1), _Buffer(np.int64, NODES + 1)
+        self._X, self._L = _Buffer(size=(NODES + 1) * n), _Buffer(size=(NODES + 1) * n)
+
+    def _inputs(self, head, times, U) -> tuple[int, int, int, int]:
+        """times and U (and the vectors ``head``) copied into the input buffer: K and the
+        addresses of the first head vector, times and U."""
+        K = len(times) - 1
+        U = np.asarray(U, dtype=float).reshape(-1)
+        if U.shape[0] != K * self.m:
+            raise ValueError(f"U: {K} arcs of {self.m} controls")
+        n = self.n
+        a = self._in.need(len(head) * n + K + 1 + K * self.m)
+        for i, v in enumerate(head):
+            a[i * n : (i + 1) * n] = v
+        j = len(head) * n
+        a[j : j + K + 1] = times
+        a[j + K + 1 : j + K + 1 + K * self.m] = U
+        addr = self._in.addr
+        return K, addr, addr + 8 * j, addr + 8 * (j + K + 1)
+
+    def flow(self, x0, times, U, hgrid):
+        """States (K + 1, n) at the arc boundaries and transition matrices (K, n, n)."""
+        if self.reference:
+            return self._flow_reference(x0, times, U, hgrid)
+        n = self.n
+        K, x, t, u = self._inputs((x0,), times, U)
+        self._out.need((K + 1) * n)
+        self._out2.need(K * n * n)
+        if self.arcs["sto_sym_flow"](K, x, t, u, hgrid, NODE_TOL, self._out.addr, self._out2.addr):
+            raise FloatingPointError("compiled RK4 steps failed")
+        X = self._out.a[: (K + 1) * n].reshape(K + 1, n).copy()
+        return X, self._out2.a[: K * n * n].reshape(K, n, n).copy()
+
+    def states(self, x0, times, U, hgrid):
+        """States (K + 1, n) at the arc boundaries."""
+        if self.reference:
+            _, H, Ur, _, ends = self._nodes_reference(times, U, hgrid)
+            return self._steps("sto_step", x0, Ur[:, : self.m], H, self.n)[ends]
+        n = self.n
+        K, x, t, u = self._inputs((x0,), times, U)
+        self._out.need((K + 1) * n)
+        if self.arcs["sto_sym_states"](K, x, t, u, hgrid, NODE_TOL, self._out.addr):
+            raise FloatingPointError("compiled RK4 steps failed")
+        return self._out.a[: (K + 1) * n].reshape(K + 1, n).copy()
+
+    def nodes(self, x0, times, U, hgrid):
+        """Node times (M + 1,) from 0, states there (M + 1, n), the arc of each (M + 1,)."""
+        if self.reference:
+            T, H, Ur, arc, _ = self._nodes_reference(times, U, hgrid)
+            T[0] = 0.0  # as the numpy default
+            X = self._steps("sto_step", x0, Ur[:, : self.m], H, self.n)
+            return T, X, np.concatenate([np.zeros(1, np.int64), arc])
+        K, x, t, u = self._inputs((x0,), times, U)
+        M = self._walk(
+            lambda cap: self.arcs["sto_sym_nodes"](
+                K, x, t, u, hgrid, NODE_TOL, cap, self._T.addr, self._X.addr, self._A.addr
+            )
+        )
+        n = self.n
+        X = self._X.a[: (M + 1) * n].reshape(M + 1, n).copy()
+        return self._T.a[: M + 1].copy(), X, self._A.a[: M + 1].copy()
+
+    def costate(self, xf, lamf, times, U, hgrid):
+        """Backward RK4 of (x, Lambda) from tf on the forward nodes (Eq. 10): node times
+        (ascending, M + 1), states and costates (M + 1, n)."""
+        n = self.n
+        if self.reference:
+            T, H, Ur, _, _ = self._nodes_reference(times, U, hgrid)
+            T[-1] = times[-1]
+            y0 = np.concatenate([np.asarray(xf, float), np.asarray(lamf, float)])
+            out = self._steps("sto_step_costate", y0, Ur[::-1, : self.m], -H[::-1], 2 * n)
+            out = out[::-1]  # h < 0: backward from tf
+            return T, np.ascontiguousarray(out[:, :n]), np.ascontiguousarray(out[:, n:])
+        K, x, t, u = self._inputs((xf, lamf), times, U)
+        M = self._walk(
+            lambda cap: self.arcs["sto_sym_costate"](
+                K, x, x + 8 * n, t, u, hgrid, NODE_TOL, cap, self._T.addr, self._X.addr,
+                self._L.addr, self._A.addr,
+            )
+        )  # fmt: skip
+        X = self._X.a[: (M + 1) * n].reshape(M + 1, n).copy()
+        return self._T.a[: M + 1].copy(), X, self._L.a[: (M + 1) * n].reshape(M + 1, n).copy()
+
+    def _walk(self, call) -> int:
+        """M, the steps of ``call(cap)`` (a node walk of ``arcs.c`` that writes its
+        results where M <= cap), with the node buffers grown where they were short."""
+        M = call(self._cap)
+        if M > self._cap:
+            self._cap = M
+            for b, width in ((self._T, 1), (self._X, self.n), (self._L, self.n), (self._A, 1)):
+                b.need((M + 1) * width)
+            M = call(self._cap)
+        if M < 0:
+            raise FloatingPointError("compiled RK4 steps failed")
+        return M
+
+    def map(self, name: str, X, U, width: int) -> np.ndarray:
+        """``name`` (sto_rhs, sto_fu) at the points X (M, n), U (M, m): (M, width)."""
+        X = np.asarray(X, dtype=float).reshape(-1, self.n)
+        M = X.shape[0]
+        a = self._in.need(M * (self.n + self.m))
+        a[: M * self.n] = X.reshape(-1)
+        a[M * self.n : M * (self.n + self.m)] = np.asarray(U, dtype=float).reshape(-1)
+        x, out = self._in.addr, self._out
+        out.need(M * width)
+        if self.many[name](M, x, x + 8 * M * self.n, x, x, out.addr):
+            raise FloatingPointError(f"compiled {name} failed")
+        return out.a[: M * width].reshape(M, width).copy()
+
+    # -- the reference: the numba node walk and the libraries' step loops -----------------
+    def _nodes_reference(self, times, U, hgrid):
+        from sto.core.symbolic.nodes_numba import step_nodes
+
+        U = np.asarray(U, dtype=float).reshape(len(times) - 1, self.m)
+        return step_nodes(np.asarray(times, float), U, float(hgrid))
+
+    def _steps(self, name, y0, U, H, width) -> np.ndarray:
+        """The trajectory (M + 1, width) of the step loop of ``name`` from y0."""
+        y0 = np.ascontiguousarray(y0, dtype=float)
+        U, H = np.ascontiguousarray(U, dtype=float), np.ascontiguousarray(H, dtype=float)
+        out = np.empty((len(H) + 1, width))
+        y = y0.ctypes.data
+        if self.many[name](len(H), y, U.ctypes.data, H.ctypes.data, y, out.ctypes.data):
+            raise FloatingPointError("compiled RK4 steps failed")
+        return out
+
+    def _flow_reference(self, x0, times, U, hgrid):
+        n = self.n
+        _, H, Ur, _, ends = self._nodes_reference(times, U, hgrid)
+        y0 = np.concatenate([np.asarray(x0, float), np.eye(n).ravel()])
+        out = self._steps("sto_step_stm", y0, Ur, H, n + n * n)
+        X = out[ends, :n]
+        PHI = out[ends[1:], n:].reshape(-1, n, n)
+        PHI[ends[1:] == ends[:-1]] = np.eye(n)  # an arc without steps: Phi = I
+        return X, PHI
