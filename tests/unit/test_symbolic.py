@@ -220,3 +220,91 @@ def test_the_search_without_a_guess():
     """sto.solve(problem) with no guess: the generic search finds tf = 2 sqrt(d)."""
     sol = sto.solve(fixed_endpoints(double_integrator(), [0, 0], [1.5, 0]))
     assert sol.converged and abs(sol.tf - 2.0 * math.sqrt(1.5)) < 1e-8
+
+
+# -- keys without CasADi (sto.core.symbolic.trace) and the compiled point functions --------
+def test_an_arithmetic_model_is_keyed_by_its_trace():
+    """The same f, the same key; another constant, another key; f through a CasADi
+    function (untraceable) keyed by CasADi's expression, as before."""
+    from sto.core.symbolic.trace import Untraceable, trace_key
+
+    assert rayleigh().rhs_symbolic_key() == rayleigh().rhs_symbolic_key()
+    other = SymbolicSystem(
+        lambda x, u: [x[1], -x[0] + x[1] * (DAMPING - 0.15 * x[1] ** 2) + GAIN * u[0]],
+        ("x1", "x2"),
+        ("u",),
+        [1.0],
+    )
+    assert other.rhs_symbolic_key() != rayleigh().rhs_symbolic_key()
+    cart = pendulum_cart()
+    assert cart.rhs_symbolic_key() == cart._casadi().key
+    for f in (
+        lambda x, u: [x[1] if x[0] > 0 else -x[1], u[0]],  # a branch on a symbol
+        lambda x, u: [x[0:1], u[0]],  # a slice
+        lambda x, u: x,  # a whole vector
+    ):
+        with pytest.raises(Untraceable):
+            trace_key(f, {"x": 2, "u": 1}, 2, "f")
+    with pytest.raises(ValueError, match="must return 2 components"):
+        SymbolicSystem(lambda x, u: [x[1]], ("a", "b"), ("u",), [1.0])
+    with pytest.raises(ValueError, match="does not depend on x"):
+        SymbolicSystem(lambda x, u: [u[0], 1.0], ("a", "b"), ("u",), [1.0])
+
+
+@pytest.mark.parametrize("make", [rayleigh, pendulum_cart])
+def test_compiled_points_are_casadis_virtual_machine(make, monkeypatch):
+    """f, f_x, f_u and x0, Psi with their Jacobians: the compiled functions give the bytes
+    of CasADi's virtual machine (codegen._Buffered)."""
+    from sto.core.codegen import _Buffered
+    from sto.core.symbolic import kernels
+
+    monkeypatch.setattr(kernels, "_point_compiles", [0])  # this process may compile one
+
+    system = make()
+    if system.kernels() is None:
+        pytest.skip("no C compiler")
+    vm = [_Buffered(fn) for fn in system._casadi().point]
+    rng = np.random.default_rng(8)
+    for _ in range(20):
+        x, u = rng.normal(size=system.n), rng.normal(size=system.m)
+        for c, v in zip(system._points(), vm, strict=True):
+            assert all(a.tobytes() == b.tobytes() for a, b in zip(c(x, u), v(x, u), strict=True))
+    problem = fixed_endpoints(
+        system,
+        [0.3] + [None] * (system.n - 1),
+        [1.5] + [None] * (system.n - 1),
+        free_initial=system.state_names[1:],
+    )
+    pts = problem._points()
+    assert all(isinstance(c, kernels.Point) for c in pts)
+    vm = [_Buffered(fn) for fn in problem._casadi().points]
+    p0, xf = rng.normal(size=problem.k1), rng.normal(size=system.n)
+    for c, v, args in zip(pts, vm, [(p0,), (xf, p0)], strict=True):
+        assert all(a.tobytes() == b.tobytes() for a, b in zip(c(*args), v(*args), strict=True))
+
+
+def test_a_warm_symbolic_solve_imports_neither_numba_scipy_nor_casadi():
+    """Rayleigh through the symbolic API, from a guess, its libraries cached: found by the
+    trace of its expressions (sto.core.libindex), no CasADi and no numba."""
+    import os
+    import subprocess
+    import sys
+
+    code = (
+        "import sys, sto\n"
+        "from sto.core.symbolic import SymbolicSystem, fixed_endpoints\n"
+        "s = SymbolicSystem(lambda x, u: [x[1], -x[0] + x[1] * (1.4 - 0.14 * x[1] ** 2)"
+        " + 4.0 * u[0]], ('x1', 'x2'), ('u',), [1.0])\n"
+        "p = fixed_endpoints(s, [-5, -5], [0, 0], rough_tf=4.0)\n"
+        "g = sto.Guess(switches=[[1.0, 3.0]], tf=3.6, signs0=[1])\n"
+        "assert sto.solve(p, g).status == 'strict local minimum'\n"
+        "print(sorted(m for m in ('numba', 'scipy', 'casadi') if m in sys.modules))\n"
+    )
+    env = {k: v for k, v in os.environ.items() if k != "STO_KERNELS"}
+    runs = [
+        subprocess.run(
+            [sys.executable, "-c", code], capture_output=True, text=True, check=True, env=env
+        )
+        for _ in range(2)  # the first may build and index what the cache lacks
+    ]
+    assert runs[1].stdout.split("\n")[-2] == "[]", runs[1].stdout + runs[1].stderr

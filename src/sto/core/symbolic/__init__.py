@@ -7,8 +7,10 @@ the Jacobians of x(t0) and Psi; :func:`fixed_endpoints` poses the common end-poi
 problems in one call. Both carry their symbolic forms, so the second-order conditions of
 :mod:`sto.core.second_order` and ``method="newton"`` work for them unchanged.
 
-Importing this package imports CasADi (the rest of :mod:`sto.core` does so only where
-it needs second derivatives).
+Importing this package imports neither CasADi nor numba. A model written in arithmetic
+alone is keyed by the trace of its expressions (:mod:`sto.core.symbolic.trace`), so a
+warm solve finds its compiled libraries through :mod:`sto.core.libindex` without
+CasADi; any other model is built through CasADi when it is made.
 """
 
 from sto.core.symbolic.problem import SymbolicProblem, fixed_endpoints

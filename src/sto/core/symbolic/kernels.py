@@ -20,12 +20,13 @@ from pathlib import Path
 
 import numpy as np
 
-from sto.core.ccache import cached_library
-from sto.core.codegen import _FLOW, _WRAPPER, LARGE_C_LINES
+from sto.core import libindex
+from sto.core.ccache import cache_dir, cached_library
+from sto.core.codegen import _CALL, _FLOW, _WRAPPER, LARGE_C_LINES
 from sto.core.constants import NODE_TOL
 from sto.core.kernels.loader import use_numba
 
-__all__ = ["Kernels", "compile_kernels", "FUNCTIONS"]
+__all__ = ["Kernels", "Point", "compile_kernels", "compile_points", "load_kernels", "FUNCTIONS"]
 
 ARCS = Path(__file__).with_name("arcs.c")
 # the functions of a system, in the order of :func:`compile_kernels`; the step functions
@@ -81,10 +82,99 @@ def compile_kernels(functions, n: int, m: int) -> list[str] | None:
     for fn in functions:
         src, flags = _source(fn, n, m)
         try:
-            out.append(cached_library(src, "sto_sym", flags))
+            out.append(cached_library(src, "sto_sym", flags).name)
         except OSError:  # no compiler, or it failed (ccache.CompileError)
             return None
-    return [str(p) for p in out]
+    return out
+
+
+def compile_points(functions) -> dict | None:
+    """One library of the CasADi ``functions`` of dense arguments, each called once on
+    buffers through ``{name}_eval`` (the wrapper of :mod:`sto.core.codegen`'s compiled
+    terminal functions): the index entry of :class:`Point` (the library's file name
+    and each function's name, argument sizes and result shapes), or None where no C
+    compiler works."""
+    import casadi as ca
+
+    cg = ca.CodeGenerator("sto_point.c", {"with_header": False})
+    for fn in functions:
+        cg.add(fn)
+    src = cg.dump()
+    for fn in functions:
+        src += _CALL.format(
+            name=fn.name(), sz_arg=max(fn.sz_arg(), 1), sz_res=max(fn.sz_res(), 1),
+            sz_iw=fn.sz_iw() + 1, sz_w=fn.sz_w() + 1, n_in=fn.n_in(), n_out=fn.n_out(),
+        )  # fmt: skip
+    level = "-O0" if src.count("\n") > LARGE_C_LINES else "-O2"
+    flags = f"{level} {FLAGS}"
+    try:
+        lib = cached_library(src + f"/* {flags} */\n", "sto_point", flags)
+    except OSError:  # no compiler, or it failed (ccache.CompileError)
+        return None
+    specs = [
+        {
+            "name": fn.name(),
+            "numel_in": [fn.numel_in(i) for i in range(fn.n_in())],
+            "shapes_out": [list(fn.size_out(i)) for i in range(fn.n_out())],
+        }
+        for fn in functions
+    ]
+    return {"library": lib.name, "points": specs}
+
+
+class Point:
+    """A function of :func:`compile_points` called on buffers bound once: the interface
+    and the numbers of :class:`sto.core.codegen._Buffered` (CasADi's code of the same
+    expressions, the operations of its virtual machine in the same order)."""
+
+    def __init__(self, lib: ctypes.CDLL, spec: dict):
+        self.args = [np.zeros(k) for k in spec["numel_in"]]
+        self.shapes = [tuple(s) for s in spec["shapes_out"]]
+        self.res = [np.zeros(r * c) for r, c in self.shapes]
+        self._arg = (_p * max(len(self.args), 1))(*(a.ctypes.data for a in self.args))
+        self._res = (_p * max(len(self.res), 1))(*(r.ctypes.data for r in self.res))
+        self._call = _bind(lib, spec["name"] + "_eval", ([_p, _p], _int))
+
+    def __call__(self, *args) -> list[np.ndarray]:
+        for a, v in zip(self.args, args, strict=True):
+            a[:] = np.ravel(v)
+        if self._call(self._arg, self._res):
+            raise FloatingPointError("compiled point function failed")
+        return [r.reshape(s, order="F").copy() for r, s in zip(self.res, self.shapes, strict=True)]
+
+
+def load_kernels(system, functions) -> Kernels | None:
+    """The :class:`Kernels` of ``system`` (a SymbolicSystem): shared in this process by
+    the systems of the same model, else loaded from the libraries that
+    :mod:`sto.core.libindex` records under its key (no CasADi), else compiled from
+    ``functions()`` (the CasADi functions of :data:`FUNCTIONS` and those of f, f_x, f_u
+    at one point) and recorded; None where no C compiler works."""
+    own, n, m = system.rhs_symbolic_key(), system.n, system.m
+    key = (str(cache_dir()), type(system).__module__, type(system).__qualname__, own, n, m)
+    if key in _LOADED:
+        return _LOADED[key]
+    ikey = libindex.index_key("symbolic_kernels", type(system), own, n, m)
+    entry = libindex.lookup(ikey)
+    ker = None
+    if entry is not None:
+        try:
+            ker = Kernels(entry, n, m)
+        except (OSError, AttributeError):  # a library that does not load: built again
+            ker = None
+    if ker is None:
+        fns, point_fns = functions()
+        libs = compile_kernels(fns, n, m)
+        points = None if libs is None else compile_points(point_fns)
+        if points is None:
+            return None
+        entry = {"libraries": [*libs, points["library"]], "points": points["points"]}
+        ker = Kernels(entry, n, m)
+        libindex.record(ikey, entry)
+    _LOADED[key] = ker
+    return ker
+
+
+_LOADED: dict = {}  # the kernels of this process, by cache directory and model
 
 
 class _Buffer:
@@ -110,14 +200,18 @@ def _bind(lib: ctypes.CDLL, name: str, signature):
 
 
 class Kernels:
-    """The compiled functions of one system (n states, m controls) from its libraries
-    ``paths`` (:func:`compile_kernels`): the arcs of ``arcs.c``, or with ``STO_KERNELS=numba``
-    the numba node walk and the libraries' step loops, and f, f_u at many points.
-    One call at a time (the buffers are shared)."""
+    """The compiled functions of one system (n states, m controls) from the libraries of
+    its index ``entry`` (:func:`load_kernels`): the arcs of ``arcs.c``, or with
+    ``STO_KERNELS=numba`` the numba node walk and the libraries' step loops; f and f_u at
+    many points; f, f_x, f_u at one (``points``). One call at a time (the buffers are
+    shared)."""
 
-    def __init__(self, paths, n: int, m: int):
+    def __init__(self, entry: dict, n: int, m: int):
         self.n, self.m = n, m
-        libs = dict(zip(FUNCTIONS, (ctypes.CDLL(p) for p in paths), strict=True))
+        paths = [str(cache_dir() / lib) for lib in entry["libraries"]]
+        libs = dict(zip(FUNCTIONS, (ctypes.CDLL(p) for p in paths[:-1]), strict=True))
+        point = ctypes.CDLL(paths[-1])
+        self.points = [Point(point, spec) for spec in entry["points"]]
         self.many = {nm: _bind(lib, f"{nm}_many", _MANY) for nm, lib in libs.items()}
         arcs = ("sto_sym_states", "sto_sym_nodes"), ("sto_sym_flow",), ("sto_sym_costate",)
         self.arcs = {}
@@ -261,3 +355,49 @@ class Kernels:
         PHI = out[ends[1:], n:].reshape(-1, n, n)
         PHI[ends[1:] == ends[:-1]] = np.eye(n)  # an arc without steps: Phi = I
         return X, PHI
+
+
+# point libraries a process compiles for problems not in the index: the first it needs
+# (the one the next warm solve of the same problem loads without CasADi), as
+# sto.core.codegen.TERMINAL_COMPILES; a sweep's further problems, each its own key, stay
+# on CasADi's virtual machine rather than pay a compile each
+POINT_COMPILES = 1
+_point_compiles = [0]
+
+
+def load_points(owner, parts: tuple, functions) -> list[Point] | None:
+    """The compiled point functions of ``owner`` (a SymbolicProblem, with its
+    ``symbolic_key``): shared in this process by the owners of the same key and
+    ``parts`` (a kind, then shapes), else loaded from :mod:`sto.core.libindex`, else
+    compiled from ``functions()`` (CasADi functions, at most :data:`POINT_COMPILES` a
+    process) and recorded; None where they are not (then CasADi's virtual machine)."""
+    own = owner.symbolic_key()
+    key = (str(cache_dir()), type(owner).__module__, type(owner).__qualname__, own, parts)
+    if key in _POINTS:
+        return _POINTS[key]
+    ikey = libindex.index_key(parts[0], type(owner), own, *parts[1:])
+    entry = libindex.lookup(ikey)
+    if entry is not None:
+        try:
+            _POINTS[key] = _points(entry)
+            return _POINTS[key]
+        except (OSError, AttributeError):  # a library that does not load: built again
+            pass
+    if ikey is None or _point_compiles[0] >= POINT_COMPILES:
+        return None
+    _point_compiles[0] += 1
+    built = compile_points(functions())
+    if built is None:
+        return None
+    entry = {"libraries": [built["library"]], "points": built["points"]}
+    libindex.record(ikey, entry)
+    _POINTS[key] = _points(entry)
+    return _POINTS[key]
+
+
+def _points(entry: dict) -> list[Point]:
+    lib = ctypes.CDLL(str(cache_dir() / entry["libraries"][0]))
+    return [Point(lib, spec) for spec in entry["points"]]
+
+
+_POINTS: dict = {}  # the point functions of this process, by cache directory and owner

@@ -11,12 +11,14 @@ from __future__ import annotations
 
 import hashlib
 from collections.abc import Callable, Mapping, Sequence
+from types import SimpleNamespace
 
-import casadi as ca
 import numpy as np
 
 from sto.core.codegen import _Buffered
 from sto.core.problem import Problem
+from sto.core.symbolic.kernels import load_points
+from sto.core.symbolic.trace import Untraceable, trace_key
 from sto.core.system import BangBangSystem
 from sto.errors import InputError, check_number
 
@@ -25,6 +27,8 @@ __all__ = ["SymbolicProblem", "fixed_endpoints"]
 
 def _column(value, size: int | None, what: str):
     """A CasADi column (of ``size``, if given) from an expression or a list of scalars."""
+    import casadi as ca
+
     v = ca.vec(ca.vertcat(*value) if isinstance(value, list | tuple) else ca.SX(value))
     if size is not None and v.shape != (size, 1):
         raise ValueError(f"{what} must have {size} components, got shape {v.shape}")
@@ -65,29 +69,29 @@ class SymbolicProblem(Problem):
         self.kind = str(kind)
         self.free_names = tuple(str(s) for s in free_names)
         n, k1 = system.n, self.k1
-        p0, xf = ca.SX.sym("p0", k1), ca.SX.sym("xf", n)
-        X0 = _column(x0(p0) if callable(x0) else list(x0), n, "x0(p0)")
-        if k1 and not ca.depends_on(X0, p0):
-            raise ValueError("x0(p0) does not depend on the free initial values")
-        PSI = _column(psi(xf, p0), None, "psi(xf, p0)")
-        q = PSI.shape[0]
+        if not callable(x0):
+            values = list(x0)
+            x0 = lambda p0: values  # noqa: E731
+        self._user = (x0, psi)
+        self._ca = None  # the CasADi functions, built where needed (_casadi)
+        self._compiled = None  # x0, Psi and their Jacobians compiled (_points)
+        try:  # keys without CasADi where x0 and psi are arithmetic (sto.core.symbolic.trace)
+            kx, _, deps = trace_key(x0, {"p0": k1}, n, "x0(p0)")
+            if k1 and "p0" not in deps:
+                raise Untraceable("x0(p0) does not read p0")  # CasADi's build says so
+            kp, q, _ = trace_key(psi, {"xf": n, "p0": k1}, None, "psi(xf, p0)")
+            self._key = hashlib.sha1(f"{n} {k1} {kx} {kp}".encode()).hexdigest()
+        except Untraceable:
+            c = self._casadi()
+            q, self._key = c.q, c.key
         self.psi_names = (
             tuple(f"psi[{i}]" for i in range(q)) if psi_names is None else tuple(psi_names)
         )
         if len(self.psi_names) != q:
             raise ValueError(f"psi_names: {q} names, one per terminal condition")
-        self._x0 = ca.Function("sto_x0", [p0], [X0])  # Eq. (7)
-        self._psi = ca.Function("sto_psi", [xf, p0], [PSI])  # Eq. (8)
-        d0 = ca.Function("x0", [p0], [ca.densify(X0), ca.densify(ca.jacobian(X0, p0))])
-        d1 = ca.Function(
-            "psi",
-            [xf, p0],
-            [ca.densify(PSI), ca.densify(ca.jacobian(PSI, xf)), ca.densify(ca.jacobian(PSI, p0))],
-        )
-        self._d0, self._d1 = _Buffered(d0), _Buffered(d1)
         # no free initial values: x(t0) is one point, evaluated once (every evaluation of
         # the trajectory asks for it)
-        self._x0_fixed = None if k1 else self._d0(np.zeros(0))
+        self._x0_fixed = None
         free = np.zeros(k1) if free0 is None else np.asarray(free0, float).reshape(-1)
         if free.shape != (k1,):
             raise ValueError(f"free0: {k1} numbers, one per free initial value")
@@ -95,31 +99,76 @@ class SymbolicProblem(Problem):
             [check_number(nm, v) for nm, v in zip(self.free_names, free, strict=True)]
         )
         self._rough_tf = check_number("rough_tf", rough_tf, lo=0.0, lo_open=True)
-        self._key = hashlib.sha1(f"{n} {k1} {X0} {PSI}".encode()).hexdigest()
+
+    def _casadi(self) -> SimpleNamespace:
+        """x0(p0) and Psi by CasADi (Eqs 7-8), built once: the functions ``x0``, ``psi``,
+        the point functions ``points`` (values and Jacobians), ``q`` and the hash ``key``
+        of the expressions."""
+        if self._ca is None:
+            import casadi as ca
+
+            n, k1 = self.system.n, self.k1
+            x0, psi = self._user
+            p0, xf = ca.SX.sym("p0", k1), ca.SX.sym("xf", n)
+            X0 = _column(x0(p0), n, "x0(p0)")
+            if k1 and not ca.depends_on(X0, p0):
+                raise ValueError("x0(p0) does not depend on the free initial values")
+            PSI = _column(psi(xf, p0), None, "psi(xf, p0)")
+            d0 = ca.Function("sto_x0_d", [p0], [ca.densify(X0), ca.densify(ca.jacobian(X0, p0))])
+            d1 = ca.Function(
+                "sto_psi_d",
+                [xf, p0],
+                [
+                    ca.densify(PSI),
+                    ca.densify(ca.jacobian(PSI, xf)),
+                    ca.densify(ca.jacobian(PSI, p0)),
+                ],
+            )
+            self._ca = SimpleNamespace(
+                x0=ca.Function("sto_x0", [p0], [X0]),  # Eq. (7)
+                psi=ca.Function("sto_psi", [xf, p0], [PSI]),  # Eq. (8)
+                points=[d0, d1],
+                q=PSI.shape[0],
+                key=hashlib.sha1(f"{n} {k1} {X0} {PSI}".encode()).hexdigest(),
+            )
+        return self._ca
+
+    def _points(self):
+        """(x0, d x0 / d p0) and (Psi, Psi_x, Psi_p0) at one point: compiled where
+        :func:`sto.core.symbolic.kernels.load_points` finds or builds them, else by
+        CasADi's virtual machine (the same numbers)."""
+        if self._compiled is None:
+            n, k1, q = self.system.n, self.k1, self.q
+            self._compiled = load_points(
+                self, ("symbolic_problem", n, k1, q), lambda: self._casadi().points
+            ) or [_Buffered(fn) for fn in self._casadi().points]
+        return self._compiled
 
     def __repr__(self) -> str:
         return f"SymbolicProblem({self.system!r}, free={self.free_names}, psi={self.psi_names})"
 
     def initial_state(self, p0):
         """x(t0) and d x(t0) / d p0, (n,) and (n, k1): Eq. (7)."""
+        if self._x0_fixed is None and not self.k1:
+            self._x0_fixed = self._points()[0](np.zeros(0))
         if self._x0_fixed is not None:
             x0, dx0 = self._x0_fixed
             return x0.reshape(-1).copy(), dx0.copy()  # copies: the caller may write
-        x0, dx0 = self._d0(p0)
+        x0, dx0 = self._points()[0](p0)
         return x0.ravel(), dx0
 
     def terminal(self, xf, p0):
         """Psi (q,), Psi_x (q, n) and Psi_p0 (q, k1): Eq. (8)."""
-        psi, Px, Pp = self._d1(xf, p0)
+        psi, Px, Pp = self._points()[1](xf, p0)
         return psi.ravel(), Px, Pp
 
     def initial_state_symbolic(self, p0):
         """x(t0) of Eq. (7) for a CasADi symbol p0."""
-        return self._x0(p0)
+        return self._casadi().x0(p0)
 
     def terminal_symbolic(self, xf, p0):
         """Psi of Eq. (8) for CasADi symbols xf, p0."""
-        return self._psi(xf, p0)
+        return self._casadi().psi(xf, p0)
 
     def symbolic_key(self):
         """The hash of the x0 and Psi expressions: equal problems share their compiled

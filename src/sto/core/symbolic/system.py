@@ -21,12 +21,13 @@ from __future__ import annotations
 
 import hashlib
 from collections.abc import Callable, Sequence
+from types import SimpleNamespace
 
-import casadi as ca
 import numpy as np
 
 from sto.core.codegen import _Buffered, _step_function
-from sto.core.symbolic.kernels import Kernels, compile_kernels
+from sto.core.symbolic.kernels import Kernels, load_kernels
+from sto.core.symbolic.trace import Untraceable, trace_key
 from sto.core.system import BangBangSystem
 
 __all__ = ["SymbolicSystem"]
@@ -64,47 +65,80 @@ class SymbolicSystem(BangBangSystem):
             raise ValueError(f"bounds: {m} finite numbers, one per control")
         if np.any(self.bounds <= 0):
             raise ValueError("bounds: each control bound must be positive")
-        x, u = ca.SX.sym("x", n), ca.SX.sym("u", m)
-        fx = f(x, u)
-        fx = ca.vec(ca.vertcat(*fx) if isinstance(fx, list | tuple) else ca.SX(fx))
-        if fx.shape != (n, 1):
-            raise ValueError(f"f(x, u) must return {n} components, got shape {fx.shape}")
-        if not ca.depends_on(fx, x) and n:
-            raise ValueError("f(x, u) does not depend on x")
-        J, Ju = ca.jacobian(fx, x), ca.jacobian(fx, u)
-        self._f = ca.Function("sto_f", [x, u], [fx])  # Eq. (6)
-        self._fx = ca.Function("sto_fx", [x, u], [J])
-        self._key = hashlib.sha1(f"{n} {m} {fx}".encode()).hexdigest()
-        self._point = [
-            _Buffered(ca.Function(nm, [x, u], [ca.densify(e)]))
-            for nm, e in (("f", fx), ("f_x", J), ("f_u", Ju))
-        ]
-        self._rhs_fn = ca.Function("sto_rhs", [x, u], [ca.densify(fx)])
-        self._fu_fn = ca.Function("sto_fu", [x, u], [ca.densify(ca.vec(Ju.T))])  # row-major
-        self._kernels = None  # compiled on first use
+        self._user_f = f
+        self._ca = None  # the CasADi functions, built where needed (_casadi)
+        self._kernels = None  # the compiled functions, loaded or built on first use
+        try:  # a key without CasADi where f is arithmetic (sto.core.symbolic.trace)
+            key, _, deps = trace_key(f, {"x": n, "u": m}, n, "f(x, u)")
+            if n and "x" not in deps:
+                raise Untraceable("f(x, u) does not read x")  # CasADi's build says so
+            self._key = key
+        except Untraceable:
+            self._key = self._casadi().key
+
+    def _casadi(self) -> SimpleNamespace:
+        """f, f_x and f_u by CasADi (Eq. 6), built once: the functions ``f``, ``fx``,
+        ``rhs``, ``fu`` of (x, u), the point functions ``point`` and the expression's
+        hash ``key``."""
+        if self._ca is None:
+            import casadi as ca
+
+            n, m = self.n, self.m
+            x, u = ca.SX.sym("x", n), ca.SX.sym("u", m)
+            fx = self._user_f(x, u)
+            fx = ca.vec(ca.vertcat(*fx) if isinstance(fx, list | tuple) else ca.SX(fx))
+            if fx.shape != (n, 1):
+                raise ValueError(f"f(x, u) must return {n} components, got shape {fx.shape}")
+            if not ca.depends_on(fx, x) and n:
+                raise ValueError("f(x, u) does not depend on x")
+            J, Ju = ca.jacobian(fx, x), ca.jacobian(fx, u)
+            self._ca = SimpleNamespace(
+                f=ca.Function("sto_f", [x, u], [fx]),  # Eq. (6)
+                fx=ca.Function("sto_fx", [x, u], [J]),
+                rhs=ca.Function("sto_rhs", [x, u], [ca.densify(fx)]),
+                fu=ca.Function("sto_fu", [x, u], [ca.densify(ca.vec(Ju.T))]),  # row-major
+                point=[
+                    ca.Function(nm, [x, u], [ca.densify(e)])
+                    for nm, e in (("sto_pf", fx), ("sto_pfx", J), ("sto_pfu", Ju))
+                ],
+                key=hashlib.sha1(f"{n} {m} {fx}".encode()).hexdigest(),
+            )
+        return self._ca
 
     def __repr__(self) -> str:
         return f"SymbolicSystem(states={self.state_names}, controls={self.control_names})"
 
     # -- the model, Eq. (6) --------------------------------------------------------------
+    def _points(self):
+        """f, f_x, f_u at one point: compiled (:class:`~sto.core.symbolic.kernels.Point`)
+        where the kernels are, else CasADi's virtual machine (the same numbers)."""
+        ker = self.kernels()
+        if ker is not None:
+            return ker.points
+        ca_ = self._casadi()
+        if "buffered" not in ca_.__dict__:
+            ca_.buffered = [_Buffered(fn) for fn in ca_.point]
+        return ca_.buffered
+
     def rhs(self, x, u):
         """x' = f(x, u), Eq. (6): (n,)."""
-        return self._point[0](x, u)[0].ravel()
+        return self._points()[0](x, u)[0].ravel()
 
     def jac_x(self, x, u):
         """f_x (n, n), by CasADi."""
-        return self._point[1](x, u)[0]
+        return self._points()[1](x, u)[0]
 
     def jac_u(self, x, u):
         """f_u (n, m), by CasADi."""
-        return self._point[2](x, u)[0]
+        return self._points()[2](x, u)[0]
 
     def rhs_symbolic(self, x, u):
         """f(x, u) for CasADi symbols: the user's expression (second derivatives)."""
-        return self._f(x, u)
+        return self._casadi().f(x, u)
 
     def rhs_symbolic_key(self):
-        """The hash of f's expression: systems with the same f share compiled kernels."""
+        """The hash of f's expression (its trace, else CasADi's form of it): systems with
+        the same f share compiled kernels."""
         return self._key
 
     # -- the compiled kernels --------------------------------------------------------------
@@ -112,11 +146,14 @@ class SymbolicSystem(BangBangSystem):
         """``sto_step_stm(y, (u, reset), h) -> y'``: one RK4 step of the state and its
         transition matrix, y = (x, P row by row), the operations of ``_rk4_stm``; on
         ``reset`` = 1 the step starts from P = I (an arc's first step)."""
+        import casadi as ca
+
         n, m = self.n, self.m
         y, ur, h = ca.SX.sym("y", n + n * n), ca.SX.sym("ur", m + 1), ca.SX.sym("h")
         x, u = y[:n], ur[:m]
         P = ca.if_else(ur[m], ca.SX.eye(n), ca.reshape(y[n:], n, n).T)  # exact selection
-        f, J = (lambda z: self._f(z, u)), (lambda z: self._fx(z, u))
+        c = self._casadi()
+        f, J = (lambda z: c.f(z, u)), (lambda z: c.fx(z, u))
         x1 = x
         k1, K1 = f(x1), ca.mtimes(J(x1), P)  # Phi' = f_x Phi (variational equation)
         x2 = x + 0.5 * h * k1
@@ -132,12 +169,14 @@ class SymbolicSystem(BangBangSystem):
     def _step_costate(self):
         """``sto_step_costate(y, u, h) -> y'``: one RK4 step of y = (x, Lambda) with
         x' = f(x, u), Lambda' = -f_x^T Lambda (Eq. 10), as in ``costate_arcs``."""
-        n, m = self.n, self.m
+        import casadi as ca
+
+        n, m, c = self.n, self.m, self._casadi()
         y, u, h = ca.SX.sym("y", 2 * n), ca.SX.sym("u", m), ca.SX.sym("h")
 
         def F(yy):
             x, lam = yy[:n], yy[n:]
-            return ca.vertcat(self._f(x, u), ca.mtimes(-self._fx(x, u).T, lam))  # Eq. (10)
+            return ca.vertcat(c.f(x, u), ca.mtimes(-c.fx(x, u).T, lam))  # Eq. (10)
 
         k1 = F(y)
         k2 = F(y + 0.5 * h * k1)
@@ -148,14 +187,17 @@ class SymbolicSystem(BangBangSystem):
         )
 
     def kernels(self) -> Kernels | None:
-        """The compiled functions (:class:`sto.core.symbolic.kernels.Kernels`), built on
-        first use; None where no C compiler works."""
+        """The compiled functions (:class:`sto.core.symbolic.kernels.Kernels`), found in
+        :mod:`sto.core.libindex` (no CasADi) or built on first use; None where no C
+        compiler works."""
         if self._kernels is None:
-            fns = [_step_function(self), self._rhs_fn, self._fu_fn]
-            fns += [self._step_stm(), self._step_costate()]
-            paths = compile_kernels(fns, self.n, self.m)
-            self._kernels = False if paths is None else Kernels(paths, self.n, self.m)
+            self._kernels = load_kernels(self, self._casadi_functions) or False
         return self._kernels or None
+
+    def _casadi_functions(self) -> list:
+        """The CasADi functions of :func:`sto.core.symbolic.kernels.load_kernels`."""
+        c = self._casadi()
+        return [_step_function(self), c.rhs, c.fu, self._step_stm(), self._step_costate()], c.point
 
     def flow_arcs(self, x0, times, U, hgrid):
         """States at the arc boundaries and each arc's transition matrix (compiled; the
