@@ -129,18 +129,23 @@ class Point:
 
     def __init__(self, lib: ctypes.CDLL, spec: dict):
         self.args = [np.zeros(k) for k in spec["numel_in"]]
-        self.shapes = [tuple(s) for s in spec["shapes_out"]]
-        self.res = [np.zeros(r * c) for r, c in self.shapes]
+        shapes = [tuple(s) for s in spec["shapes_out"]]
+        res = [np.zeros(r * c) for r, c in shapes]
+        # each result as its column-major view, copied (row-major) by every call
+        self.views = [r.reshape(s, order="F") for r, s in zip(res, shapes, strict=True)]
         self._arg = (_p * max(len(self.args), 1))(*(a.ctypes.data for a in self.args))
-        self._res = (_p * max(len(self.res), 1))(*(r.ctypes.data for r in self.res))
+        self._res = (_p * max(len(res), 1))(*(r.ctypes.data for r in res))
         self._call = _bind(lib, spec["name"] + "_eval", ([_p, _p], _int))
 
     def __call__(self, *args) -> list[np.ndarray]:
         for a, v in zip(self.args, args, strict=True):
-            a[:] = np.ravel(v)
+            try:
+                a[:] = v
+            except ValueError:  # not of a's shape: its entries in order
+                a[:] = np.ravel(v)
         if self._call(self._arg, self._res):
             raise FloatingPointError("compiled point function failed")
-        return [r.reshape(s, order="F").copy() for r, s in zip(self.res, self.shapes, strict=True)]
+        return [r.copy() for r in self.views]
 
 
 def load_kernels(system, functions) -> Kernels | None:
