@@ -15,10 +15,11 @@ time, with the machine's calibration (:func:`bench_atlas.calibration`) before an
 Targets: the symbolic arm within 3x of the hand-written arm; warm solves <= 10 ms for
 <= 4 states.
 
-    python benchmarks/bench_symbolic.py [--repeat 20] [--warmup 3] [--write]
+    python benchmarks/bench_symbolic.py [--repeat 20] [--warmup 3] [--only WORD] [--write]
 
-``--write`` replaces the section of benchmarks/RESULTS.md between the bench_symbolic
-markers.
+``--only WORD`` keeps the problems whose name contains WORD (``--only Rayleigh``,
+``--only double``: the small problems in seconds; ``--only "Fig. 5"``). ``--write``
+replaces the section of benchmarks/RESULTS.md between the bench_symbolic markers.
 """
 
 from __future__ import annotations
@@ -53,8 +54,16 @@ def arm_generic(problem) -> SymbolicProblem:
     return generic(problem)
 
 
-def pairs():
-    """(name, states, hand-written problem, symbolic problem, guess)."""
+def pairs(only: str = ""):
+    """(name, states, hand-written problem, symbolic problem, guess), of the problems
+    whose name contains ``only`` (the arm's are built only where it can match them)."""
+    only = only.lower()
+    for row in _pairs(arm=not only or "arm" in only or "fig" in only):
+        if only in row[0].lower():
+            yield row
+
+
+def _pairs(arm: bool):
     di = SymbolicSystem(lambda x, u: [x[1], u[0]], ("position", "velocity"), ("u",), [1.0])
     for signs, label in ((None, "no signs: both patterns"), ([1], "with its sign")):
         yield (
@@ -77,7 +86,7 @@ def pairs():
         fixed_endpoints(ray, [-5, -5], [0, 0], rough_tf=4.0),
         sto.Guess(switches=[[1.0, 3.0]], tf=3.6, signs0=[1]),
     )
-    for case in published_cases():
+    for case in published_cases() if arm else ():
         if case.problem == "unstated":
             continue
         hand, guess = case.build_problem(), case.guess()
@@ -92,9 +101,9 @@ def timed(problem, guess):
     return time.perf_counter() - w, time.process_time() - c, sol
 
 
-def run(repeat: int, warmup: int) -> str:
+def run(repeat: int, warmup: int, only: str = "") -> str:
     cal0 = calibration()
-    rows = list(pairs())
+    rows = list(pairs(only))
     sols = {}
     for name, _, hand, sym, guess in rows:
         for _ in range(warmup):
@@ -160,9 +169,12 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--repeat", type=int, default=20)
     ap.add_argument("--warmup", type=int, default=3)
+    ap.add_argument("--only", default="", help="keep the problems whose name contains this")
     ap.add_argument("--write", action="store_true")
     args = ap.parse_args()
-    table = run(args.repeat, args.warmup)
+    if args.write and args.only:
+        ap.error("--write replaces the whole table: run it without --only")
+    table = run(args.repeat, args.warmup, args.only)
     print(table)
     if args.write:
         write(table)

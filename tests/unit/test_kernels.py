@@ -242,7 +242,7 @@ def symbolic_systems():
 
 
 def symbolic_arcs(ker, reference, x0, lamf, times, U, hgrid):
-    ker.reference = reference
+    ker.reference, before = reference, ker.reference
     try:
         return (
             ker.flow(x0, times, U, hgrid),
@@ -251,7 +251,7 @@ def symbolic_arcs(ker, reference, x0, lamf, times, U, hgrid):
             ker.costate(x0, lamf, times, U, hgrid),
         )
     finally:
-        ker.reference = False
+        ker.reference = before
 
 
 @pytest.mark.parametrize("system", range(2))
