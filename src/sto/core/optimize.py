@@ -77,6 +77,11 @@ POLISH_PSI = 1e-4  # newton_with_fallback polishes an unconverged SLSQP end poin
 ORDERING_PATIENCE = 8  # Newton-KKT gives the ordering to SLSQP after this many cut steps
 MAX_ROUNDS = 25  # rounds of solve -> remove/insert switches -> solve
 STALL_ITERATIONS = 100  # gradient method: give up when |Psi| has not halved for this long
+# the restoration of a sign pattern's start in the no-sign trial of sto.core.solve gives up
+# once |Psi| fell by less than 1% in 5 iterations: the wrong pattern of the double
+# integrator crawls at |Psi| ~ 1.0007 for 44 iterations (80% of the solve) before the
+# halvings stop it; a start that restores falls by orders of magnitude an iteration
+RESTORE_STALL = (5, 0.99)
 NEWTON_CURVATURE = 1e-6  # Newton-KKT: smallest |reduced curvature| kept, relative to max
 NC_RADIUS = 0.02  # Newton-KKT: step along negative curvature, fraction of tf
 KINK_KKT = 1e-6  # Newton-KKT: KKT residual accepted where tf has stopped decreasing
@@ -338,6 +343,7 @@ def restore(
     maxiter: int = 50,
     max_step: float = 0.25,
     max_halvings: int = 12,
+    stall: tuple[int, float] | None = None,
 ):
     """Damped minimum-norm Newton steps on Psi(z) = 0 (the restoration part of Eq. 24).
 
@@ -354,15 +360,25 @@ def restore(
     RESULTS.md, "Measurements behind the solver's rules"). ``evaluations`` counts trial
     points, each once. Returns (z, iterations, evaluations, the Evaluation at z), its Jacobian
     None where z was a halved trial.
+
+    ``stall = (k, ratio)``: also stop (not restored) once |Psi| is above ``ratio`` times
+    its value k iterations before: a start that crawls along a valley of |Psi| > 0 (a
+    sign pattern that cannot meet Psi = 0 with its switch counts) is given up after k
+    slow iterations instead of ``maxiter`` (:data:`RESTORE_STALL`, the no-sign trial of
+    :func:`sto.core.solve.solve`).
     """
     G = ordering_matrix(structure)
     z = np.array(z0, float)
     halved_jac = not _states_alone(problem.system)
     ev = evaluate(problem, structure, z, n_grid)
     nev = 1
+    norms = []
     for it in range(maxiter):
         r0 = float(np.linalg.norm(ev.psi))
         if r0 < tol:
+            return z, it, nev, ev
+        norms.append(r0)
+        if stall is not None and it >= stall[0] and r0 > stall[1] * norms[it - stall[0]]:
             return z, it, nev, ev
         if ev.A is None:  # the accepted point's Jacobian (same z, same psi)
             ev = evaluate(problem, structure, z, n_grid)
@@ -958,6 +974,7 @@ def newton_with_fallback(
     maxiter: int | None = None,
     unrestored: bool = True,
     probe=None,
+    restore_stall: tuple[int, float] | None = None,
 ) -> StepResult:
     """:func:`newton_kkt_method`; where it does not converge, SLSQP
     (:func:`slsqp_method`, at most ``maxiter`` iterations, default its own) from the same
@@ -965,8 +982,9 @@ def newton_with_fallback(
     |Psi| < POLISH_PSI, Newton-KKT once more from where SLSQP stopped. ``unrestored``:
     also fall back where the start could not be restored onto Psi = 0 (the search's
     phase 1 says False: see :data:`sto.core.search.PHASE1_UNRESTORED`). ``probe``: that of
-    the first Newton-KKT run (:func:`newton_kkt_method`)."""
-    restored = restore(problem, structure, z0, n_grid)  # both methods start from it
+    the first Newton-KKT run (:func:`newton_kkt_method`). ``restore_stall``: the ``stall``
+    of the restoration of the start (:func:`restore`)."""
+    restored = restore(problem, structure, z0, n_grid, stall=restore_stall)  # both start here
     try:
         r = newton_kkt_method(problem, structure, z0, n_grid, restored=restored, probe=probe)
     except NotImplementedError as exc:  # no symbolic model: no exact Hessian

@@ -5,7 +5,7 @@ from __future__ import annotations
 import time
 
 from sto.core.blas import one_blas_thread
-from sto.core.optimize import DEFAULT_METHOD, METHODS, Outcome, solve_structure
+from sto.core.optimize import DEFAULT_METHOD, METHODS, RESTORE_STALL, Outcome, solve_structure
 from sto.core.pontryagin import Tolerances
 from sto.core.problem import Problem
 from sto.core.search import best_result, global_search, to_solution
@@ -38,8 +38,10 @@ def solve(
         initial values and the initial signs. Without initial signs the patterns of
         :meth:`Problem.sign_patterns` are tried and the best certified result kept; a
         pattern whose start cannot be restored onto Psi = 0 is not a start of that
-        pattern and is dropped, unless no pattern gives a certified result (then they
-        are solved with the SLSQP fallback from where the restoration stopped).
+        pattern and is dropped (as is one whose restoration stalls,
+        :data:`sto.core.optimize.RESTORE_STALL`), unless no pattern gives a certified
+        result (then they are solved again with the whole restoration and the SLSQP
+        fallback from where it stopped).
         Without a guess, the search of :mod:`sto.core.search` runs from the
         problem's own starts (:meth:`Problem.search_starts`).
     method : ``"newton"`` (Newton-KKT with the exact Hessian, SLSQP fallback; the
@@ -77,7 +79,8 @@ def solve(
         st = Structure(tuple(sg), tuple(len(s) for s in lists), problem.k1)
         kw = dict(options or {})
         if not cascade and method == "newton":
-            kw["unrestored"] = False
+            kw["unrestored"] = False  # and a restoration that stalls is given up
+            kw["restore_stall"] = RESTORE_STALL
         return solve_structure(
             problem, st, z0, method=method, tol=tol, h_max=h_max, insert=insert, options=kw
         )
