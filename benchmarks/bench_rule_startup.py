@@ -16,7 +16,7 @@ module import as it happens. Reported per rule, medians of ``--repeat`` runs:
 A job longer than 10 s is run once.
 
     python benchmarks/bench_rule_startup.py WORKDIR [--configfile config/config.yaml]
-        [--repeat 3]
+        [--repeat 3] [--rules case seed ...]
 """
 
 from __future__ import annotations
@@ -100,6 +100,7 @@ def main(argv=None) -> int:
     ap.add_argument("workdir", type=Path, help="a finished run's work directory")
     ap.add_argument("--configfile", default="", help="the run's --configfile")
     ap.add_argument("--repeat", type=int, default=3, help="runs per rule (median)")
+    ap.add_argument("--rules", nargs="*", default=(), help="only these rules (default all)")
     a = ap.parse_args(argv)
     scratch = Path(tempfile.mkdtemp(prefix="sto-bench-startup-")) / "work"
     shutil.copytree(a.workdir, scratch, symlinks=True, ignore=shutil.ignore_patterns(".snakemake"))
@@ -110,6 +111,8 @@ def main(argv=None) -> int:
     print("|---|---|---|---|---|---|")
     rows = []
     for rule, (n, shell) in sorted(commands(scratch, a.configfile).items()):
+        if a.rules and rule not in a.rules:
+            continue
         runs = [one(scratch, shell)]
         if runs[0] is None:
             continue
