@@ -18,6 +18,7 @@ import numpy as np
 
 from sto.core import libindex
 from sto.core.ccache import cache_dir, cached_library
+from sto.core.kernels.loader import address as _ptr
 from sto.core.problem import Problem
 
 __all__ = ["compiled_external"]
@@ -157,14 +158,20 @@ def _compile_libraries(functions, n: int, m: int, opt, sequential=("sto_step",))
 
 
 def _bind_steps(lib, name: str):
-    """The loop ``{name}_many`` of the library ``lib`` (a path), typed for ctypes."""
+    """The loop ``{name}_many`` of the library ``lib`` (a path), typed for ctypes: the
+    step count, then the addresses of five C-contiguous float64 arrays
+    (:func:`sto.core.kernels.loader.address`; ``np.ctypeslib.ndpointer`` checks cost
+    more than the loop over a short arc)."""
     import ctypes
 
-    ptr = np.ctypeslib.ndpointer(dtype=np.float64, flags="C_CONTIGUOUS")
     c = getattr(ctypes.CDLL(str(lib)), f"{name}_many")
-    c.argtypes = [ctypes.c_long, ptr, ptr, ptr, ptr, ptr]
+    c.argtypes = [ctypes.c_long] + [ctypes.c_void_p] * 5
     c.restype = ctypes.c_int
     return c
+
+
+def _f(a) -> np.ndarray:
+    return np.ascontiguousarray(a, dtype=np.float64)
 
 
 def compiled_external(fn, opt: str = "-O1"):
@@ -251,8 +258,9 @@ class _Steps:
     def _run(self, k, X, U, H, L, nout):
         M = len(H)
         if self.compiled is not None:
+            X, U, H, L = _f(X), _f(U), _f(H), _f(L)
             out = np.empty((M, nout))
-            if self.compiled[k](M, X, U, H, L, out):
+            if self.compiled[k](M, _ptr(X), _ptr(U), _ptr(H), _ptr(L), _ptr(out)):
                 raise FloatingPointError("RK4 step derivatives failed")
             return out
         fn = self.fww if k else self.fw  # CasADi's virtual machine
@@ -264,8 +272,9 @@ class _Steps:
         lengths H (M,) (for models built with ``compile_flow``)."""
         M = len(H)
         if self.compiled is not None:
+            x0, U, H = _f(x0), _f(U), _f(H)
             out = np.empty((M + 1, self.n))
-            if self.compiled[2](M, x0, U, H, x0, out):
+            if self.compiled[2](M, _ptr(x0), _ptr(U), _ptr(H), _ptr(x0), _ptr(out)):
                 raise FloatingPointError("RK4 steps failed")
             return out
         out = [np.asarray(x0, float)]

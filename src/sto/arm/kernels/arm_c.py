@@ -10,6 +10,7 @@ from pathlib import Path
 import numpy as np
 
 from sto.core.constants import NODE_TOL
+from sto.core.kernels.loader import address as _ptr
 from sto.core.kernels.loader import c_library
 
 __all__ = [
@@ -59,10 +60,6 @@ def available() -> bool:
 
 def _f(a) -> np.ndarray:
     return np.ascontiguousarray(a, dtype=np.float64)
-
-
-def _ptr(a: np.ndarray) -> int:
-    return a.ctypes.data
 
 
 def rhs_kernel(x, us, ue, mu):

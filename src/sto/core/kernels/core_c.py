@@ -9,6 +9,7 @@ from pathlib import Path
 
 import numpy as np
 
+from sto.core.kernels.loader import address as _ptr
 from sto.core.kernels.loader import c_library
 
 __all__ = [
@@ -55,10 +56,6 @@ def _f(a) -> np.ndarray:
 
 def _i(a) -> np.ndarray:
     return np.ascontiguousarray(a, dtype=np.int64)
-
-
-def _ptr(a: np.ndarray) -> int:
-    return a.ctypes.data
 
 
 def schedule_kernel(zs, tf, ev_c, signs0):

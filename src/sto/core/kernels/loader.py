@@ -11,7 +11,7 @@ from pathlib import Path
 
 from sto.core.ccache import cached_library
 
-__all__ = ["CFLAGS", "BACKEND_ENV", "use_numba", "c_library"]
+__all__ = ["CFLAGS", "BACKEND_ENV", "use_numba", "c_library", "address"]
 
 # no -ffast-math, no contraction into FMA: every operation rounds as in the numba twin
 CFLAGS = "-O2 -ffp-contract=off -fno-fast-math"
@@ -21,6 +21,21 @@ BACKEND_ENV = "STO_KERNELS"  # "numba": the numba twins; unset or "c": C where i
 def use_numba() -> bool:
     """True where ``STO_KERNELS=numba`` asks for the numba twins."""
     return os.environ.get(BACKEND_ENV, "c").strip().lower() == "numba"
+
+
+_addressof, _byte = ctypes.addressof, ctypes.c_char
+
+
+def address(a) -> int:
+    """The address of the first element of the C-contiguous array ``a``, for a ctypes
+    argument typed ``c_void_p``. ``ctypes.c_char.from_buffer`` reads it through the buffer
+    protocol at a third of the cost of ``a.ctypes.data`` (which builds numpy's ctypes
+    helper object at every call; a solve passes some 400 arrays); read-only and empty
+    arrays, which it refuses, take the helper."""
+    try:
+        return _addressof(_byte.from_buffer(a))
+    except (TypeError, ValueError, BufferError):  # read-only, or no byte to point at
+        return a.ctypes.data
 
 
 @functools.cache
