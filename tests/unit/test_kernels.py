@@ -182,8 +182,17 @@ def test_arm_arcs_random():
         mu = float(rng.uniform(0, 3))
         both("_flow_arcs", arm_c, arm_numba, x0, times, U, hgrid, mu, True)
         both("_flow_arcs", arm_c, arm_numba, x0, times, U, hgrid, mu, False)
-        both("_nodes_arcs", arm_c, arm_numba, x0, times, U, hgrid, mu)
+        nodes = both("_nodes_arcs", arm_c, arm_numba, x0, times, U, hgrid, mu)
+        both_nodes_states(nodes, x0, times, U, hgrid, mu)
         both("_costate_arcs", arm_c, arm_numba, x0, rng.normal(size=4), times, U, hgrid, mu)
+
+
+def both_nodes_states(nodes, x0, times, U, hgrid, mu):
+    """_nodes_states_arcs: the nodes of _nodes_arcs and the boundary states of _flow_arcs
+    without transition matrices, the same bytes, in C and numba."""
+    out = both("_nodes_states_arcs", arm_c, arm_numba, x0, times, U, hgrid, mu)
+    assert same(out[:3], nodes)
+    assert same(out[3], arm_c._flow_arcs(x0, times, U, hgrid, mu, False)[0])
 
 
 @pytest.mark.parametrize("case", range(len(CASES)))
@@ -199,6 +208,7 @@ def test_arm_arcs_on_printed_cases(case):
     X, _ = both("_flow_arcs", arm_c, arm_numba, x0, sched.times, U, hgrid, arm.mu, True)
     both("_flow_arcs", arm_c, arm_numba, x0, sched.times, U, hgrid, arm.mu, False)
     T, XN, arc = both("_nodes_arcs", arm_c, arm_numba, x0, sched.times, U, hgrid, arm.mu)
+    both_nodes_states((T, XN, arc), x0, sched.times, U, hgrid, arm.mu)
     lamf = np.array([0.3, -1.2, 0.8, 0.1])
     both("_costate_arcs", arm_c, arm_numba, X[-1], lamf, sched.times, U, hgrid, arm.mu)
     both("_rhs_many", arm_c, arm_numba, XN, U[arc], arm.mu)

@@ -125,6 +125,17 @@ class TwoLinkArm(BangBangSystem):
             self.mu,
         )
 
+    def nodes_states_arcs(self, x0, times, U, hgrid):
+        """:meth:`nodes_arcs` and the states at the arc boundaries of :meth:`states_arcs`
+        (the same numbers) from one pass of the compiled kernel."""
+        return arm()._nodes_states_arcs(
+            np.asarray(x0, float),
+            np.asarray(times, float),
+            np.ascontiguousarray(U, dtype=float),
+            float(hgrid),
+            self.mu,
+        )
+
     def costate_arcs(self, xf, lamf, times, U, hgrid):
         return arm()._costate_arcs(
             np.asarray(xf, float),

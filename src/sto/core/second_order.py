@@ -28,6 +28,7 @@ bang-bang extremal a strict (strong) local minimum.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import asdict, dataclass
 
 import numpy as np
@@ -37,7 +38,7 @@ from sto.core.codegen import _steps, _terminal_function
 from sto.core.constants import MERGE_TOL
 from sto.core.linalg import lstsq
 from sto.core.problem import Problem
-from sto.core.simulate import Structure, schedule
+from sto.core.simulate import Structure, recall_nodes, schedule
 from sto.core.status import Verdict
 
 __all__ = ["SecondOrder", "SSC", "derivatives", "ssc", "attach_ssc", "SSC_TOL"]
@@ -68,6 +69,10 @@ class SecondOrder:
     ``nodes`` their times, ``states`` x_j, ``adjoints`` lambda_j (the costates of the
     discrete map for this nu, Eq. 10 discrete) and ``node_arc`` the arc of the step
     ending there (node 0: arc 0).
+
+    The Hessian is summed over the steps when first asked for (``hessian``: the array,
+    or the function that sums it): an iterate where Newton-KKT stops to insert a switch
+    pair, or where the KKT residual alone is wanted, never needs it.
     """
 
     z: np.ndarray
@@ -75,7 +80,7 @@ class SecondOrder:
     A: np.ndarray
     nu: np.ndarray
     grad: np.ndarray
-    hess: np.ndarray
+    hessian: np.ndarray | Callable[[], np.ndarray]
     dxf: np.ndarray
     n_steps: int
     nodes: np.ndarray | None = None
@@ -83,8 +88,15 @@ class SecondOrder:
     adjoints: np.ndarray | None = None
     node_arc: np.ndarray | None = None
 
+    @property
+    def hess(self) -> np.ndarray:
+        """d^2 L/dz^2 (nz, nz)."""
+        if callable(self.hessian):
+            self.hessian = self.hessian()
+        return self.hessian
 
-def _node_derivatives(structure: Structure, sched, T, arc, tf: float, nz: int):
+
+def _node_derivatives(sched, T, arc, tf: float, nz: int):
     """dh_j/dz (M, nz) of the step lengths: each node is a switch time, tf or m tf / N."""
     K = len(sched.times) - 1
     # dtimes[k]: d(arc boundary k)/dz as the index of the z entry it equals (-1: none,
@@ -92,8 +104,21 @@ def _node_derivatives(structure: Structure, sched, T, arc, tf: float, nz: int):
     dtimes = np.full(K + 1, -1, dtype=np.int64)
     dtimes[K] = nz - 1
     dtimes[1:K] = sched.event_z
-    times = np.asarray(sched.times, float)
-    return kernels.core().node_derivatives_kernel(dtimes, times, T, arc, tf, nz)
+    return kernels.core().node_derivatives_kernel(dtimes, sched.times, T, arc, tf, nz)
+
+
+def _trajectory(problem: Problem, structure: Structure, z: np.ndarray, n_grid: int):
+    """(schedule, p0, tf, x0, dx0/dp0, U, step nodes T, states X, arc of each) at z: those
+    :func:`sto.core.simulate.evaluate` kept from its last Psi at this z, else integrated."""
+    traj = recall_nodes(problem, structure, z, n_grid)
+    if traj is not None:
+        return traj
+    system = problem.system
+    sched = schedule(structure, z)
+    _, p0, tf = structure.split(z)
+    x0, dx0 = problem.initial_state(p0)
+    U = sched.signs * system.bounds
+    return (sched, p0, tf, x0, dx0, U, *system.nodes_arcs(x0, sched.times, U, tf / n_grid))
 
 
 def derivatives(
@@ -121,17 +146,12 @@ def derivatives(
     z = np.asarray(z, float)
     nz, n, k1 = structure.nz, system.n, structure.k1
     nsw = structure.n_switch
-    sched = schedule(structure, z)
-    _, p0, tf = structure.split(z)
-    x0, dx0 = problem.initial_state(p0)
-    U = sched.signs * system.bounds
-    T, X, arc = system.nodes_arcs(x0, sched.times, U, tf / n_grid)
+    sched, p0, tf, x0, dx0, U, T, X, arc = _trajectory(problem, structure, z, n_grid)
     M = len(T) - 1
-    a = arc[1:]
-    dh = _node_derivatives(structure, sched, T, arc, tf, nz)
+    dh = _node_derivatives(sched, T, arc, tf, nz)
     steps = _steps(system)
     Xs = np.ascontiguousarray(X[:-1])
-    Us = np.ascontiguousarray(U[a], dtype=float)
+    Us = np.ascontiguousarray(U[arc[1:]], dtype=float)
     Hs = np.ascontiguousarray(np.diff(T))
     Sw = steps.jacobians(Xs, Us, Hs)  # [j, a, i] = dS_i / dw_a
     D0 = np.zeros((n, nz))
@@ -148,16 +168,19 @@ def derivatives(
         nu = lstsq(A.T, -e)
     nu = np.asarray(nu, float)
     lam = _backward_w(np.ascontiguousarray(Px.T @ nu), Sw)
-    Hv, H0 = term(X[-1], p0, nu, lam[0])
-    Hw = steps.hessians(Xs, Us, Hs, np.ascontiguousarray(lam[1:]))  # lambda_{j+1}^T S_ww
-    HW = np.matmul(Hw, W)  # (M, n + 1, nz)
-    hess = W.reshape(-1, nz).T @ HW.reshape(-1, nz)  # sum_j W_j^T Hw_j W_j
-    V = np.concatenate([DM, dp])
-    hess += V.T @ Hv @ V
-    if k1:
-        hess += dp.T @ H0 @ dp
-    hess = 0.5 * (hess + hess.T)
-    return SecondOrder(z, psi, A, nu, e + A.T @ nu, hess, DM, M, T, X, lam, arc)
+
+    def hessian():
+        Hv, H0 = term(X[-1], p0, nu, lam[0])
+        Hw = steps.hessians(Xs, Us, Hs, np.ascontiguousarray(lam[1:]))  # lam_{j+1}^T S_ww
+        HW = np.matmul(Hw, W)  # (M, n + 1, nz)
+        hess = W.reshape(-1, nz).T @ HW.reshape(-1, nz)  # sum_j W_j^T Hw_j W_j
+        V = np.concatenate([DM, dp])
+        hess += V.T @ Hv @ V
+        if k1:
+            hess += dp.T @ H0 @ dp
+        return 0.5 * (hess + hess.T)
+
+    return SecondOrder(z, psi, A, nu, e + A.T @ nu, hessian, DM, M, T, X, lam, arc)
 
 
 @dataclass

@@ -177,13 +177,19 @@ def evaluate(
     system = problem.system
     z = np.asarray(z, float)
     sched = schedule(structure, z)
-    _, p0, tf = structure.split(z)
+    nsw = structure.n_switch
+    p0, tf = z[nsw : nsw + structure.k1], float(z[-1])  # Structure.split's
     x0, dx0 = problem.initial_state(p0)
     U = sched.signs * system.bounds
     if n_grid is None:
         n_grid = grid_count(tf)
     if not jacobian:  # Psi alone: the states without their transition matrices
-        X = system.states_arcs(x0, sched.times, U, tf / n_grid)
+        nodes = getattr(system, "nodes_states_arcs", _none)(x0, sched.times, U, tf / n_grid)
+        if nodes is None:
+            X = system.states_arcs(x0, sched.times, U, tf / n_grid)
+        else:  # the same states, and the step nodes kept for derivatives at this z
+            X = nodes[3]
+            _remember(problem, structure, z, n_grid, (sched, p0, tf, x0, dx0, U, *nodes[:3]))
         psi, _, _ = problem.terminal(X[-1], p0)
         return Evaluation(z, psi, None, X, sched, p0, {"n_grid": n_grid})
     X, PHI = system.flow_arcs(x0, sched.times, U, tf / n_grid)
@@ -197,9 +203,33 @@ def evaluate(
         P = P @ PHI[k]  # Phi(tf, t_k)
         dxf[:, sched.event_z[k - 1]] = P @ dF[k - 1]
     P = P @ PHI[0]  # Phi(tf, t0)
-    nsw = structure.n_switch
     dxf[:, nsw : nsw + structure.k1] = P @ dx0
     dxf[:, -1] = system.rhs(X[-1], U[-1])
     A = Px @ dxf
     A[:, nsw : nsw + structure.k1] += Pp
     return Evaluation(z, psi, A, X, sched, p0, {"dxf": dxf, "Phi_tf_t0": P, "n_grid": n_grid})
+
+
+def _none(*args):
+    return None
+
+
+# the step nodes of the last Psi-alone evaluation of a problem, kept on the problem:
+# Newton-KKT takes its second derivatives (:func:`sto.core.second_order.derivatives`) at
+# the point its restoration evaluated last, and integrates the same steps again otherwise
+_NODES_KEY = "_sto_last_nodes"
+
+
+def _remember(problem: Problem, structure: Structure, z: np.ndarray, n_grid: int, traj) -> None:
+    problem.__dict__[_NODES_KEY] = (structure, n_grid, z.tobytes(), traj)
+
+
+def recall_nodes(problem: Problem, structure: Structure, z: np.ndarray, n_grid: int):
+    """What :func:`evaluate` integrated last for ``problem`` without the Jacobian, if at
+    this ``structure``, ``z`` (its bytes) and ``n_grid``: (schedule, p0, tf, x0,
+    dx0 / dp0, U, step node times T (M + 1,), states there (M + 1, n), arc of each
+    (M + 1,)); else None. Read-only: the arrays are shared."""
+    memo = problem.__dict__.get(_NODES_KEY)
+    if memo is None or memo[1] != n_grid or memo[0] != structure or memo[2] != z.tobytes():
+        return None
+    return memo[3]

@@ -160,6 +160,15 @@ class BangBangSystem:
                 ks.append(k)
         return np.array(ts), np.array(xs), np.array(ks)
 
+    def nodes_states_arcs(
+        self, x0: np.ndarray, times: np.ndarray, U: np.ndarray, hgrid: float
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray] | None:
+        """:meth:`nodes_arcs` and, from the same steps, the states (K + 1, n) at the arc
+        boundaries, those of :meth:`states_arcs` bit for bit; None (the default) where
+        the system has no such single pass. Psi alone then keeps the step nodes for the
+        second derivatives at the same point (:func:`sto.core.simulate.evaluate`)."""
+        return None
+
     def costate_arcs(
         self, xf: np.ndarray, lamf: np.ndarray, times: np.ndarray, U: np.ndarray, hgrid: float
     ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

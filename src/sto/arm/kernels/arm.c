@@ -203,16 +203,18 @@ int64_t sto_arm_count_nodes(int64_t K, const double* times, double hgrid, double
   return total;
 }
 
-/* _nodes_arcs: T (M,), X (M, 4), A (M,) zeroed by the caller */
+/* _nodes_into: T (M,), X (M, 4), A (M,) zeroed by the caller; XB (K + 1, 4) the states
+ * at the arc boundaries, those of _flow_arcs without stm (NULL: not asked for) */
 void sto_arm_nodes_arcs(int64_t K, const double* x0, const double* times, const double* U,
                         double hgrid, double mu, double node_tol, double* T, double* X,
-                        int64_t* A) {
+                        int64_t* A, double* XB) {
   double y[20] = {0.0}, k1[20], k2[20], k3[20], k4[20], tmp[20];
   int64_t i = 1, kk;
   int q;
   for (q = 0; q < 4; ++q) {
     y[q] = x0[q];
     X[q] = x0[q];
+    if (XB) XB[q] = x0[q];
   }
   T[0] = 0.0;
   for (kk = 0; kk < K; ++kk) {
@@ -226,6 +228,8 @@ void sto_arm_nodes_arcs(int64_t K, const double* x0, const double* times, const 
       A[i] = kk;
       i += 1;
     }
+    if (XB)
+      for (q = 0; q < 4; ++q) XB[(kk + 1) * 4 + q] = y[q];
   }
 }
 

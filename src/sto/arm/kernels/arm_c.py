@@ -22,6 +22,7 @@ __all__ = [
     "_fu_many",
     "_flow_arcs",
     "_nodes_arcs",
+    "_nodes_states_arcs",
     "_costate_arcs",
 ]
 
@@ -36,7 +37,7 @@ _SIGNATURES = {
     "sto_arm_fu_many": ([_i64, _p, _f64, _p], None),
     "sto_arm_flow_arcs": ([_i64, _p, _p, _p, _f64, _f64, _int, _f64, _p, _p], None),
     "sto_arm_count_nodes": ([_i64, _p, _f64, _f64], _i64),
-    "sto_arm_nodes_arcs": ([_i64, _p, _p, _p, _f64, _f64, _f64, _p, _p, _p], None),
+    "sto_arm_nodes_arcs": ([_i64, _p, _p, _p, _f64, _f64, _f64, _p, _p, _p, _p], None),
     "sto_arm_costate_arcs": (
         [_i64, _i64, _p, _p, _p, _p, _f64, _f64, _f64, _p, _p, _p, _p],
         None,
@@ -115,15 +116,26 @@ def _flow_arcs(x0, times, U, hgrid, mu, stm=True):
 
 def _nodes_arcs(x0, times, U, hgrid, mu):
     """Step nodes T (M,), states there (M, 4) and the arc of each (M,)."""
+    return _nodes(x0, times, U, hgrid, mu, False)
+
+
+def _nodes_states_arcs(x0, times, U, hgrid, mu):
+    """:func:`_nodes_arcs` and the states at the arc boundaries (K + 1, 4) of the same
+    pass (those of :func:`_flow_arcs` without ``stm``, bit for bit)."""
+    return _nodes(x0, times, U, hgrid, mu, True)
+
+
+def _nodes(x0, times, U, hgrid, mu, bounds: bool):
     x0, times, U = _f(x0), _f(times), _f(U)
     K = times.shape[0] - 1
     M = _FN["sto_arm_count_nodes"](K, _ptr(times), float(hgrid), NODE_TOL)
     T, X, A = np.empty(M), np.empty((M, 4)), np.zeros(M, dtype=np.int64)
+    XB = np.empty((K + 1, 4)) if bounds else None
     _FN["sto_arm_nodes_arcs"](
         K, _ptr(x0), _ptr(times), _ptr(U), float(hgrid), float(mu), NODE_TOL, _ptr(T),
-        _ptr(X), _ptr(A),
+        _ptr(X), _ptr(A), None if XB is None else _ptr(XB),
     )  # fmt: skip
-    return T, X, A
+    return (T, X, A) if XB is None else (T, X, A, XB)
 
 
 def _costate_arcs(xf, lamf, times, U, hgrid, mu):

@@ -225,20 +225,22 @@ def _count_nodes(times, hgrid):
 
 
 @nb.njit(cache=True)
-def _nodes_arcs(x0, times, U, hgrid, mu):
-    M = _count_nodes(times, hgrid)
-    T = np.empty(M)
-    X = np.empty((M, 4))
-    A = np.zeros(M, dtype=np.int64)
+def _nodes_into(x0, times, U, hgrid, mu, T, X, A, XB):
+    """The step nodes T (M,), the states there X (M, 4) and the arc of each A (M,;
+    zeroed by the caller); XB (K + 1, 4) the states at the arc boundaries, those of
+    :func:`_flow_arcs` without ``stm`` (the same steps), or (0, 4): not asked for."""
     y = np.zeros(20)
     k1 = np.empty(20)
     k2 = np.empty(20)
     k3 = np.empty(20)
     k4 = np.empty(20)
     tmp = np.empty(20)
+    bounds = XB.shape[0] > 0
     y[:4] = x0
     T[0] = 0.0
     X[0] = x0
+    if bounds:
+        XB[0] = x0
     i = 1
     for kk in range(times.shape[0] - 1):
         t = times[kk]
@@ -251,7 +253,31 @@ def _nodes_arcs(x0, times, U, hgrid, mu):
             X[i] = y[:4]
             A[i] = kk
             i += 1
+        if bounds:
+            XB[kk + 1] = y[:4]
+
+
+@nb.njit(cache=True)
+def _nodes_arcs(x0, times, U, hgrid, mu):
+    M = _count_nodes(times, hgrid)
+    T = np.empty(M)
+    X = np.empty((M, 4))
+    A = np.zeros(M, dtype=np.int64)
+    _nodes_into(x0, times, U, hgrid, mu, T, X, A, np.empty((0, 4)))
     return T, X, A
+
+
+@nb.njit(cache=True)
+def _nodes_states_arcs(x0, times, U, hgrid, mu):
+    """:func:`_nodes_arcs` and the states at the arc boundaries (K + 1, 4) of the same
+    pass (those of :func:`_flow_arcs` without ``stm``, bit for bit)."""
+    M = _count_nodes(times, hgrid)
+    T = np.empty(M)
+    X = np.empty((M, 4))
+    A = np.zeros(M, dtype=np.int64)
+    XB = np.empty((times.shape[0], 4))
+    _nodes_into(x0, times, U, hgrid, mu, T, X, A, XB)
+    return T, X, A, XB
 
 
 @nb.njit(cache=True)
