@@ -128,14 +128,15 @@ def _schedule_numpy(zs, tf, ev_c, rows, signs0) -> Schedule:
 
 @functools.lru_cache(maxsize=1024)
 def _layout(signs0: tuple[int, ...], counts: tuple[int, ...]):
-    """What :func:`schedule` needs of a structure alone (read-only, cached): the control
-    of each switch in z order (0..0 1..1 ...), the rows 1..n_switch of the sign
-    table and the initial signs as floats."""
+    """What :func:`schedule` needs of a structure alone (cached, never written): the
+    control of each switch in z order (0..0 1..1 ...), the rows 1..n_switch of the sign
+    table and the initial signs as floats. Not flagged read-only: the C kernel reads
+    them through the buffer protocol (:func:`sto.core.kernels.loader.address`), which
+    refuses a read-only array, and they do not leave :func:`schedule`."""
     ev_c = np.repeat(np.arange(len(counts)), counts)
     rows = np.arange(1, len(ev_c) + 1)
     s0 = np.asarray(signs0, float)
-    for a in (ev_c, rows, s0):
-        a.setflags(write=False)
+    rows.setflags(write=False)
     return ev_c, rows, s0
 
 
