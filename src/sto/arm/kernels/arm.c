@@ -9,15 +9,14 @@
 
 #define DEN0 (7.0 / 36.0) /* DEN0 of arm_numba.py */
 
-/* affine_kernel: Eqs (1)-(2) in control-affine form (erratum 1: mu = M/m) */
-static inline void affine(double ws, double we, double the, double mu, double* d1,
-                          double* d2, double* g11, double* g12, double* g21, double* g22,
-                          double* den) {
+/* affine_sc_kernel: Eqs (1)-(2) in control-affine form (erratum 1: mu = M/m), at
+ * s = sin(theta_e), c = cos(theta_e) */
+static inline void affine_sc(double ws, double we, double s, double c, double mu, double* d1,
+                             double* d2, double* g11, double* g12, double* g21, double* g22,
+                             double* den) {
   double k = mu + 0.5;
   double a = mu + 1.0 / 3.0;
   double b = mu + 4.0 / 3.0;
-  double s = sin(the);
-  double c = cos(the);
   *den = DEN0 + 2.0 / 3.0 * mu + k * k * s * s;
   *d1 = k * k * s * c * ws * ws + k * a * s * we * we;
   *d2 = -k * b * s * ws * ws - k * k * s * c * we * we;
@@ -27,11 +26,19 @@ static inline void affine(double ws, double we, double the, double mu, double* d
   *g22 = b + k * c;
 }
 
-/* accel_kernel: omega_s', omega_e' of Eqs (1)-(2), their numerators and denominator */
-static inline void accel(double ws, double we, double the, double us, double ue, double mu,
-                         double* w1, double* w2, double* n1o, double* n2o, double* deno) {
+/* affine_kernel */
+static inline void affine(double ws, double we, double the, double mu, double* d1,
+                          double* d2, double* g11, double* g12, double* g21, double* g22,
+                          double* den) {
+  affine_sc(ws, we, sin(the), cos(the), mu, d1, d2, g11, g12, g21, g22, den);
+}
+
+/* accel_sc_kernel: omega_s', omega_e' of Eqs (1)-(2), their numerators and denominator */
+static inline void accel_sc(double ws, double we, double s, double c, double us, double ue,
+                            double mu, double* w1, double* w2, double* n1o, double* n2o,
+                            double* deno) {
   double d1, d2, g11, g12, g21, g22, den, n1, n2;
-  affine(ws, we, the, mu, &d1, &d2, &g11, &g12, &g21, &g22, &den);
+  affine_sc(ws, we, s, c, mu, &d1, &d2, &g11, &g12, &g21, &g22, &den);
   n1 = d1 + g11 * us + g12 * ue;
   n2 = d2 + g21 * us + g22 * ue;
   *w1 = n1 / den;
@@ -41,17 +48,16 @@ static inline void accel(double ws, double we, double the, double us, double ue,
   *deno = den;
 }
 
-/* jac_entries_kernel: the six state-dependent entries of f_x */
-static inline void jac_entries(double ws, double we, double the, double us, double ue,
-                               double mu, double* j) {
+/* jac_entries_sc_kernel: the six state-dependent entries of f_x, at s, c and the
+ * numerators n1, n2 and denominator den of accel_sc at the same point */
+static inline void jac_entries_sc(double ws, double we, double s, double c, double us,
+                                  double ue, double mu, double n1, double n2, double den,
+                                  double* j) {
   double k = mu + 0.5;
   double a = mu + 1.0 / 3.0;
   double b = mu + 4.0 / 3.0;
-  double s = sin(the);
-  double c = cos(the);
   double c2 = c * c - s * s;
-  double w1, w2, n1, n2, den, dden, dn1, dn2;
-  accel(ws, we, the, us, ue, mu, &w1, &w2, &n1, &n2, &den);
+  double dden, dn1, dn2;
   dden = 2.0 * k * k * s * c;
   dn1 = k * k * c2 * ws * ws + k * a * c * we * we + k * s * ue;
   dn2 = -k * b * c * ws * ws - k * k * c2 * we * we + k * s * us - k * s * ue;
@@ -63,10 +69,18 @@ static inline void jac_entries(double ws, double we, double the, double us, doub
   j[5] = (dn2 * den - n2 * dden) / (den * den);
 }
 
+/* jac_entries_kernel */
+static inline void jac_entries(double ws, double we, double the, double us, double ue,
+                               double mu, double* j) {
+  double s = sin(the), c = cos(the), w1, w2, n1, n2, den;
+  accel_sc(ws, we, s, c, us, ue, mu, &w1, &w2, &n1, &n2, &den);
+  jac_entries_sc(ws, we, s, c, us, ue, mu, n1, n2, den, j);
+}
+
 /* rhs_kernel: Eqs (1)-(4) for one state */
 static inline void rhs1(const double* x, double us, double ue, double mu, double* out) {
   double n1, n2, den;
-  accel(x[0], x[1], x[2], us, ue, mu, &out[0], &out[1], &n1, &n2, &den);
+  accel_sc(x[0], x[1], sin(x[2]), cos(x[2]), us, ue, mu, &out[0], &out[1], &n1, &n2, &den);
   out[2] = x[1] - x[0];
   out[3] = x[0];
 }
@@ -117,17 +131,19 @@ void sto_arm_fu_many(int64_t M, const double* X, double mu, double* out) {
   for (i = 0; i < M; ++i) fu1(X + 4 * i, mu, out + 8 * i);
 }
 
-/* _aug_rhs: Eqs (1)-(4) for y[:4] and, if stm, P' = f_x P for the row-major y[4:20] */
+/* _aug_rhs: Eqs (1)-(4) for y[:4] and, if stm, P' = f_x P for the row-major y[4:20]
+ * (sin, cos and the accelerations once for both) */
 static inline void aug_rhs(const double* y, double us, double ue, double mu, double* out,
                            int stm) {
   double ws = y[0], we = y[1], the = y[2], n1, n2, den;
+  double s = sin(the), c = cos(the);
   int col;
-  accel(ws, we, the, us, ue, mu, &out[0], &out[1], &n1, &n2, &den);
+  accel_sc(ws, we, s, c, us, ue, mu, &out[0], &out[1], &n1, &n2, &den);
   out[2] = we - ws;
   out[3] = ws;
   if (stm) {
     double j[6];
-    jac_entries(ws, we, the, us, ue, mu, j);
+    jac_entries_sc(ws, we, s, c, us, ue, mu, n1, n2, den, j);
     for (col = 0; col < 4; ++col) {
       double p0 = y[4 + col], p1 = y[8 + col], p2 = y[12 + col];
       out[4 + col] = j[0] * p0 + j[1] * p1 + j[2] * p2;
@@ -233,13 +249,16 @@ void sto_arm_nodes_arcs(int64_t K, const double* x0, const double* times, const 
   }
 }
 
-/* _costate_rhs: x' = f(x, u), Lambda' = -f_x^T Lambda (Eq. 10) */
+/* _costate_rhs: x' = f(x, u), Lambda' = -f_x^T Lambda (Eq. 10); f: scratch */
 static inline void costate_rhs(const double* y, double us, double ue, double mu, double* out,
                                double* f) {
-  double j[6], l0, l1, l2, l3;
+  double j[6], l0, l1, l2, l3, n1, n2, den;
+  double s = sin(y[2]), c = cos(y[2]);
   int i;
-  aug_rhs(y, us, ue, mu, f, 0);
-  jac_entries(y[0], y[1], y[2], us, ue, mu, j);
+  accel_sc(y[0], y[1], s, c, us, ue, mu, &f[0], &f[1], &n1, &n2, &den);
+  f[2] = y[1] - y[0];
+  f[3] = y[0];
+  jac_entries_sc(y[0], y[1], s, c, us, ue, mu, n1, n2, den, j);
   l0 = y[4];
   l1 = y[5];
   l2 = y[6];

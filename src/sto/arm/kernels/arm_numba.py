@@ -22,8 +22,9 @@ DEN0 = 7.0 / 36.0
 # -- Eqs (1)-(4), compiled ---------------------------------------------------------------
 # Every kernel below calls these two, so each formula of the paper is written once.
 @nb.njit(cache=True, inline="always")
-def affine_kernel(ws, we, the, mu):
-    """Eqs (1)-(2) in control-affine form: omega' = (d + G u) / den.
+def affine_sc_kernel(ws, we, s, c, mu):
+    """Eqs (1)-(2) in control-affine form: omega' = (d + G u) / den, at
+    s = sin(theta_e), c = cos(theta_e).
 
     Returns the drift numerators d1, d2, the control matrix G = [[g11, g12], [g21, g22]]
     (numerators) and the denominator den = det M (erratum 1: mu = M/m).
@@ -31,8 +32,6 @@ def affine_kernel(ws, we, the, mu):
     k = mu + 0.5
     a = mu + 1.0 / 3.0
     b = mu + 4.0 / 3.0
-    s = math.sin(the)
-    c = math.cos(the)
     den = DEN0 + 2.0 / 3.0 * mu + k * k * s * s  # denominator of Eqs (1)-(2)
     d1 = k * k * s * c * ws * ws + k * a * s * we * we  # Eq. (1), drift
     d2 = -k * b * s * ws * ws - k * k * s * c * we * we  # Eq. (2), drift
@@ -40,12 +39,25 @@ def affine_kernel(ws, we, the, mu):
 
 
 @nb.njit(cache=True, inline="always")
-def accel_kernel(ws, we, the, us, ue, mu):
-    """omega_s' and omega_e' of Eqs (1)-(2), with their numerators and denominator."""
-    d1, d2, g11, g12, g21, g22, den = affine_kernel(ws, we, the, mu)
+def affine_kernel(ws, we, the, mu):
+    """:func:`affine_sc_kernel` at theta_e."""
+    return affine_sc_kernel(ws, we, math.sin(the), math.cos(the), mu)
+
+
+@nb.njit(cache=True, inline="always")
+def accel_sc_kernel(ws, we, s, c, us, ue, mu):
+    """omega_s' and omega_e' of Eqs (1)-(2), with their numerators and denominator, at
+    s = sin(theta_e), c = cos(theta_e)."""
+    d1, d2, g11, g12, g21, g22, den = affine_sc_kernel(ws, we, s, c, mu)
     n1 = d1 + g11 * us + g12 * ue  # Eq. (1)
     n2 = d2 + g21 * us + g22 * ue  # Eq. (2)
     return n1 / den, n2 / den, n1, n2, den
+
+
+@nb.njit(cache=True, inline="always")
+def accel_kernel(ws, we, the, us, ue, mu):
+    """:func:`accel_sc_kernel` at theta_e."""
+    return accel_sc_kernel(ws, we, math.sin(the), math.cos(the), us, ue, mu)
 
 
 @nb.njit(cache=True)
@@ -77,16 +89,15 @@ def _fu_many(X, mu):
 
 
 @nb.njit(cache=True, inline="always")
-def jac_entries_kernel(ws, we, the, us, ue, mu):
+def jac_entries_sc_kernel(ws, we, s, c, us, ue, mu, n1, n2, den):
     """The six entries of f_x that depend on the state: d(omega_s', omega_e') /
-    d(omega_s, omega_e, theta_e). The other rows are Eqs (3)-(4): constant."""
+    d(omega_s, omega_e, theta_e), at s = sin(theta_e), c = cos(theta_e) and the
+    numerators n1, n2 and denominator den of :func:`accel_sc_kernel` there. The other
+    rows are Eqs (3)-(4): constant."""
     k = mu + 0.5
     a = mu + 1.0 / 3.0
     b = mu + 4.0 / 3.0
-    s = math.sin(the)
-    c = math.cos(the)
     c2 = c * c - s * s
-    _, _, n1, n2, den = accel_kernel(ws, we, the, us, ue, mu)
     dden = 2.0 * k * k * s * c
     dn1 = k * k * c2 * ws * ws + k * a * c * we * we + k * s * ue
     dn2 = -k * b * c * ws * ws - k * k * c2 * we * we + k * s * us - k * s * ue
@@ -98,6 +109,15 @@ def jac_entries_kernel(ws, we, the, us, ue, mu):
         -2.0 * k * k * s * c * we / den,
         (dn2 * den - n2 * dden) / (den * den),
     )
+
+
+@nb.njit(cache=True, inline="always")
+def jac_entries_kernel(ws, we, the, us, ue, mu):
+    """:func:`jac_entries_sc_kernel` at theta_e."""
+    s = math.sin(the)
+    c = math.cos(the)
+    _, _, n1, n2, den = accel_sc_kernel(ws, we, s, c, us, ue, mu)
+    return jac_entries_sc_kernel(ws, we, s, c, us, ue, mu, n1, n2, den)
 
 
 @nb.njit(cache=True, fastmath=False)
@@ -128,11 +148,13 @@ def _aug_rhs(y, us, ue, mu, out, stm):
     """Eqs (1)-(4) for y[:4] and, if ``stm``, the variational equation P' = f_x P for the
     row-major 4x4 matrix y[4:20]. Allocation-free: this is the hot path."""
     ws, we, the = y[0], y[1], y[2]
-    out[0], out[1], _, _, _ = accel_kernel(ws, we, the, us, ue, mu)
+    s = math.sin(the)  # once for the state and the variational equation
+    c = math.cos(the)
+    out[0], out[1], n1, n2, den = accel_sc_kernel(ws, we, s, c, us, ue, mu)
     out[2] = we - ws  # Eq. (3)
     out[3] = ws  # Eq. (4)
     if stm:
-        j00, j01, j02, j10, j11, j12 = jac_entries_kernel(ws, we, the, us, ue, mu)
+        j00, j01, j02, j10, j11, j12 = jac_entries_sc_kernel(ws, we, s, c, us, ue, mu, n1, n2, den)
         for col in range(4):
             p0 = y[4 + col]
             p1 = y[8 + col]
@@ -282,9 +304,14 @@ def _nodes_states_arcs(x0, times, U, hgrid, mu):
 
 @nb.njit(cache=True)
 def _costate_rhs(y, us, ue, mu, out, f):
-    """State and costate: x' = f(x, u), Lambda' = -f_x^T Lambda (Eq. 10)."""
-    _aug_rhs(y, us, ue, mu, f, False)
-    j00, j01, j02, j10, j11, j12 = jac_entries_kernel(y[0], y[1], y[2], us, ue, mu)
+    """State and costate: x' = f(x, u), Lambda' = -f_x^T Lambda (Eq. 10); f: scratch
+    (sin, cos and the accelerations once for both)."""
+    s = math.sin(y[2])
+    c = math.cos(y[2])
+    f[0], f[1], n1, n2, den = accel_sc_kernel(y[0], y[1], s, c, us, ue, mu)
+    f[2] = y[1] - y[0]  # Eq. (3)
+    f[3] = y[0]  # Eq. (4)
+    j00, j01, j02, j10, j11, j12 = jac_entries_sc_kernel(y[0], y[1], s, c, us, ue, mu, n1, n2, den)
     l0, l1, l2, l3 = y[4], y[5], y[6], y[7]
     for i in range(4):
         out[i] = f[i]
