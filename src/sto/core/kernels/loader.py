@@ -13,8 +13,10 @@ from sto.core.ccache import cached_library
 
 __all__ = ["CFLAGS", "BACKEND_ENV", "use_numba", "c_library", "address"]
 
-# no -ffast-math, no contraction into FMA: every operation rounds as in the numba twin
-CFLAGS = "-O2 -ffp-contract=off -fno-fast-math"
+# no -ffast-math, no contraction into FMA: every operation rounds as in the numba twin.
+# -O3 (inlining, unrolling, vectorised element-wise loops) changes the speed only: gcc
+# vectorises no floating-point reduction without -fassociative-math, which is not given
+CFLAGS = "-O3 -ffp-contract=off -fno-fast-math"
 BACKEND_ENV = "STO_KERNELS"  # "numba": the numba twins; unset or "c": C where it compiles
 
 
