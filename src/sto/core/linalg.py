@@ -22,6 +22,6 @@ def lstsq(A: np.ndarray, b: np.ndarray) -> np.ndarray:
     numpy.linalg.LinAlgError
         Where A or b holds NaN or inf.
     """
-    if not (np.all(np.isfinite(A)) and np.all(np.isfinite(b))):
+    if not (np.isfinite(A).all() and np.isfinite(b).all()):
         raise np.linalg.LinAlgError("least squares of non-finite numbers (the state overflowed)")
     return np.linalg.lstsq(A, b, rcond=None)[0]

@@ -324,7 +324,7 @@ def _fraction_to_boundary(G: np.ndarray, z: np.ndarray, dz: np.ndarray) -> float
     """Largest step fraction <= 1 that keeps G (z + frac dz) >= 0 (switches ordered)."""
     Gz, Gd = G @ z, G @ dz
     hit = (Gd < 0) & (Gz + Gd < 0)
-    return max(float(np.min(-Gz[hit] / Gd[hit])), 0.0) if hit.any() else 1.0
+    return max(float((-Gz[hit] / Gd[hit]).min()), 0.0) if hit.any() else 1.0
 
 
 def _states_alone(system) -> bool:
@@ -383,7 +383,7 @@ def restore(
         if ev.A is None:  # the accepted point's Jacobian (same z, same psi)
             ev = evaluate(problem, structure, z, n_grid)
         dz = -lstsq(ev.A, ev.psi)
-        size = np.max(np.abs(dz)) / (max_step * z[-1])
+        size = np.abs(dz).max() / (max_step * z[-1])
         lam = min(1.0, 1.0 / size if size > 0 else 1.0, _fraction_to_boundary(G, z, dz))
         for halving in range(max_halvings):
             ev1 = evaluate(
@@ -485,7 +485,7 @@ def _kkt_step(so, radius: float = 0.0) -> tuple[np.ndarray, float]:
     if not R.size:
         return dz_n, np.inf
     lam, V = np.linalg.eigh(R)
-    floor = NEWTON_CURVATURE * max(float(np.max(np.abs(lam))), 1e-300)
+    floor = NEWTON_CURVATURE * max(float(np.abs(lam).max()), 1e-300)
     mod = np.maximum(np.abs(lam), floor)
     g = Z.T @ (e + H @ dz_n)
     p = -V @ ((V.T @ g) / mod)
@@ -493,7 +493,7 @@ def _kkt_step(so, radius: float = 0.0) -> tuple[np.ndarray, float]:
         # negative curvature: also move along its direction, downhill, to the radius
         # (the trust region's step on a nonconvex model)
         v = V[:, 0] if V[:, 0] @ g <= 0 else -V[:, 0]
-        p = p + max(radius - float(np.max(np.abs(Z @ p))), 0.0) * v / np.max(np.abs(Z @ v))
+        p = p + max(radius - float(np.abs(Z @ p).max()), 0.0) * v / np.abs(Z @ v).max()
     return dz_n + Z @ p, float(lam[0])
 
 
@@ -521,7 +521,7 @@ def _restore_exactly(problem, structure, z, n_grid, tol: float, A=None, maxiter:
         nev = 0
     r_old = np.inf
     for _ in range(maxiter):
-        r = float(np.max(np.abs(ev.psi)))
+        r = float(np.abs(ev.psi).max())
         if r < tol:
             return z, nev, ev.psi
         if not np.isfinite(r):
@@ -536,7 +536,7 @@ def _restore_exactly(problem, structure, z, n_grid, tol: float, A=None, maxiter:
         z = z - _min_norm(A if chord else ev.A, ev.psi)
         ev = evaluate(problem, structure, z, n_grid, jacobian=not chord)
         nev += 1
-    ok = float(np.max(np.abs(ev.psi))) < tol
+    ok = float(np.abs(ev.psi).max()) < tol
     return (z if ok else None), nev, ev.psi
 
 
@@ -575,7 +575,7 @@ def newton_kkt_method(
     z, nev = _restored_start(problem, structure, z0, n_grid, tol_psi, restored)
     if z is None:
         return StepResult(np.array(z0, float), 0, nev, Outcome.RESTORATION_FAILED)
-    if np.min(G @ z, initial=np.inf) < MERGE_TOL:
+    if (G @ z).min(initial=np.inf) < MERGE_TOL:
         return StepResult(z, 0, nev, Outcome.ORDERING_REACHED)
     noise = 1e-12 * z[-1]  # tf changes below this are rounding
     tf_prev = np.inf
@@ -583,14 +583,14 @@ def newton_kkt_method(
     for it in range(1, maxiter + 1):
         so = derivatives(problem, structure, z, n_grid)
         nev += 1
-        kkt = float(np.max(np.abs(so.grad)))
+        kkt = float(np.abs(so.grad).max())
         # A switch on a node of the RK4 grid is a kink of the discrete map (its one-sided
         # derivatives differ by ~1e-8); a minimum there stops tf from decreasing with a
         # small KKT residual left: also convergence.
-        feasible = float(np.max(np.abs(so.psi))) < 1e2 * tol_psi
+        feasible = float(np.abs(so.psi).max()) < 1e2 * tol_psi
         if feasible and (kkt < tol_kkt or (kkt < KINK_KKT and z[-1] > tf_prev - noise)):
             return StepResult(z, it, nev, Outcome.CONVERGED, second=so)
-        if probe is not None and kkt < PROBE_KKT and np.max(np.abs(so.psi)) < INSERT_PSI:
+        if probe is not None and kkt < PROBE_KKT and np.abs(so.psi).max() < INSERT_PSI:
             inserted = probe(so)
             if inserted is not None:
                 return StepResult(z, it, nev, Outcome.PULSE_DUE, second=so, inserted=inserted)
@@ -610,10 +610,10 @@ def newton_kkt_method(
         nev += k
         if z1 is None:
             return StepResult(z, it, nev, Outcome.LINE_SEARCH_FAILED)
-        if np.max(np.abs(z1 - z)) < 1e-13 * z[-1]:
+        if np.abs(z1 - z).max() < 1e-13 * z[-1]:
             return StepResult(z1, it, nev, Outcome.STEP_BELOW_ROUNDING)
         z = z1
-        if np.min(G @ z, initial=np.inf) < MERGE_TOL:
+        if (G @ z).min(initial=np.inf) < MERGE_TOL:
             # a pair of switches meets or one reaches 0 or tf: the equality-constrained
             # Newton step cannot tell a real coalescence from a path along the ordering
             # constraint that leaves it again, so SLSQP (which treats it as an
@@ -635,7 +635,7 @@ def _trust_step(so, G, z, max_step):
     """The Newton-KKT step of :func:`_kkt_step` with its trust-region factor (|dz| <=
     ``max_step`` tf, inf-norm) and the fraction of it to the ordering boundary."""
     dz, _ = _kkt_step(so, NC_RADIUS * z[-1])
-    size = float(np.max(np.abs(dz))) / (max_step * z[-1])
+    size = float(np.abs(dz).max()) / (max_step * z[-1])
     lam = 1.0 / size if size > 1.0 else 1.0
     return dz, lam, _fraction_to_boundary(G, z, lam * dz)
 
@@ -651,7 +651,7 @@ def _backtrack_restored(problem, structure, n_grid, G, so, z, step, tol_r, noise
         z1, k, psi1 = _restore_exactly(problem, structure, z + lam * step, n_grid, tol_r, so.A)
         nev += k
         if z1 is not None and z1[-1] + float(so.nu @ psi1) <= merit0 + noise:
-            if np.min(G @ z1) >= 0:
+            if (G @ z1).min() >= 0:
                 return z1, nev
         lam *= 0.5
     return None, nev
@@ -724,7 +724,7 @@ def insert_pairs(
     new = []
     for i, s in enumerate(switches):
         s = list(s)
-        scale = max(np.max(np.abs(Hu[:, i])), 1e-300)
+        scale = max(np.abs(Hu[:, i]).max(), 1e-300)
         bad = np.sign(U[:, i]) * Hu[:, i] > tol * scale
         best = None
         for i0, i1 in runs(bad):
@@ -765,8 +765,8 @@ def pulse_due(problem: Problem, structure: Structure, so, n_grid: int, tol: Tole
     signs = schedule(structure, so.z).signs[so.node_arc]
     U = signs * system.bounds
     Hu = switching_functions(problem, so.states, so.adjoints, U)
-    scale = np.maximum(np.max(np.abs(Hu), axis=0), 1e-300)
-    if np.max(signs * Hu / scale) <= tol.switching:  # Eq. (21) holds at every node
+    scale = np.maximum(np.abs(Hu).max(axis=0), 1e-300)
+    if (signs * Hu / scale).max() <= tol.switching:  # Eq. (21) holds at every node
         return None
     switches, _, tf = structure.split(so.z)
     _, viol, _ = switching_conditions(
@@ -869,7 +869,7 @@ def solve_structure(
             continue
         ev = evaluate(problem, st, z, n_grid)
         cert, hist = certify(problem, st, ev, tol)
-        if insert and "switching" in cert.failed and np.max(np.abs(ev.psi)) < INSERT_PSI:
+        if insert and "switching" in cert.failed and np.abs(ev.psi).max() < INSERT_PSI:
             ins = Insertion.make(st, z, hist, tol.switching, whole_interior=method != "newton")
             if ins.pairs:
                 log.append(f"round {rounds}: inserted {ins.pairs} switch pair(s)")
@@ -1031,13 +1031,13 @@ def _stationary(problem, structure, z, n_grid) -> bool:
     """Whether the KKT residual max |dL/dz| at z is below :data:`SLSQP_KKT`, or z is on
     the switch ordering's boundary (a pair meeting, a switch at 0 or tf: SLSQP's
     inequality multipliers make up the rest of dL/dz, and the cascade prunes there)."""
-    if np.min(ordering_matrix(structure) @ z, initial=np.inf) < MERGE_TOL:
+    if (ordering_matrix(structure) @ z).min(initial=np.inf) < MERGE_TOL:
         return True
     try:
         so = derivatives(problem, structure, z, n_grid)
     except NotImplementedError:  # no second derivatives: SLSQP's word stands
         return True
-    return bool(np.max(np.abs(so.grad)) < SLSQP_KKT)
+    return bool(np.abs(so.grad).max() < SLSQP_KKT)
 
 
 STEPS = {"newton": newton_with_fallback, "slsqp": slsqp_method, "gradient": gradient_method}

@@ -272,12 +272,12 @@ def ssc(
     """
     so = second if second is not None else derivatives(problem, structure, z, n_grid)
     gaps = [np.diff(s) for s in structure.split(np.asarray(z, float))[0] if len(s) > 1]
-    gap = float(min((float(np.min(g)) for g in gaps), default=np.inf))
+    gap = float(min((float(g.min()) for g in gaps), default=np.inf))
     _, R = reduced_hessian(so.A, so.hess)
     eig = np.linalg.eigvalsh(R) if R.size else np.array([np.inf])
     lo, hi = float(eig[0]), float(eig[-1])
-    scale = max(float(np.max(np.abs(eig))) if R.size else 1.0, 1e-300)
-    kkt = float(np.max(np.abs(so.grad)))
+    scale = max(float(np.abs(eig).max()) if R.size else 1.0, 1e-300)
+    kkt = float(np.abs(so.grad).max())
     if not R.size:
         verdict, reason = Verdict.HOLDS, "tangent space is {0}: isolated feasible point"
     elif lo > tol * scale:
@@ -305,7 +305,7 @@ def switching_slopes(structure: Structure, z: np.ndarray, hist: dict) -> float |
     tf = float(z[-1])
     out = None
     for i, s in enumerate(structure.split(np.asarray(z, float))[0]):
-        scale = max(float(np.max(np.abs(Hu[:, i]))), 1e-300)
+        scale = max(float(np.abs(Hu[:, i]).max()), 1e-300)
         for ts in s:
             k = int(np.clip(np.searchsorted(T, ts), 1, len(T) - 2))
             slope = abs(Hu[k + 1, i] - Hu[k - 1, i]) / max(T[k + 1] - T[k - 1], 1e-300)

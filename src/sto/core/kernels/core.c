@@ -7,11 +7,14 @@
 #include <stdlib.h>
 #include <string.h>
 
-/* _schedule_kernel (sto.core.simulate): the arcs of constant control. Returns 1 where tf
- * or a switch time is NaN (nothing written), else 0. ev_t: scratch of nsw. */
+/* _schedule_kernel (sto.core.simulate): the arcs of constant control, written to two
+ * buffers (one address each for ctypes): fout = times (nsw + 2), signs ((nsw + 1) m),
+ * scratch (nsw); iout = ev_i (nsw), order (nsw). Returns 1 where tf or a switch time is
+ * NaN (nothing written), else 0. */
 int sto_schedule(int64_t nsw, const double* zs, double tf, const int64_t* ev_c, int64_t m,
-                 const double* signs0, double* ev_t, double* times, double* signs,
-                 int64_t* ev_i, int64_t* order) {
+                 const double* signs0, double* fout, int64_t* iout) {
+  double *times = fout, *signs = fout + nsw + 2, *ev_t = signs + (nsw + 1) * m;
+  int64_t *ev_i = iout, *order = iout + nsw;
   int64_t i, j, k, r, c;
   if (tf != tf) return 1;
   for (i = 0; i < nsw; ++i) {

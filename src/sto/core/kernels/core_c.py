@@ -25,7 +25,7 @@ SOURCE = Path(__file__).with_name("core.c")
 
 _i64, _f64, _p = ctypes.c_int64, ctypes.c_double, ctypes.c_void_p
 _SIGNATURES = {
-    "sto_schedule": ([_i64, _p, _f64, _p, _i64, _p, _p, _p, _p, _p, _p], ctypes.c_int),
+    "sto_schedule": ([_i64, _p, _f64, _p, _i64, _p, _p, _p], ctypes.c_int),
     "sto_switching": (
         [_i64, _i64, _p, _p, _p, _p, _i64, _p, _p, _f64, _f64, _f64, _f64, _p, _p, _p, _p],
         None,
@@ -59,20 +59,18 @@ def _i(a) -> np.ndarray:
 
 
 def schedule_kernel(zs, tf, ev_c, signs0):
-    """:func:`sto.core.kernels.core_numba.schedule_kernel` in C."""
+    """:func:`sto.core.kernels.core_numba.schedule_kernel` in C (the results are views of
+    one float and one integer buffer: two addresses to pass instead of five)."""
     zs, ev_c, signs0 = _f(zs), _i(ev_c), _f(signs0)
     nsw, m = zs.shape[0], signs0.shape[0]
-    ev_t = np.empty(nsw)
-    times = np.empty(nsw + 2)
-    signs = np.empty((nsw + 1, m))
-    ev_i = np.empty(nsw, np.int64)
-    order = np.empty(nsw, np.int64)
+    fout = np.empty(2 * nsw + 2 + (nsw + 1) * m)
+    iout = np.empty(2 * nsw + 1, np.int64)  # + 1: never empty (an address to take)
     if _FN["sto_schedule"](
-        nsw, _ptr(zs), float(tf), _ptr(ev_c), m, _ptr(signs0), _ptr(ev_t), _ptr(times),
-        _ptr(signs), _ptr(ev_i), _ptr(order),
-    ):  # fmt: skip
+        nsw, _ptr(zs), float(tf), _ptr(ev_c), m, _ptr(signs0), _ptr(fout), _ptr(iout)
+    ):
         return np.empty(0), np.empty((0, m)), np.empty(0, np.int64), np.empty(0, np.int64)
-    return times, signs, ev_i, order
+    signs = fout[nsw + 2 : nsw + 2 + (nsw + 1) * m].reshape(nsw + 1, m)
+    return fout[: nsw + 2], signs, iout[:nsw], iout[nsw : 2 * nsw]
 
 
 def switching_kernel(T, Hu, signs, scale, sw_t, sw_c, tf, margin, tol_singular, min_length):
