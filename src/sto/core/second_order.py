@@ -307,7 +307,7 @@ def switching_slopes(structure: Structure, z: np.ndarray, hist: dict) -> float |
     for i, s in enumerate(structure.split(np.asarray(z, float))[0]):
         scale = max(float(np.abs(Hu[:, i]).max()), 1e-300)
         for ts in s:
-            k = int(np.clip(np.searchsorted(T, ts), 1, len(T) - 2))
+            k = min(max(int(np.searchsorted(T, ts)), 1), len(T) - 2)  # np.clip's, cheaper
             slope = abs(Hu[k + 1, i] - Hu[k - 1, i]) / max(T[k + 1] - T[k - 1], 1e-300)
             v = slope * tf / scale
             out = v if out is None else min(out, v)
