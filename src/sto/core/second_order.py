@@ -152,7 +152,7 @@ def derivatives(
     steps = _steps(system)
     Xs = np.ascontiguousarray(X[:-1])
     Us = np.ascontiguousarray(U[arc[1:]], dtype=float)
-    Hs = np.ascontiguousarray(np.diff(T))
+    Hs = T[1:] - T[:-1]  # np.diff(T), without its dispatch
     Sw = steps.jacobians(Xs, Us, Hs)  # [j, a, i] = dS_i / dw_a
     D0 = np.zeros((n, nz))
     D0[:, nsw : nsw + k1] = dx0
