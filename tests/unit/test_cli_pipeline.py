@@ -177,6 +177,23 @@ def test_figure_command_writes_png_and_pdf(pipeline_tables, tmp_path):
     assert out.stat().st_size > 0 and out.with_suffix(".pdf").stat().st_size > 0
 
 
+def test_figure_several_in_one_call_gives_the_bytes_of_one_call_each(pipeline_tables, tmp_path):
+    """`sto figure A B --out-dir DIR` (the pipeline's two figure jobs) writes, figure for
+    figure, the bytes of `sto figure A --out ...`."""
+    argv = ["figure", "--cases", str(pipeline_tables / "cases.parquet"), "--dpi", "30", "-q"]
+    argv += ["--histories-dir", str(pipeline_tables / "histories")]
+    argv += ["--sweeps", str(pipeline_tables / "sweeps.parquet")]
+    both = tmp_path / "both"
+    assert run([*argv[:1], "fig05", "fig04", *argv[1:], "--out-dir", str(both)]) == 0
+    for name in ("fig05", "fig04"):
+        assert run([*argv[:1], name, *argv[1:], "--out", str(tmp_path / f"{name}.png")]) == 0
+        for ext in (".png", ".pdf"):
+            one = (tmp_path / name).with_suffix(ext)
+            assert (both / name).with_suffix(ext).read_bytes() == one.read_bytes()
+    with pytest.raises(InputError, match="--out-dir"):
+        run([*argv[:1], "fig05", "fig04", *argv[1:], "--out", str(tmp_path / "x.png")])
+
+
 def test_figure_command_input_errors(pipeline_tables, tmp_path):
     base = ["figure", "fig04", "--cases", str(pipeline_tables / "cases.parquet")]
     with pytest.raises(InputError, match="--sweeps"):
@@ -491,6 +508,25 @@ def test_animate_writes_the_same_gif_twice(pipeline_tables, tmp_path):
         run([*argv, "--out", str(tmp_path / "a.mp4")])
     with pytest.raises(InputError, match="case"):
         run([*argv[:1], "fig99", *argv[2:], "--out", str(tmp_path / "c.gif")])
+
+
+def test_animate_several_cases_in_one_call_gives_the_bytes_of_one_call_each(
+    pipeline_tables, tmp_path
+):
+    """`sto animate A B --out-dir DIR` (the pipeline's one animations job) writes, case
+    for case, the bytes of `sto animate A --out ...`; a bad call writes nothing."""
+    argv = ["animate", "--cases", str(pipeline_tables / "cases.parquet")]
+    argv += ["--histories-dir", str(pipeline_tables / "histories"), "--frames", "4", "-q"]
+    both = tmp_path / "both"
+    assert run([*argv[:1], "fig05", "fig06", *argv[1:], "--out-dir", str(both)]) == 0
+    for c in ("fig05", "fig06"):
+        assert run([*argv[:1], c, *argv[1:], "--out", str(tmp_path / f"{c}.gif")]) == 0
+        assert (both / f"{c}.gif").read_bytes() == (tmp_path / f"{c}.gif").read_bytes()
+    with pytest.raises(InputError, match="--out-dir"):
+        run([*argv[:1], "fig05", "fig06", *argv[1:], "--out", str(tmp_path / "x.gif")])
+    with pytest.raises(InputError, match="case"):
+        run([*argv[:1], "fig05", "fig99", *argv[1:], "--out-dir", str(tmp_path / "bad")])
+    assert not (tmp_path / "bad").exists()
 
 
 def test_case_writes_the_history_of_its_record(tmp_path, capsys):

@@ -1,49 +1,64 @@
-# One figure, one plotting function (sto.paper.figures), one rule, generated from the one
-# list of figures (sto.paper.catalog.FIGURES). `sto figure` writes the PDF beside the PNG.
-# The PNG goes into Snakemake's HTML report (snakemake --report report.html) with the
-# caption `sto report --captions-dir` writes: the printed numbers beside ours.
+# The paper's figures, one plotting function each (sto.paper.figures), from the one list of
+# figures (sto.paper.catalog.FIGURES), drawn by two jobs: the trajectory figures (they need
+# the cases' time histories) and the sweep figures (they need the sweeps, which finish
+# later). A job of its own per figure paid ~1.1 s of start-up (matplotlib, pandas) for
+# ~1.1 s of drawing (benchmarks/bench_rule_startup.py; benchmarks/RESULTS.md, issue 34).
+# `sto figure` writes the PDF beside the PNG. The PNG goes into Snakemake's HTML report
+# (snakemake --report report.html) with the caption `sto report --captions-dir` writes: the
+# printed numbers beside ours.
 from sto.paper.catalog import FIGURES
 
-
-def figure_inputs(fig):
-    inputs = {"cases": "results/cases.parquet"}
-    if fig.sweeps:
-        inputs["sweeps"] = "results/sweeps.parquet"
-    else:
-        inputs["histories"] = [f"results/histories/{c}.parquet" for c in fig.cases]
-    return inputs
+TRAJECTORY_FIGURES = [f for f in FIGURES if not f.sweeps]
+SWEEP_FIGURES = [f for f in FIGURES if f.sweeps]
 
 
-def figure_flags(fig):
-    if fig.sweeps:
-        return "--sweeps results/sweeps.parquet"
-    return "--histories-dir results/histories"
+def figure_outputs(figs):
+    out = []
+    for fig in figs:
+        category = "sweeps" if fig.sweeps else "cases"
+        caption = f"../../results/captions/{fig.name}.rst"
+        out += [report(f"paper_figures/{fig.name}.png", caption=caption, category=category)]
+        out += [f"paper_figures/{fig.name}.pdf"]
+    return out
 
 
-for fig in FIGURES:
+rule trajectory_figures:
+    input:
+        cases="results/cases.parquet",
+        histories=sorted(
+            {f"results/histories/{c}.parquet" for f in TRAJECTORY_FIGURES for c in f.cases}
+        ),
+    output:
+        figure_outputs(TRAJECTORY_FIGURES),
+    log:
+        "logs/figures/trajectory_figures.log",
+    params:
+        dpi=config["figures"]["dpi"],
+        names=" ".join(f.name for f in TRAJECTORY_FIGURES),
+    threads: 1
+    resources:
+        mem_mb=1000,
+        runtime=20,
+    shell:
+        "sto figure {params.names} --cases {input.cases} --histories-dir results/histories"
+        " --out-dir paper_figures --dpi {params.dpi} 2> {log}"
 
-    rule:
-        name:
-            fig.name
-        input:
-            **figure_inputs(fig),
-        output:
-            png=report(
-                f"paper_figures/{fig.name}.png",
-                caption=f"../../results/captions/{fig.name}.rst",
-                category="sweeps" if fig.sweeps else "cases",
-            ),
-            pdf=f"paper_figures/{fig.name}.pdf",
-        log:
-            f"logs/figures/{fig.name}.log",
-        params:
-            dpi=config["figures"]["dpi"],
-            name=fig.name,
-            flags=figure_flags(fig),
-        threads: 1
-        resources:
-            mem_mb=1000,
-            runtime=5,
-        shell:
-            "sto figure {params.name} --cases {input.cases} {params.flags}"
-            " --out {output.png} --dpi {params.dpi} 2> {log}"
+
+rule sweep_figures:
+    input:
+        cases="results/cases.parquet",
+        sweeps="results/sweeps.parquet",
+    output:
+        figure_outputs(SWEEP_FIGURES),
+    log:
+        "logs/figures/sweep_figures.log",
+    params:
+        dpi=config["figures"]["dpi"],
+        names=" ".join(f.name for f in SWEEP_FIGURES),
+    threads: 1
+    resources:
+        mem_mb=1000,
+        runtime=10,
+    shell:
+        "sto figure {params.names} --cases {input.cases} --sweeps {input.sweeps}"
+        " --out-dir paper_figures --dpi {params.dpi} 2> {log}"

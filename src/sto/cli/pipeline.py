@@ -393,44 +393,83 @@ class _Histories(Mapping):
 
 
 def cmd_figure(a) -> int:
-    """``sto figure NAME``: one paper figure as PNG and PDF."""
+    """``sto figure NAME [NAME ...]``: paper figures as PNG and PDF; several in one
+    process (the pipeline's two figure jobs: each process pays ~1.1 s of start-up,
+    matplotlib and pandas, against ~1.1 s of drawing a figure)."""
     from sto.io import tables
-    from sto.paper import figures as plots
 
-    out = Path(a.out)
-    if out.suffix.lower() not in (".png", ".pdf"):
+    if (a.out is None) == (a.out_dir is None):
+        raise InputError("--out/--out-dir", "give one: --out PNG (one figure) or --out-dir DIR")
+    if a.out is not None and len(a.name) != 1:
+        raise InputError("--out", "names one figure: several need --out-dir", a.out)
+    if a.out is not None and Path(a.out).suffix.lower() not in (".png", ".pdf"):
         raise InputError("--out", "must end in .png or .pdf (both are written)", a.out)
     dpi = check_number("--dpi", a.dpi, lo=10.0, hi=2000.0)
     cases = _read_checked(a.cases, "cases")
-    if a.name == CROSSCHECK_FIGURE:
+    need = {n: _figure_input(a, n) for n in a.name}  # every option checked before drawing
+    sweeps = _read_checked(a.sweeps, "sweeps") if "sweeps" in need.values() else None
+    crosscheck = None
+    if "crosscheck" in need.values():
+        crosscheck = tables.read_table(a.crosscheck, tables.CROSSCHECK_SCHEMA)
+    histories = _Histories(a.histories_dir)  # each read once, for every figure
+    for name in a.name:
+        out = Path(a.out) if a.out is not None else Path(a.out_dir) / f"{name}.png"
+        _draw_figure(name, cases, sweeps, crosscheck, histories, out, dpi)
+        if not a.quiet:
+            print(f"sto figure: {name} -> {out.with_suffix('.png')} (+ .pdf)", file=sys.stderr)
+    return 0
+
+
+def _figure_input(a, name: str) -> str:
+    """The table ``name`` draws from beside the cases ("crosscheck", "sweeps" or
+    "histories"); InputError where its option is missing."""
+    from sto.paper import figures as plots
+
+    if name == CROSSCHECK_FIGURE:
         if a.crosscheck is None:
-            raise InputError("--crosscheck", f"is needed for {a.name}")
-        fig = plots.crosscheck_figure(
-            tables.read_table(a.crosscheck, tables.CROSSCHECK_SCHEMA), cases
-        )
-    elif a.name in plots.SWEEP_FIGURES:
+            raise InputError("--crosscheck", f"is needed for {name}")
+        return "crosscheck"
+    if name in plots.SWEEP_FIGURES:
         if a.sweeps is None:
-            raise InputError("--sweeps", f"is needed for {a.name}")
-        fig = plots.SWEEP_FIGURES[a.name](_read_checked(a.sweeps, "sweeps"), cases)
+            raise InputError("--sweeps", f"is needed for {name}")
+        return "sweeps"
+    if a.histories_dir is None:
+        raise InputError("--histories-dir", f"is needed for {name}")
+    return "histories"
+
+
+def _draw_figure(name, cases, sweeps, crosscheck, histories, out: Path, dpi) -> None:
+    """Figure ``name`` written to ``out`` (.png) and beside it (.pdf)."""
+    from sto.paper import figures as plots
+
+    if name == CROSSCHECK_FIGURE:
+        fig = plots.crosscheck_figure(crosscheck, cases)
+    elif name in plots.SWEEP_FIGURES:
+        fig = plots.SWEEP_FIGURES[name](sweeps, cases)
     else:
-        fig = plots.TRAJECTORY_FIGURES[a.name](cases, _Histories(a.histories_dir))
+        fig = plots.TRAJECTORY_FIGURES[name](cases, histories)
     out.parent.mkdir(parents=True, exist_ok=True)
     plots.save_figure(fig, out.with_suffix(".png"), dpi)
     # the constrained layout of the PNG's draw, kept: the PDF does not run it again (it
     # is in figure fractions, the same at any resolution; ~0.6 s of each figure job)
     fig.set_layout_engine("none")
     plots.save_figure(fig, out.with_suffix(".pdf"), dpi)
-    if not a.quiet:
-        print(f"sto figure: {a.name} -> {out.with_suffix('.png')} (+ .pdf)", file=sys.stderr)
-    return 0
+    import matplotlib.pyplot as plt
+
+    plt.close(fig)
 
 
 def cmd_animate(a) -> int:
-    """``sto animate CASE``: one printed case as a GIF (arm, tip path, control cursor)."""
+    """``sto animate CASE [CASE ...]``: printed cases as GIFs (arm, tip path, control
+    cursor); several in one process (the pipeline's one job: each process pays ~1.1 s of
+    start-up, matplotlib and pandas, against ~1.2 s of drawing a case)."""
     from sto.paper.animations import case_gif
 
-    out = Path(a.out)
-    if out.suffix.lower() != ".gif":
+    if (a.out is None) == (a.out_dir is None):
+        raise InputError("--out/--out-dir", "give one: --out GIF (one case) or --out-dir DIR")
+    if a.out is not None and len(a.case) != 1:
+        raise InputError("--out", "names one GIF: several cases need --out-dir", a.out)
+    if a.out is not None and Path(a.out).suffix.lower() != ".gif":
         raise InputError("--out", "must end in .gif", a.out)
     frames = check_number("--frames", a.frames, lo=2.0, hi=MAX_FRAMES)
     fps = check_number("--fps", a.fps, lo=1.0, hi=50.0)
@@ -438,14 +477,17 @@ def cmd_animate(a) -> int:
     if frames != int(frames) or fps != int(fps):
         raise InputError("--frames/--fps", "must be integers", f"{a.frames}/{a.fps}")
     cases = _read_checked(a.cases, "cases")
-    rows = [r for _, r in cases.iterrows() if case_id(str(r["figure"])) == a.case]
-    if not rows:
-        raise InputError("case", f"not in {a.cases} (e.g. fig05)", a.case)
-    history = _Histories(a.histories_dir)[str(rows[0]["figure"])]
-    out.parent.mkdir(parents=True, exist_ok=True)
-    case_gif(rows[0], history, out, int(frames), int(fps), dpi)
-    if not a.quiet:
-        print(f"sto animate: {a.case} -> {out}", file=sys.stderr)
+    by_id = {case_id(str(r["figure"])): r for _, r in cases.iterrows()}
+    missing = [c for c in a.case if c not in by_id]
+    if missing:
+        raise InputError("case", f"not in {a.cases} (e.g. fig05)", " ".join(missing))
+    histories = _Histories(a.histories_dir)
+    for c in a.case:  # every input checked above: no GIF is written from a bad call
+        out = Path(a.out) if a.out is not None else Path(a.out_dir) / f"{c}.gif"
+        out.parent.mkdir(parents=True, exist_ok=True)
+        case_gif(by_id[c], histories[str(by_id[c]["figure"])], out, int(frames), int(fps), dpi)
+        if not a.quiet:
+            print(f"sto animate: {c} -> {out}", file=sys.stderr)
     return 0
 
 
@@ -630,21 +672,27 @@ def _add_figure(sub, fmt) -> None:
     """The ``sto figure`` parser."""
     p = sub.add_parser(
         "figure",
-        help="draw one figure of the paper (PNG and PDF)",
-        description="Draw one figure of the paper from the pipeline's tables; the PNG and "
-        "the PDF are written side by side.",
+        help="draw figures of the paper (PNG and PDF)",
+        description="Draw figures of the paper from the pipeline's tables; the PNG and "
+        "the PDF of each are written side by side. Several figures in one call share the "
+        "start-up (DIR/<name>.png and .pdf each).",
         epilog="examples:\n  sto figure fig05 --cases results/cases.parquet "
         "--histories-dir results/histories --out paper_figures/fig05.png\n"
         "  sto figure fig04 --cases results/cases.parquet --sweeps results/sweeps.parquet "
-        "--out paper_figures/fig04.png",
+        "--out paper_figures/fig04.png\n"
+        "  sto figure fig05 fig06 --cases results/cases.parquet "
+        "--histories-dir results/histories --out-dir paper_figures",
         formatter_class=fmt,
     )
-    p.add_argument("name", choices=(*FIGURE_NAMES, CROSSCHECK_FIGURE), help="figure to draw")
+    p.add_argument(
+        "name", nargs="+", choices=(*FIGURE_NAMES, CROSSCHECK_FIGURE), help="figures to draw"
+    )
     p.add_argument("--cases", required=True, metavar="PARQUET", help="the cases table")
     p.add_argument("--sweeps", metavar="PARQUET", help="the sweeps table (figs 4, 10, 13)")
     p.add_argument("--histories-dir", metavar="DIR", help="time histories (trajectory figures)")
     p.add_argument("--crosscheck", metavar="PARQUET", help="`sto crosscheck` table (crosscheck)")
-    p.add_argument("--out", required=True, metavar="PNG", help="output; .pdf written beside")
+    p.add_argument("--out", metavar="PNG", help="output of one figure; .pdf written beside")
+    p.add_argument("--out-dir", metavar="DIR", help="DIR/<name>.png and .pdf for each figure")
     p.add_argument("--dpi", default=str(DEFAULT_DPI), help=f"PNG resolution ({DEFAULT_DPI})")
     p.add_argument("--quiet", "-q", action="store_true", help="no summary on stderr")
 
@@ -694,17 +742,21 @@ def _add_animate(sub, fmt) -> None:
 
     p = sub.add_parser(
         "animate",
-        help="animate one printed case (GIF)",
-        description="The arm of one printed case moving along its time-optimal trajectory, "
-        "its tip path traced, and a cursor running along both controls; a GIF (Pillow).",
-        epilog="example:\n  sto animate fig05 --cases results/cases.parquet "
-        "--histories-dir results/histories --out paper_figures/animations/fig05.gif",
+        help="animate printed cases (GIF)",
+        description="The arm of a printed case moving along its time-optimal trajectory, "
+        "its tip path traced, and a cursor running along both controls; a GIF (Pillow). "
+        "Several cases in one call share the start-up (DIR/<case>.gif each).",
+        epilog="examples:\n  sto animate fig05 --cases results/cases.parquet "
+        "--histories-dir results/histories --out paper_figures/animations/fig05.gif\n"
+        "  sto animate fig05 fig06 --cases results/cases.parquet "
+        "--histories-dir results/histories --out-dir paper_figures/animations",
         formatter_class=fmt,
     )
-    p.add_argument("case", help="file stem of the case: fig03a, fig05, ..., fig15opt")
+    p.add_argument("case", nargs="+", help="file stem of each case: fig03a, fig05, ..., fig15opt")
     p.add_argument("--cases", required=True, metavar="PARQUET", help="the cases table")
     p.add_argument("--histories-dir", required=True, metavar="DIR", help="time histories")
-    p.add_argument("--out", required=True, metavar="GIF")
+    p.add_argument("--out", metavar="GIF", help="the GIF of one case")
+    p.add_argument("--out-dir", metavar="DIR", help="DIR/<case>.gif for each case")
     p.add_argument("--frames", default=str(DEFAULT_FRAMES), help=f"({DEFAULT_FRAMES})")
     p.add_argument("--fps", default=str(DEFAULT_FPS), help=f"frames per second ({DEFAULT_FPS})")
     p.add_argument("--dpi", default="60", help="frame resolution (60)")

@@ -27,7 +27,8 @@ slurm-status-command: squeue
 # Job groups: the many short jobs (a few seconds each) go to SLURM bundled, one
 # submission running several of them one after another. Each SLURM job costs a submission,
 # a Snakemake start inside the allocation and a status poll, often more than the job
-# itself: the smoke run makes 22 SLURM jobs instead of 67. Groups only act on a cluster
+# itself (the figures and the animations are one rule job each already: figures.smk,
+# animations.smk). Groups only act on a cluster
 # ("Group jobs: inactive (local execution)"): `snakemake -j2` is unchanged. A group
 # component is one connected piece (e.g. one case's seed -> case chain); group-components
 # puts that many components in one submission. Long jobs (sweeps, audits, cross-check
@@ -39,20 +40,6 @@ cores: 1
 groups:
   - seed=cases
   - case=cases
-  - animation=case_outputs
-  - fig03=case_figures
-  - fig05=case_figures
-  - fig06=case_figures
-  - fig07=case_figures
-  - fig08=case_figures
-  - fig09=case_figures
-  - fig11=case_figures
-  - fig12=case_figures
-  - fig14=case_figures
-  - fig15=case_figures
-  - fig04=sweep_figures
-  - fig10=sweep_figures
-  - fig13=sweep_figures
   - crosscheck=crosscheck_outputs
   - crosscheck_figure=crosscheck_outputs
   # the robots workflow (config/robots.yaml): each move's solve is one SLURM job; its
@@ -68,9 +55,6 @@ groups:
   - robot_map_report=robot_map_outputs
 group-components:
   - cases=6
-  - case_outputs=6
-  - case_figures=10
-  - sweep_figures=3
   - robot_outputs=6
   - robot_map_outputs=2
 default-resources:
