@@ -4,7 +4,8 @@
 where a compiler works and as numba otherwise; a solve's record must not depend on which.
 Each kernel is compared on random inputs (ties, clipped and NaN switch times, near-zero
 switching functions) and on the trajectories of printed cases, by the bytes of every
-result (NaN and the sign of zero included).
+result (NaN and the sign of zero included); the Seed's kernels (Eqs 31-32) also by whole
+Seeds of printed cases.
 """
 
 from __future__ import annotations
@@ -16,10 +17,14 @@ import sys
 import numpy as np
 import pytest
 
+from sto.arm import seed as arm_seed
 from sto.arm.kernels import arm_c, arm_numba
+from sto.arm.kernels import seed_c as arm_seed_c
+from sto.arm.kernels import seed_numba as arm_seed_numba
 from sto.arm.model import TwoLinkArm
 from sto.arm.problems import FixedEndpoints, GivenDistance
-from sto.core.kernels import core_c, core_numba
+from sto.core import seed as core_seed
+from sto.core.kernels import core_c, core_numba, seed_c, seed_numba
 from sto.core.simulate import Structure, grid_count, schedule
 
 pytestmark = pytest.mark.skipif(
@@ -215,20 +220,133 @@ def test_arm_arcs_on_printed_cases(case):
     both("_fu_many", arm_c, arm_numba, XN, arm.mu)
 
 
+# -- the Seed (Eqs 31-32) ---------------------------------------------------------------
+def test_the_seed_kernels_are_c_where_the_solver_s_are():
+    """arm.c + seed.c compile together (seed.c calls arm.c's formulas), and scipy's
+    dgelsd is found: no silent fallback to numba."""
+    assert seed_c.available() and arm_seed_c.available()
+
+
+def nan_canonical(arrays):
+    """The arrays with every NaN replaced by numpy's own (sign and payload dropped). On a
+    coarse grid (N ~ 10, tf ~ 4) the RK4 state can overflow into NaN, and gcc at -O3 may
+    commute the operands of an addition of two NaNs, which picks the other one's sign;
+    where a NaN is, and every other byte, must still agree."""
+    return tuple(np.where(np.isnan(a), np.nan, a) for a in arrays)
+
+
+def test_seed_step_map_and_influence_random():
+    test_the_seed_kernels_are_c_where_the_solver_s_are()
+    rng = np.random.default_rng(6)
+    for _ in range(40):
+        N = int(rng.integers(1, 30))
+        x0 = rng.normal(scale=[1.0, 1.0, 3.0, 3.0])
+        V = rng.uniform(-1.0, 1.0, (N, 2))
+        tf, mu = float(rng.uniform(0.5, 4.0)), float(rng.uniform(0.0, 3.0))
+        bs, be = rng.uniform(0.3, 2.0, 2)
+        for jac in (True, False):
+            out_c = arm_seed_c._arm_forward(x0, V, tf, mu, bs, be, jac)
+            out_nb = arm_seed_numba._arm_forward(x0, V, tf, mu, bs, be, jac)
+            assert same(nan_canonical(out_c), nan_canonical(out_nb))
+        n, m, q = int(rng.integers(1, 6)), int(rng.integers(1, 4)), int(rng.integers(1, 5))
+        A, Bv, C = rng.normal(size=(N, n, n)), rng.normal(size=(N, n, m)), rng.normal(size=(N, n))
+        both("_influence", seed_c, seed_numba, A, Bv, C, rng.normal(size=(n, q)))
+        Vm = rng.uniform(-1.2, 1.2, (N, m))
+        both("_penalty", seed_c, seed_numba, Vm, tf, 1.0 / N, float(rng.choice([0.0, 1e-3, 100.0])))
+
+
+def test_seed_qp_random():
+    test_the_seed_kernels_are_c_where_the_solver_s_are()
+    rng = np.random.default_rng(7)
+    for trial in range(300):
+        nz, q = int(rng.integers(1, 40)), int(rng.integers(0, 5))
+        G, psi = rng.normal(size=(q, nz)), rng.normal(scale=10.0 ** rng.uniform(-12, 0), size=q)
+        g, winv = rng.normal(size=nz), rng.uniform(0.01, 1.0, nz)
+        dlo, dhi = -rng.uniform(0.0, 0.2, nz), rng.uniform(0.0, 0.2, nz)
+        dlo[rng.random(nz) < 0.2], dhi[rng.random(nz) < 0.2] = -np.inf, np.inf
+        if trial % 50 == 49 and q:
+            G[0] *= 1e200  # an inf reaches the least squares: both raise
+        lam = float(rng.choice([0.0, 1e-12, 1e-3]))
+        mu0 = rng.normal(size=q) if rng.random() < 0.5 else np.zeros(q)
+        results = []
+        for module in (seed_c, seed_numba):
+            try:
+                results.append(module._qp_dual(G, psi, g, winv, dlo, dhi, mu0.copy(), lam))
+            except np.linalg.LinAlgError as exc:
+                results.append(str(exc))
+        assert (
+            same(results[0], results[1])
+            if not isinstance(results[0], str)
+            else (results[0] == results[1])
+        )
+        step = rng.normal(size=nz) * 10.0 ** rng.uniform(-3, 1)
+        nv = int(rng.integers(0, nz))
+        for radius in (1.0, 2.5):
+            both("_trust_factor", seed_c, seed_numba, step, 1.7, nv, radius, 0.1, 0.05, 0.25)
+
+
+SEED_CASES = [  # Fig. 5 (D = 1.4), Fig. 11 (mu = 2, D = 3.8), the fixed end points of Fig. 3a
+    GivenDistance(TwoLinkArm(), 1.4),
+    GivenDistance(TwoLinkArm(2.0), 3.8),
+    FixedEndpoints(TwoLinkArm(), (0.0, 0.0), (np.radians(135), 0.0)),
+]
+
+
+@pytest.mark.parametrize("case", range(len(SEED_CASES)))
+def test_seeds_of_printed_cases(case, monkeypatch):
+    """A whole Seed, C against numba: the same controls, states, tf and iterations."""
+    test_the_seed_kernels_are_c_where_the_solver_s_are()
+    problem = SEED_CASES[case]
+    r_c = arm_seed.seed(problem, maxiter=300)
+    monkeypatch.setattr(core_seed, "seed_kernels", lambda: seed_numba)
+    monkeypatch.setattr(arm_seed, "seed_kernels", lambda: arm_seed_numba)
+    r_nb = arm_seed.seed(problem, maxiter=300)
+    for name in ("t", "u", "x", "free0"):
+        assert same(getattr(r_c, name), getattr(r_nb, name)), name
+    assert (r_c.tf, r_c.J, r_c.iterations, r_c.stages) == (
+        r_nb.tf,
+        r_nb.J,
+        r_nb.iterations,
+        r_nb.stages,
+    )
+
+
 @pytest.mark.parametrize(
     "env", [{"STO_KERNELS": "numba"}, {"CC": "/bin/false"}], ids=["asked", "no_compiler"]
 )
 def test_numba_twins_run_where_asked_or_without_a_compiler(env, tmp_path):
     code = (
-        "from sto.arm.kernels import arm\n"
-        "from sto.core.kernels import core\n"
-        "print(core().__name__, arm().__name__)\n"
+        "import sto.arm.kernels as a, sto.core.kernels as c\n"
+        "print(c.core().__name__, a.arm().__name__)\n"
+        "print(c.seed_kernels().__name__, a.seed_kernels().__name__)\n"
     )
     env = dict(os.environ, STO_CACHE=str(tmp_path), **env)
     out = subprocess.run(
         [sys.executable, "-c", code], capture_output=True, text=True, check=True, env=env
     )
-    assert out.stdout.split() == ["sto.core.kernels.core_numba", "sto.arm.kernels.arm_numba"]
+    assert out.stdout.split() == [
+        "sto.core.kernels.core_numba",
+        "sto.arm.kernels.arm_numba",
+        "sto.core.kernels.seed_numba",
+        "sto.arm.kernels.seed_numba",
+    ]
+
+
+def test_a_seed_imports_no_numba(tmp_path):
+    """The C kernels of the Seed spare a process numba's start-up (issue 34)."""
+    code = (
+        "import sys\n"
+        "from sto.arm.model import TwoLinkArm\n"
+        "from sto.arm.problems import GivenDistance\n"
+        "from sto.arm.seed import seed\n"
+        "seed(GivenDistance(TwoLinkArm(), 1.4), N=20, maxiter=30)\n"
+        "print(sorted(m for m in sys.modules if m.split('.')[0] == 'numba'))\n"
+    )
+    env = {k: v for k, v in os.environ.items() if k != "STO_KERNELS"}
+    out = subprocess.run(
+        [sys.executable, "-c", code], capture_output=True, text=True, check=True, env=env
+    )
+    assert out.stdout.split() == ["[]"]
 
 
 # -- a symbolic system: the arcs of arcs.c against the numba node walk ---------------------

@@ -7,7 +7,7 @@ from __future__ import annotations
 
 import functools
 
-__all__ = ["arm"]
+__all__ = ["arm", "seed_kernels"]
 
 
 @functools.cache
@@ -21,3 +21,16 @@ def arm():
     from sto.arm.kernels import arm_numba
 
     return arm_numba
+
+
+@functools.cache
+def seed_kernels():
+    """The Seed's step map on the arm (:mod:`sto.arm.seed`): :mod:`sto.arm.kernels.seed_c`
+    where its C compiles, else :mod:`sto.arm.kernels.seed_numba` (the same numbers)."""
+    from sto.arm.kernels import seed_c
+
+    if seed_c.available():
+        return seed_c
+    from sto.arm.kernels import seed_numba
+
+    return seed_numba

@@ -11,7 +11,7 @@ from pathlib import Path
 
 from sto.core.ccache import cached_library
 
-__all__ = ["CFLAGS", "BACKEND_ENV", "use_numba", "c_library", "address"]
+__all__ = ["CFLAGS", "BACKEND_ENV", "use_numba", "c_library", "c_library_of", "address"]
 
 # no -ffast-math, no contraction into FMA: every operation rounds as in the numba twin.
 # -O3 (inlining, unrolling, vectorised element-wise loops) changes the speed only: gcc
@@ -44,9 +44,16 @@ def address(a) -> int:
 def c_library(source: str) -> ctypes.CDLL | None:
     """The C file ``source`` (a path) compiled with :data:`CFLAGS` and loaded; None where
     ``STO_KERNELS=numba`` or no C compiler works."""
+    return c_library_of(source)
+
+
+@functools.cache
+def c_library_of(*sources: str) -> ctypes.CDLL | None:
+    """The C files ``sources`` (paths) compiled as one translation unit, in that order (a
+    file may call the static functions of those before it), as :func:`c_library`."""
     if use_numba():
         return None
-    src = Path(source).read_text() + f"/* {CFLAGS} */\n"
+    src = "".join(Path(s).read_text() for s in sources) + f"/* {CFLAGS} */\n"
     try:
         return ctypes.CDLL(str(cached_library(src, "sto_kernels", CFLAGS)))
     except OSError:  # no compiler, or it failed (ccache.CompileError)
