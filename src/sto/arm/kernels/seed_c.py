@@ -11,6 +11,7 @@ from pathlib import Path
 import numpy as np
 
 from sto.core.kernels.loader import c_library_of
+from sto.core.kernels.seed_c import _ptr
 
 __all__ = ["available", "_arm_forward"]
 
@@ -41,16 +42,21 @@ def available() -> bool:
 
 
 def _arm_forward(x0, V, tf, mu, bs, be, jac):
-    """:func:`sto.arm.kernels.seed_numba._arm_forward` in C."""
+    """:func:`sto.arm.kernels.seed_numba._arm_forward` in C (X, A, Bv, C: views of one
+    buffer, one address to take)."""
     x0 = np.ascontiguousarray(x0, dtype=np.float64)
     V = np.ascontiguousarray(V, dtype=np.float64)
     N = V.shape[0]
-    X = np.empty((N + 1, 4))
-    A = np.zeros((N, 4, 4))
-    Bv = np.zeros((N, 4, 2))
-    C = np.zeros((N, 4))
+    o_a, o_b, o_c = 4 * (N + 1), 4 * (N + 1) + 16 * N, 4 * (N + 1) + 24 * N
+    out = np.zeros(o_c + 4 * N)  # X (N+1, 4) | A (N, 4, 4) | Bv (N, 4, 2) | C (N, 4)
+    base = _ptr(out)
     _FN["sto_seed_arm_forward"](
-        N, x0.ctypes.data, V.ctypes.data, float(tf), float(mu), float(bs), float(be),
-        int(bool(jac)), X.ctypes.data, A.ctypes.data, Bv.ctypes.data, C.ctypes.data,
+        N, _ptr(x0), _ptr(V), float(tf), float(mu), float(bs), float(be), int(bool(jac)),
+        base, base + 8 * o_a, base + 8 * o_b, base + 8 * o_c,
     )  # fmt: skip
-    return X, A, Bv, C
+    return (
+        out[:o_a].reshape(N + 1, 4),
+        out[o_a:o_b].reshape(N, 4, 4),
+        out[o_b:o_c].reshape(N, 4, 2),
+        out[o_c:].reshape(N, 4),
+    )

@@ -37,6 +37,7 @@ _SIGNATURES = {
     ),
 }
 _FN: dict = {}
+_addressof, _char = ctypes.addressof, ctypes.c_char
 _DGELSD: list[int] = []  # the address of scipy's dgelsd, once found
 # the status codes of sto_seed_qp_dual: the exceptions numba's np.linalg.lstsq raises
 _ERRORS = {
@@ -104,32 +105,41 @@ def _f(a) -> np.ndarray:
 
 
 def _ptr(a: np.ndarray) -> int:
-    return a.ctypes.data
+    """The address of a C-contiguous array's data. ``a.ctypes.data`` costs ~1.5 us, a
+    third of it through ctypes' buffer (writable, non-empty arrays): the Seed takes the
+    addresses of some 15,000 arrays."""
+    try:
+        return _addressof(_char.from_buffer(a))
+    except (TypeError, ValueError):  # read-only or empty
+        return a.ctypes.data
 
 
 def _influence(A, Bv, C, lamN):
-    """:func:`sto.core.kernels.seed_numba._influence` in C."""
-    A, Bv, C = _f(A), _f(Bv), _f(C)
-    lam = np.array(lamN, dtype=np.float64, order="C")  # a copy: overwritten by Lambda_0
+    """:func:`sto.core.kernels.seed_numba._influence` in C (the results are views of one
+    buffer: one address to take)."""
+    A, Bv, C, lamN = _f(A), _f(Bv), _f(C), _f(lamN)
     N, n, m = Bv.shape
-    q = lam.shape[1]
-    Gv = np.empty((N, m, q))
-    Gt = np.empty(q)
-    work = np.empty((n, q))
+    q = lamN.shape[1]
+    o_gt, o_lam = N * m * q, N * m * q + q
+    out = np.empty(o_lam + 2 * n * q)  # Gv (N, m, q) | Gt (q,) | Lambda (n, q) | work (n, q)
+    lam = out[o_lam : o_lam + n * q].reshape(n, q)
+    lam[:] = lamN  # overwritten by Lambda_0
+    base = _ptr(out)
     _FN["sto_seed_influence"](
-        N, n, m, q, _ptr(A), _ptr(Bv), _ptr(C), _ptr(lam), _ptr(Gv), _ptr(Gt), _ptr(work)
-    )
-    return Gv, Gt, lam
+        N, n, m, q, _ptr(A), _ptr(Bv), _ptr(C), base + 8 * o_lam, base, base + 8 * o_gt,
+        base + 8 * (o_lam + n * q),
+    )  # fmt: skip
+    return out[:o_gt].reshape(N, m, q), out[o_gt:o_lam], lam
 
 
 def _penalty(V, tf, h, B):
-    """:func:`sto.core.kernels.seed_numba._penalty` in C."""
+    """:func:`sto.core.kernels.seed_numba._penalty` in C (L and g: views of one buffer)."""
     V = _f(V)
     N, m = V.shape
-    L = np.empty(N)
-    g = np.empty(N * m)
-    _FN["sto_seed_penalty"](N, m, _ptr(V), float(tf), float(h), float(B), _ptr(L), _ptr(g))
-    return L, g
+    out = np.empty(N + N * m)
+    base = _ptr(out)
+    _FN["sto_seed_penalty"](N, m, _ptr(V), float(tf), float(h), float(B), base, base + 8 * N)
+    return out[:N], out[N:]
 
 
 def _trust_factor(step, tfz, nv, radius, dv_max, dtf_max, dp_max):
