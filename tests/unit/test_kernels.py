@@ -341,12 +341,14 @@ def test_a_seed_imports_no_numba(tmp_path):
         "from sto.arm.seed import seed\n"
         "seed(GivenDistance(TwoLinkArm(), 1.4), N=20, maxiter=30)\n"
         "print(sorted(m for m in sys.modules if m.split('.')[0] == 'numba'))\n"
+        "import scipy.linalg\n"  # scipy's LAPACK, loaded from its file, imports as usual
+        "print(hasattr(scipy.linalg, 'cython_lapack'))\n"
     )
     env = {k: v for k, v in os.environ.items() if k != "STO_KERNELS"}
     out = subprocess.run(
         [sys.executable, "-c", code], capture_output=True, text=True, check=True, env=env
     )
-    assert out.stdout.split() == ["[]"]
+    assert out.stdout.split() == ["[]", "True"]
 
 
 # -- a symbolic system: the arcs of arcs.c against the numba node walk ---------------------

@@ -50,7 +50,9 @@ _ERRORS = {
 
 def _lapack_module():
     """scipy.linalg.cython_lapack: imported as usual where scipy.linalg is, else loaded
-    from its file (the module then imports only scipy's top level)."""
+    from its file (the module then imports only scipy's top level). It is then taken out
+    of ``sys.modules`` again, so that a later ``import scipy.linalg`` imports it as usual
+    (Cython hands out the same module object, with the same functions)."""
     if "scipy.linalg" in sys.modules or LAPACK_MODULE in sys.modules:
         return importlib.import_module(LAPACK_MODULE)
     spec = importlib.util.find_spec("scipy")  # finds the package, does not import it
@@ -62,12 +64,10 @@ def _lapack_module():
         if path.exists():
             mod_spec = importlib.util.spec_from_file_location(LAPACK_MODULE, path)
             module = importlib.util.module_from_spec(mod_spec)
-            sys.modules[LAPACK_MODULE] = module
             try:
                 mod_spec.loader.exec_module(module)
-            except BaseException:
-                del sys.modules[LAPACK_MODULE]
-                raise
+            finally:
+                sys.modules.pop(LAPACK_MODULE, None)
             return module
     raise ImportError(LAPACK_MODULE)
 
