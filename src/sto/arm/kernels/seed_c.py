@@ -10,8 +10,8 @@ from pathlib import Path
 
 import numpy as np
 
+from sto.core.kernels.loader import address as _ptr
 from sto.core.kernels.loader import c_library_of
-from sto.core.kernels.seed_c import _ptr
 
 __all__ = ["available", "_arm_forward"]
 

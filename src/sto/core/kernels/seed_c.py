@@ -19,6 +19,7 @@ from pathlib import Path
 
 import numpy as np
 
+from sto.core.kernels.loader import address as _ptr
 from sto.core.kernels.loader import c_library
 
 __all__ = ["available", "_influence", "_penalty", "_trust_factor", "_qp_dual"]
@@ -37,7 +38,6 @@ _SIGNATURES = {
     ),
 }
 _FN: dict = {}
-_addressof, _char = ctypes.addressof, ctypes.c_char
 _DGELSD: list[int] = []  # the address of scipy's dgelsd, once found
 # the status codes of sto_seed_qp_dual: the exceptions numba's np.linalg.lstsq raises
 _ERRORS = {
@@ -102,16 +102,6 @@ def available() -> bool:
 
 def _f(a) -> np.ndarray:
     return np.ascontiguousarray(a, dtype=np.float64)
-
-
-def _ptr(a: np.ndarray) -> int:
-    """The address of a C-contiguous array's data. ``a.ctypes.data`` costs ~1.5 us, a
-    third of it through ctypes' buffer (writable, non-empty arrays): the Seed takes the
-    addresses of some 15,000 arrays."""
-    try:
-        return _addressof(_char.from_buffer(a))
-    except (TypeError, ValueError):  # read-only or empty
-        return a.ctypes.data
 
 
 def _influence(A, Bv, C, lamN):
