@@ -62,16 +62,9 @@ def solve(
         return global_search(problem, method=method, tol=tol, h_max=h_max, **search_options)
     t0 = time.perf_counter()
     equivalents = problem.equivalents()
-    if equivalents:
-        # the problem's own conditions are degenerate; it names equivalent problems
-        sols = [
-            solve(p, guess, method, tol, h_max, insert, use_canonical, options) for p in equivalents
-        ]
-        ok = [s for s in sols if s.converged] or sols
-        best = min(ok, key=lambda s: s.tf)
-        best.message += "; " + problem.equivalents_note(merged=False)
-        best.seconds = time.perf_counter() - t0
-        return best
+    if equivalents:  # the problem's own conditions are degenerate; it names equivalent ones
+        args = (guess, method, tol, h_max, insert, use_canonical, options)
+        return _best_equivalent(problem, [solve(p, *args) for p in equivalents], t0)
     lists, signs, p0, tf = guess.resolve(problem)
     z0 = Structure.pack(lists, p0, tf)
 
@@ -100,3 +93,13 @@ def solve(
             ]
     best = best_result(results)
     return to_solution(best, time.perf_counter() - t0, tol, h_max, use_canonical)
+
+
+def _best_equivalent(problem: Problem, sols: list[Solution], t0: float) -> Solution:
+    """The fastest converged solution of the problems equivalent to ``problem`` (all of
+    them where none converged), its message noting the equivalence."""
+    ok = [s for s in sols if s.converged] or sols
+    best = min(ok, key=lambda s: s.tf)
+    best.message += "; " + problem.equivalents_note(merged=False)
+    best.seconds = time.perf_counter() - t0
+    return best
