@@ -23,8 +23,8 @@ rule animations:
         "logs/animations/animations.log",
     params:
         cases=" ".join(CASES),
-        histories="results/histories",
-        out_dir="paper_figures/animations",
+        histories=lambda w, input: os.path.dirname(input.histories[0]),
+        out_dir=lambda w, output: os.path.dirname(output[0]),
     threads: 1
     resources:
         mem_mb=1000,

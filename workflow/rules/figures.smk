@@ -12,16 +12,6 @@ TRAJECTORY_FIGURES = [f for f in FIGURES if not f.sweeps]
 SWEEP_FIGURES = [f for f in FIGURES if f.sweeps]
 
 
-def figure_outputs(figs):
-    out = []
-    for fig in figs:
-        category = "sweeps" if fig.sweeps else "cases"
-        caption = f"../../results/captions/{fig.name}.rst"
-        out += [report(f"paper_figures/{fig.name}.png", caption=caption, category=category)]
-        out += [f"paper_figures/{fig.name}.pdf"]
-    return out
-
-
 rule trajectory_figures:
     input:
         cases="results/cases.parquet",
@@ -29,19 +19,25 @@ rule trajectory_figures:
             {f"results/histories/{c}.parquet" for f in TRAJECTORY_FIGURES for c in f.cases}
         ),
     output:
-        figure_outputs(TRAJECTORY_FIGURES),
+        [
+            report(f"paper_figures/{f.name}.png", caption=f"../../results/captions/{f.name}.rst", category="cases")
+            for f in TRAJECTORY_FIGURES
+        ],
+        [f"paper_figures/{f.name}.pdf" for f in TRAJECTORY_FIGURES],
     log:
         "logs/figures/trajectory_figures.log",
     params:
         dpi=config["figures"]["dpi"],
         names=" ".join(f.name for f in TRAJECTORY_FIGURES),
+        histories=lambda w, input: os.path.dirname(input.histories[0]),
+        out_dir=lambda w, output: os.path.dirname(output[0]),
     threads: 1
     resources:
         mem_mb=1000,
         runtime=20,
     shell:
-        "sto figure {params.names} --cases {input.cases} --histories-dir results/histories"
-        " --out-dir paper_figures --dpi {params.dpi} 2> {log}"
+        "sto figure {params.names} --cases {input.cases} --histories-dir {params.histories}"
+        " --out-dir {params.out_dir} --dpi {params.dpi} 2> {log}"
 
 
 rule sweep_figures:
@@ -49,16 +45,21 @@ rule sweep_figures:
         cases="results/cases.parquet",
         sweeps="results/sweeps.parquet",
     output:
-        figure_outputs(SWEEP_FIGURES),
+        [
+            report(f"paper_figures/{f.name}.png", caption=f"../../results/captions/{f.name}.rst", category="sweeps")
+            for f in SWEEP_FIGURES
+        ],
+        [f"paper_figures/{f.name}.pdf" for f in SWEEP_FIGURES],
     log:
         "logs/figures/sweep_figures.log",
     params:
         dpi=config["figures"]["dpi"],
         names=" ".join(f.name for f in SWEEP_FIGURES),
+        out_dir=lambda w, output: os.path.dirname(output[0]),
     threads: 1
     resources:
         mem_mb=1000,
         runtime=10,
     shell:
         "sto figure {params.names} --cases {input.cases} --sweeps {input.sweeps}"
-        " --out-dir paper_figures --dpi {params.dpi} 2> {log}"
+        " --out-dir {params.out_dir} --dpi {params.dpi} 2> {log}"
