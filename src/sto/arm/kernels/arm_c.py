@@ -11,7 +11,8 @@ import numpy as np
 
 from sto.core.constants import NODE_TOL
 from sto.core.kernels.loader import address as _ptr
-from sto.core.kernels.loader import c_library
+from sto.core.kernels.loader import bind
+from sto.core.kernels.loader import f64 as _f
 
 __all__ = [
     "available",
@@ -48,19 +49,7 @@ _FN: dict = {}
 
 def available() -> bool:
     """True where ``arm.c`` compiled and loaded (and ``STO_KERNELS`` is not numba)."""
-    if not _FN:
-        lib = c_library(str(SOURCE))
-        if lib is None:
-            return False
-        for name, (args, res) in _SIGNATURES.items():
-            fn = getattr(lib, name)
-            fn.argtypes, fn.restype = args, res
-            _FN[name] = fn
-    return True
-
-
-def _f(a) -> np.ndarray:
-    return np.ascontiguousarray(a, dtype=np.float64)
+    return bind(_FN, _SIGNATURES, str(SOURCE))
 
 
 def rhs_kernel(x, us, ue, mu):

@@ -11,7 +11,7 @@ from pathlib import Path
 import numpy as np
 
 from sto.core.kernels.loader import address as _ptr
-from sto.core.kernels.loader import c_library_of
+from sto.core.kernels.loader import bind
 
 __all__ = ["available", "_arm_forward"]
 
@@ -30,15 +30,7 @@ _FN: dict = {}
 def available() -> bool:
     """True where ``arm.c`` + ``seed.c`` compiled and loaded (and ``STO_KERNELS`` is not
     numba)."""
-    if not _FN:
-        lib = c_library_of(*SOURCES)
-        if lib is None:
-            return False
-        for name, (args, res) in _SIGNATURES.items():
-            fn = getattr(lib, name)
-            fn.argtypes, fn.restype = args, res
-            _FN[name] = fn
-    return True
+    return bind(_FN, _SIGNATURES, *SOURCES)
 
 
 def _arm_forward(x0, V, tf, mu, bs, be, jac):

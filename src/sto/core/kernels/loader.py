@@ -9,9 +9,20 @@ import functools
 import os
 from pathlib import Path
 
+import numpy as np
+
 from sto.core.ccache import cached_library
 
-__all__ = ["CFLAGS", "BACKEND_ENV", "use_numba", "c_library", "c_library_of", "address"]
+__all__ = [
+    "CFLAGS",
+    "BACKEND_ENV",
+    "use_numba",
+    "c_library",
+    "c_library_of",
+    "address",
+    "bind",
+    "f64",
+]
 
 # no -ffast-math, no contraction into FMA: every operation rounds as in the numba twin.
 # -O3 (inlining, unrolling, vectorised element-wise loops) changes the speed only: gcc
@@ -58,3 +69,24 @@ def c_library_of(*sources: str) -> ctypes.CDLL | None:
         return ctypes.CDLL(str(cached_library(src, "sto_kernels", CFLAGS)))
     except OSError:  # no compiler, or it failed (ccache.CompileError)
         return None
+
+
+def bind(functions: dict, signatures: dict, *sources: str) -> bool:
+    """Fill ``functions`` (once: a loader's module dict) with the functions of
+    ``signatures`` (name -> (argtypes, restype)) of the library compiled from ``sources``
+    (:func:`c_library_of`), typed for ctypes; True where they are there, False where
+    ``STO_KERNELS=numba`` or no C compiler works."""
+    if not functions:
+        lib = c_library_of(*sources)
+        if lib is None:
+            return False
+        for name, (args, res) in signatures.items():
+            fn = getattr(lib, name)
+            fn.argtypes, fn.restype = args, res
+            functions[name] = fn
+    return True
+
+
+def f64(a):
+    """``a`` as a C-contiguous float64 array (no copy where it is one already)."""
+    return np.ascontiguousarray(a, dtype=np.float64)

@@ -20,7 +20,8 @@ from pathlib import Path
 import numpy as np
 
 from sto.core.kernels.loader import address as _ptr
-from sto.core.kernels.loader import c_library
+from sto.core.kernels.loader import bind, c_library
+from sto.core.kernels.loader import f64 as _f
 
 __all__ = ["available", "_influence", "_penalty", "_trust_factor", "_qp_dual"]
 
@@ -86,22 +87,13 @@ def available() -> bool:
     """True where ``seed.c`` compiled and loaded (and ``STO_KERNELS`` is not numba) and
     scipy's dgelsd was found."""
     if not _FN:
-        lib = c_library(str(SOURCE))
-        if lib is None:
+        if c_library(str(SOURCE)) is None:
             return False
         try:
             _DGELSD[:] = [_dgelsd_address()]
         except (ImportError, OSError, KeyError, AttributeError):
             return False
-        for name, (args, res) in _SIGNATURES.items():
-            fn = getattr(lib, name)
-            fn.argtypes, fn.restype = args, res
-            _FN[name] = fn
-    return True
-
-
-def _f(a) -> np.ndarray:
-    return np.ascontiguousarray(a, dtype=np.float64)
+    return bind(_FN, _SIGNATURES, str(SOURCE))
 
 
 def _influence(A, Bv, C, lamN):
