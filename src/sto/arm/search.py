@@ -63,7 +63,7 @@ def rough_tf(problem: Problem) -> float:
     double-integrator estimate from D and the bounds) stretched by the square root of
     the shoulder inertia 4/3 + mu relative to mu = 1 (Eqs 1-2: time scales as
     sqrt(inertia / torque))."""
-    from sto.arm.seed import default_tf0  # the Seed's modules import numba: where it runs
+    from sto.arm.seed import default_tf0  # the Seed's modules: imported where it runs
 
     return default_tf0(problem) * math.sqrt((4.0 / 3.0 + problem.system.mu) / (7.0 / 3.0))
 
@@ -76,7 +76,8 @@ def _mirror_signs(problem: Problem, signs):
 
 
 def _from_seed(problem: Problem, name: str, u0=None, tf0=None, progress=None) -> Start | None:
-    # imported where a Seed runs (numba's kernels): a solve from a guess needs none of it
+    # imported where a Seed runs (its C kernels, sto.arm.kernels.seed_c): a solve from a
+    # guess needs none of it
     from sto.arm.seed import seed as run_seed
     from sto.core.seed import SEED_MAXITER  # the Seed's iteration budget as a start
 

@@ -1,8 +1,8 @@
 """The numba twins of :mod:`sto.arm.kernels.arm_c` (the C code ``arm.c``): Eqs (1)-(4)
 of the two-link arm and its RK4 arcs, the same operations in the same order, so the same
 numbers bit for bit. Imported where ``STO_KERNELS=numba`` asks for them, where the C code
-does not compile (:func:`sto.arm.kernels.arm`), and by the Seed (:mod:`sto.arm.seed`),
-whose numba kernels inline the formulas below."""
+does not compile (:func:`sto.arm.kernels.arm`), and by the Seed's numba twins
+(:mod:`sto.arm.kernels.seed_numba`), which inline the formulas below."""
 
 from __future__ import annotations
 
