@@ -35,10 +35,9 @@ import casadi
 
 import sto
 from sto.arm import collocation as col
-from sto.paper.published import published_cases
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from bench_solve import FIG3_GUESSES  # noqa: E402
+from printed_cases import cases  # noqa: E402
 
 RESULTS = Path(__file__).resolve().parent / "RESULTS.md"
 BEGIN = "<!-- bench_collocation: begin -->"
@@ -54,21 +53,6 @@ METHODS = (
 NOTE_TOL = 1e-4  # collocation below STO by more than this: named in the notes
 OFF_TOL = 1e-3  # a method this far above the best tf: another local minimum
 SLOW = {"STO search", "colloc multistart N=100", "colloc multistart N=200"}
-
-
-def cases():
-    """(figure, sto problem, sto guess, collocation kwargs) of every stated printed case."""
-    for c in published_cases():
-        if c.problem == "given_distance":
-            g = c.guess()
-            kw = {"kind": "distance", "D": c.D, "mu": c.mu, "us_max": c.us_max, "ue_max": c.ue_max}
-            yield c.figure, c.build_problem(), g, kw
-        elif c.problem == "fixed_endpoints":
-            thf = (math.radians(c.ths_f_deg), math.radians(c.the_f_deg))
-            p = sto.FixedEndpoints(sto.TwoLinkArm(), (0.0, 0.0), thf)
-            kw = {"kind": "endpoints", "theta0": (0.0, 0.0), "thetaf": thf}
-            kw.update(mu=1.0, us_max=1.0, ue_max=1.0)
-            yield c.figure, p, FIG3_GUESSES[c.figure], kw
 
 
 def colloc_guess(g: sto.Guess) -> dict:

@@ -27,7 +27,6 @@ calibration (:func:`bench_atlas.calibration`) before and after. In the same run:
 from __future__ import annotations
 
 import argparse
-import math
 import os
 import platform
 import statistics
@@ -37,30 +36,14 @@ from pathlib import Path
 
 import sto
 import sto.core.search as search
-from sto.paper.published import published_cases
 
-FIG3_GUESSES = {
-    "3a": sto.Guess(ts=[1.8, 3.8], te=[0.66, 2.7], tf=4.0, us0=1, ue0=-1),
-    "3b": sto.Guess(ts=[0.9, 1.5, 2.1], te=[1.5], tf=3.0, us0=1, ue0=-1),
-}
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from printed_cases import FIG3_GUESSES, cases  # noqa: E402, F401 (importable from here)
+
 RESULTS = Path(__file__).resolve().parent / "RESULTS.md"
 BEGIN = "<!-- bench_solve: begin -->"
 END = "<!-- bench_solve: end -->"
 COLLOC_N = 200
-
-
-def cases():
-    """(figure, problem, guess, collocation keyword arguments) of every printed case."""
-    for c in published_cases():
-        if c.problem == "given_distance":
-            kw = {"kind": "distance", "D": c.D, "mu": c.mu, "us_max": c.us_max, "ue_max": c.ue_max}
-            yield c.figure, c.build_problem(), c.guess(), kw
-        elif c.problem == "fixed_endpoints":
-            thf = (math.radians(c.ths_f_deg), math.radians(c.the_f_deg))
-            p = sto.FixedEndpoints(sto.TwoLinkArm(), (0.0, 0.0), thf)
-            kw = {"kind": "endpoints", "theta0": (0.0, 0.0), "thetaf": thf}
-            kw.update(mu=1.0, us_max=1.0, ue_max=1.0)
-            yield c.figure, p, FIG3_GUESSES[c.figure], kw
 
 
 class SSCTimer:
