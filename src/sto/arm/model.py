@@ -117,24 +117,17 @@ class TwoLinkArm(BangBangSystem):
         return self.flow_arcs(x0, times, U, hgrid, stm=False)[0]
 
     def nodes_arcs(self, x0, times, U, hgrid):
-        return arm()._nodes_arcs(
-            np.asarray(x0, float),
-            np.asarray(times, float),
-            np.ascontiguousarray(U, dtype=float),
-            float(hgrid),
-            self.mu,
-        )
+        return arm()._nodes_arcs(*self._arc_args(x0, times, U, hgrid))
 
     def nodes_states_arcs(self, x0, times, U, hgrid):
         """:meth:`nodes_arcs` and the states at the arc boundaries of :meth:`states_arcs`
         (the same numbers) from one pass of the compiled kernel."""
-        return arm()._nodes_states_arcs(
-            np.asarray(x0, float),
-            np.asarray(times, float),
-            np.ascontiguousarray(U, dtype=float),
-            float(hgrid),
-            self.mu,
-        )
+        return arm()._nodes_states_arcs(*self._arc_args(x0, times, U, hgrid))
+
+    def _arc_args(self, x0, times, U, hgrid) -> tuple:
+        """The arguments of the compiled arc kernels: float arrays, U C-contiguous."""
+        x0, times = np.asarray(x0, float), np.asarray(times, float)
+        return x0, times, np.ascontiguousarray(U, dtype=float), float(hgrid), self.mu
 
     def costate_arcs(self, xf, lamf, times, U, hgrid):
         return arm()._costate_arcs(
