@@ -2,9 +2,9 @@
 
 A warm solve loads the compiled RK4-step derivatives and the terminal Hessian by an index
 key of the model (class, ``rhs_symbolic_key`` / ``symbolic_key``, shapes, CasADi's
-version, sto's source), so CasADi is not imported; the libraries it finds are the ones
-CasADi's code would name, and the compiled terminal Hessian gives the numbers of CasADi's
-virtual machine bit for bit.
+version, the source that writes the code), so CasADi is not imported; the libraries it
+finds are the ones CasADi's code would name, and the compiled terminal Hessian gives the
+numbers of CasADi's virtual machine bit for bit.
 """
 
 from __future__ import annotations
@@ -12,6 +12,7 @@ from __future__ import annotations
 import os
 import subprocess
 import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -46,11 +47,47 @@ def test_index_keys_name_the_model():
     assert libindex.index_key("steps", outside, 1.0, 4, 2) is None
 
 
-def test_the_index_names_a_changed_package_anew(monkeypatch):
-    """sto's source is part of the key: an edited generator or model is a new key."""
-    k = libindex.index_key("steps", sto.TwoLinkArm, 1.0, 4, 2)
-    monkeypatch.setattr(libindex, "_package_hash", lambda: "another source")
-    assert libindex.index_key("steps", sto.TwoLinkArm, 1.0, 4, 2) != k
+def test_the_key_hashes_the_model_and_the_generators_with_their_imports():
+    """The source in the key is the model's module, the generators and what they import
+    (at any depth, lazy imports too), not the rest of the package."""
+    found = libindex._sources(("sto.arm.model", *libindex.GENERATORS))
+    files = {Path(f).relative_to(libindex.ROOT).as_posix() for f in found}
+    # the model, its symbolic expressions (imported by the model), the generators, the
+    # compiler flags (sto.core.ccache, imported by the generator)
+    assert {"arm/model.py", "arm/symbolic.py", "core/codegen.py"} <= files
+    assert {"core/symbolic/kernels.py", "core/ccache.py"} <= files
+    # the search, the command line and the figures write no generated code
+    assert not files & {"core/optimize.py", "core/search.py", "cli/app.py", "paper/figures.py"}
+
+
+@pytest.mark.parametrize(("edited", "new_key"), [("arm/symbolic.py", True), ("cli/app.py", False)])
+def test_an_edit_of_the_generating_code_is_a_new_key(copied_package, edited, new_key):
+    """In a copy of the package: editing a file the generated code depends on changes the
+    key; editing one it does not keeps it (the libraries stay found after the edit)."""
+
+    def key():
+        libindex._sources.cache_clear()
+        libindex._sources_hash.cache_clear()
+        return libindex._sources_hash(("sto.arm.model", *libindex.GENERATORS))
+
+    before = key()
+    with open(copied_package / edited, "a") as f:
+        f.write("\n# an edit\n")
+    assert (key() != before) is new_key
+
+
+@pytest.fixture
+def copied_package(tmp_path, monkeypatch):
+    """A copy of the sto package as :data:`sto.core.libindex.ROOT`; the caches of the
+    source hash cleared before and after."""
+    import shutil
+
+    root = tmp_path / "sto"
+    shutil.copytree(libindex.ROOT, root, ignore=shutil.ignore_patterns("__pycache__"))
+    monkeypatch.setattr(libindex, "ROOT", root)
+    yield root
+    libindex._sources.cache_clear()
+    libindex._sources_hash.cache_clear()
 
 
 def test_steps_load_from_the_index_with_the_same_numbers(cache):

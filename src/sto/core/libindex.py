@@ -5,11 +5,15 @@ A compiled library of generated C (:mod:`sto.core.ccache`) is named by the hash 
 code, which only CasADi can write: finding a cached one that way imports CasADi (~0.1 s
 of a process) and generates the code again. The index names the same libraries by what
 determines the code instead: the model's class and its own key (``rhs_symbolic_key``,
-``symbolic_key``), the shapes and flags, CasADi's version and the hash of sto's source
-(every ``.py`` file of the package): a change of any of them is a new key, so a library
-built for another model, another generator or another CasADi is never found. Only
-classes of the package are indexed (a user's class may import code outside the hash;
-:class:`sto.SymbolicSystem`, whose key hashes its expressions, is one of the package's).
+``symbolic_key``), the shapes and flags, CasADi's version and the hash of the source that
+writes the code: the model's module, the generators (:data:`GENERATORS`) and every module
+of sto they import, at any depth and wherever in the file (:func:`_sources`). A change of
+any of them is a new key, so a library built for another model, another generator or
+another CasADi is never found; an edit elsewhere (the search, the command line, the
+figures) keeps the libraries, which the first processes after it would otherwise build
+again. Only classes of the package are indexed (a user's class may import code outside
+the hash; :class:`sto.SymbolicSystem`, whose key hashes its expressions, is one of the
+package's).
 A key that is missing is built through CasADi and recorded. One JSON file per key,
 written atomically.
 """
@@ -20,6 +24,7 @@ import functools
 import hashlib
 import json
 import os
+import re
 import sys
 from pathlib import Path
 
@@ -30,18 +35,68 @@ __all__ = ["index_key", "lookup", "record"]
 INDEX_DIR = "sto_index"  # under the cache directory
 
 
+#: the modules that write the generated code (the RK4 steps and terminal functions, the
+#: symbolic kernels); with what they import, they are in every key
+GENERATORS = ("sto.core.codegen", "sto.core.symbolic.kernels")
+
+ROOT = Path(__file__).resolve().parents[1]  # the sto package
+
+# `from sto.a.b import c, d` (c, d: names or submodules) and `import sto.a.b`, anywhere
+# in a file (lazy imports in functions, TYPE_CHECKING blocks: sto/__init__.py's lazy names)
+_IMPORT = re.compile(
+    rb"^[ \t]*(?:from[ \t]+(sto(?:\.\w+)*)[ \t]+import[ \t]+(?:\(([^)]*)\)|([\w \t,]+))"
+    rb"|import[ \t]+(sto(?:\.\w+)*))",
+    re.M,
+)
+
+
 @functools.cache
-def _package_hash() -> str:
-    """sha1 of every ``.py`` file of the installed sto package (path and contents)."""
-    root = str(Path(__file__).resolve().parents[1])
-    files = []
+def _module_files(root: Path) -> dict[str, str]:
+    """Every module of the sto package at ``root`` (``sto.a.b``) -> its source file (a
+    package's ``__init__.py``)."""
+    out = {}
     for folder, dirs, names in os.walk(root):  # os.walk: a third of rglob's cost
         dirs[:] = [d for d in dirs if d != "__pycache__"]
-        files += [os.path.join(folder, f) for f in names if f.endswith(".py")]
+        rel = os.path.relpath(folder, root)
+        pkg = "sto" if rel == "." else "sto." + rel.replace(os.sep, ".")
+        for f in names:
+            if f.endswith(".py"):
+                mod = pkg if f == "__init__.py" else f"{pkg}.{f[:-3]}"
+                out[mod] = os.path.join(folder, f)
+    return out
+
+
+@functools.cache
+def _sources(modules: tuple[str, ...]) -> tuple[str, ...]:
+    """The files of ``modules`` and of every sto module they import, transitively: each
+    ``from sto.x import y`` brings ``sto.x`` and, where ``y`` is a submodule, ``sto.x.y``.
+    Static imports only: a module reached through ``importlib`` alone is not found (sto's
+    own lazy names are also imported under TYPE_CHECKING, so they are)."""
+    files = _module_files(ROOT)
+    todo, seen = list(modules), set()
+    while todo:
+        name = todo.pop()
+        if name in seen or name not in files:
+            continue
+        seen.add(name)
+        with open(files[name], "rb") as fh:
+            text = fh.read()
+        for frm, group, line, imp in _IMPORT.findall(text):
+            if imp:
+                todo.append(imp.decode())
+                continue
+            names = re.findall(rb"\w+", group + line)
+            todo += [frm.decode(), *(f"{frm.decode()}.{w.decode()}" for w in names)]
+    return tuple(sorted(files[m] for m in seen))
+
+
+@functools.cache
+def _sources_hash(modules: tuple[str, ...]) -> str:
+    """sha1 of the files of :func:`_sources` (paths relative to sto, and contents)."""
     h = hashlib.sha1()
-    for f in sorted(files):
+    for f in _sources(modules):
         with open(f, "rb") as fh:
-            h.update(os.path.relpath(f, root).encode() + b"\0" + fh.read() + b"\0")
+            h.update(os.path.relpath(f, ROOT).encode() + b"\0" + fh.read() + b"\0")
     return h.hexdigest()
 
 
@@ -66,12 +121,12 @@ def index_key(kind: str, cls: type, own, *parts) -> str | None:
     if own is None or version is None:
         return None
     src = getattr(sys.modules.get(cls.__module__), "__file__", None)
-    if src is None or Path(__file__).resolve().parents[1] not in Path(src).resolve().parents:
+    if src is None or ROOT not in Path(src).resolve().parents:
         # a class outside sto (or typed at a prompt): its code, and what it imports, is
         # not in the hash, so its libraries are found through CasADi as before
         return None
     fields = [kind, cls.__module__, cls.__qualname__, repr(own), [repr(p) for p in parts]]
-    fields += [version, _package_hash()]
+    fields += [version, _sources_hash((cls.__module__, *GENERATORS))]
     return hashlib.sha1(json.dumps(fields).encode()).hexdigest()[:24]
 
 
