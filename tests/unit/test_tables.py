@@ -350,6 +350,24 @@ def test_history_table_from_a_warm_started_solve(tmp_path):
     assert set(df["u_s"].unique()) == {-1.0, 1.0}
 
 
+def test_history_columns_are_pyarrows_own_arrays_without_pandas():
+    """The history's columns, built from their buffers, are the arrays ``pa.array`` makes
+    (which imports pandas: 0.4-1.2 s of each ``sto case`` job); non-contiguous columns
+    (a state of the (N, 4) history) included."""
+    import subprocess
+    import sys
+
+    import numpy as np
+
+    x = np.random.default_rng(5).normal(size=(7, 4))
+    for col in (x[:, 2], x[:, 0].tolist(), np.arange(3)):
+        assert tables._float64_array(col).equals(pa.array(np.asarray(col, float)))
+    code = "import sys, numpy; from sto.io import tables; tables._float64_array(numpy.ones(3))"
+    code += "; print('pandas' in sys.modules)"
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.strip() == "False"
+
+
 def test_problem_from_a_record_fixed_endpoints_and_errors():
     p = problem_from_spec(fixed())
     assert p.D == pytest.approx(3.6955, abs=1e-4)

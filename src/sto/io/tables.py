@@ -659,8 +659,16 @@ def history_table(sol, figure: str = "", config: str = "") -> pa.Table:
     }
     extra = {"figure": figure, "tf": repr(sol.tf), "status": sol.status}
     schema = HISTORY_SCHEMA.with_metadata(_metadata("history", config, extra))
-    arrays = [pa.array(np.asarray(cols[f.name], float)) for f in HISTORY_SCHEMA]
+    arrays = [_float64_array(cols[f.name]) for f in HISTORY_SCHEMA]
     return pa.Table.from_arrays(arrays, schema=schema)
+
+
+def _float64_array(values) -> pa.Array:
+    """``values`` as an arrow float64 array without nulls, from its buffer: the same
+    array as ``pa.array``, which imports pandas to ask whether ``values`` is one of its
+    objects (0.4-1.2 s of each ``sto case`` job)."""
+    a = np.ascontiguousarray(values, dtype=np.float64)
+    return pa.Array.from_buffers(pa.float64(), len(a), [None, pa.py_buffer(a)])
 
 
 def crosscheck_table(rows: list[dict], config: str = "", extra: Mapping | None = None) -> pa.Table:
