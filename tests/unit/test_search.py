@@ -77,7 +77,7 @@ def test_every_printed_case_found_without_the_papers_guesses(searched, figure):
     sol = searched(figure)
     assert sol.converged, sol.status
     tfs = [m["tf"] for m in sol.local_minima]
-    if "suboptimal" in case.note:
+    if case.printed_suboptimal:
         assert any(abs(t - case.tf) <= PRINTED_TOL for t in tfs[1:]), tfs
     else:
         assert sol.tf == pytest.approx(case.tf, abs=PRINTED_TOL)

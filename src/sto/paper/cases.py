@@ -131,7 +131,7 @@ def solve_case(figure: str, seed_json: str | None = None, progress: bool = False
             )
     tf_no_guess = own.tf if own.converged else None
     chosen = BEST_FOUND
-    if "suboptimal" in case.note and sol.local_minima:
+    if case.printed_suboptimal and sol.local_minima:
         # the printed suboptimal minimum: the fastest one with another structure
         others = [m for m in sol.local_minima if m["tf"] > sol.tf + DISTINCT_TF]
         if others:  # the printed tf plays no part in the choice

@@ -49,6 +49,16 @@ class PublishedCase:
     te: tuple[float, ...]
     note: str
 
+    #: how the paper's text names a trajectory it prints as a suboptimal local minimum
+    #: (the note column of published_values.csv: Fig. 11)
+    SUBOPTIMAL_NOTE = "suboptimal local minimum"
+
+    @property
+    def printed_suboptimal(self) -> bool:
+        """Whether the paper prints this trajectory as a suboptimal local minimum (its
+        record is then the next-best minimum: :mod:`sto.paper.cases`)."""
+        return self.note.startswith(self.SUBOPTIMAL_NOTE)
+
     def spec(self) -> dict | None:
         """The problem of this row as record keys (the input of
         :func:`sto.arm.problems.problem_from_spec`); None for the unstated case of
