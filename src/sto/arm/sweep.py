@@ -34,7 +34,8 @@ from sto.arm.model import TwoLinkArm
 from sto.arm.problems import GivenDistance
 from sto.arm.regimes import regime
 from sto.arm.spec import ProblemKind
-from sto.core.constants import FLAG_TOL, POLISH_PASSES, SAME_SOLUTION_TF
+from sto.core.constants import FLAG_TOL, SAME_SOLUTION_TF
+from sto.core.polish import polish
 from sto.core.search import global_search
 from sto.core.solution import Solution
 from sto.core.solve import solve
@@ -173,27 +174,9 @@ class _Sweep:
             k += direction
 
     def polish(self) -> None:
-        """Passes up and down the grid from the neighbours' best until no point improves."""
-        # Polish: sweep up and down, warm-starting each point from its neighbour's best, until
-        # no point improves (catches minima that no anchor's branch reached).
-        Ds = self.Ds
-        for sweep_pass in range(POLISH_PASSES):
-            improved = 0
-            for order in (range(1, len(Ds)), range(len(Ds) - 2, -1, -1)):
-                for k in order:
-                    nb = self.best(Ds[k - 1] if order.step > 0 else Ds[k + 1])
-                    cur = self.best(Ds[k])
-                    if nb is None:
-                        continue
-                    sol = self.solve_at(Ds[k], _guess(nb[0]))
-                    if sol.converged and (
-                        cur is None or sol.tf < cur[0].tf - SAME_SOLUTION_TF * sol.tf
-                    ):
-                        self.results[Ds[k]].append((sol, f"{nb[1]} (polish {sweep_pass + 1})"))
-                        improved += 1
-            self.say(f"polish pass {sweep_pass + 1}: {improved} points improved")
-            if not improved:
-                break
+        """Passes up and down the grid from the neighbours' best until no point improves
+        (:func:`sto.core.polish.polish`)."""
+        polish(self, _guess)
 
     def bumps(self) -> list[float]:
         """The D whose best tf is a bump above the mean of its neighbours' (see BUMP)."""

@@ -45,7 +45,8 @@ from collections.abc import Callable, Sequence
 
 import numpy as np
 
-from sto.core.constants import JUMP_TOL, MANY_SWITCHES, POLISH_PASSES, SAME_SOLUTION_TF
+from sto.core.constants import JUMP_TOL, MANY_SWITCHES, SAME_SOLUTION_TF
+from sto.core.polish import polish
 from sto.core.problem import Problem
 from sto.core.solution import Guess, Solution
 from sto.core.solve import solve
@@ -176,25 +177,9 @@ class _Map:
             prev, k = sol, k + direction
 
     def polish(self) -> None:
-        """Passes up and down from the neighbours' best until no point improves."""
-        Ds = self.Ds
-        for p in range(POLISH_PASSES):
-            improved = 0
-            for order in (range(1, len(Ds)), range(len(Ds) - 2, -1, -1)):
-                for k in order:
-                    nb = self.best(Ds[k - order.step])
-                    cur = self.best(Ds[k])
-                    if nb is None:
-                        continue
-                    sol = self.solve_at(Ds[k], _guess(nb[0]))
-                    if sol.converged and (
-                        cur is None or sol.tf < cur[0].tf - SAME_SOLUTION_TF * sol.tf
-                    ):
-                        self.results[Ds[k]].append((sol, f"{nb[1]} (polish {p + 1})"))
-                        improved += 1
-            self.say(f"polish pass {p + 1}: {improved} points improved")
-            if not improved:
-                break
+        """Passes up and down the grid from the neighbours' best until no point improves
+        (:func:`sto.core.polish.polish`)."""
+        polish(self, _guess)
 
     def steps(self) -> list[float]:
         """The D to search again: of each step of the best tf between neighbours that is
