@@ -14,10 +14,11 @@ import numpy as np
 from sto.arm.singular.hybrid import arm_hybrid_problem
 from sto.core.constants import H_MAX
 from sto.core.singular_arc import HybridProblem, singular_feedback
+from sto.core.singular_arc.follow import TF_TOL, arc_candidate
 
 M_START = 25  # piecewise-constant values on the singular interval, first refinement level
 M_MAX = 1600  # ... at most
-REFINE_TOL = 1e-7  # stop when tf changes by less than this (time units) from M/2 to M
+REFINE_TOL = TF_TOL  # stop when tf changes by less than this (time units) from M/2 to M
 COLLAPSED = 1e-6  # an interval [a, b] shorter than this (time units) has vanished: no arc
 _IPOPT = {
     "ipopt.print_level": 0,
@@ -501,23 +502,11 @@ def resolve_singular(
         M *= 2
 
 
-def _candidate(sol, arc: tuple | None) -> tuple[int, float, float] | None:
-    """(control index, t_start, t_end) of ``arc`` (control name, t_start, t_end), default
-    the longest of ``sol.certificate.singular_arcs``; None where there is none."""
-    arcs = list(sol.certificate.singular_arcs)
-    if arc is None:
-        if not arcs:
-            return None
-        arc = max(arcs, key=lambda r: r[2] - r[1])
-    name, a, b = arc
-    return list(sol.problem.system.control_names).index(name), float(a), float(b)
-
-
 def resolve_solution(sol, arc: tuple | None = None, **options) -> SingularResult | None:
     """:func:`resolve_singular` from a bang-bang :class:`~sto.Solution` of the arm and
     its singular-arc candidate (``arc`` = (control name, t_start, t_end); default: the
     longest of ``sol.certificate.singular_arcs``). None where there is none."""
-    cand = _candidate(sol, arc)
+    cand = arc_candidate(sol, arc)
     if cand is None:
         return None
     i, a, b = cand

@@ -44,20 +44,46 @@ multiple of the arc's own costate (then H_ui = 0 and d/dt H_ui = 0 hold there), 
 condition must hold with it, u_sing must stay inside its bound; outside, every control
 must minimise H (Eq. 21: u_j = -sign(H_uj) bound_j), H must be constant (= 0 at the
 free tf) and the free initial state must satisfy its transversality condition.
+
+**From a bang-bang solution** (:func:`follow_arc`, :mod:`sto.core.singular_arc.follow`):
+the chattering switches inside the solution's singular-arc candidate are replaced by
+the arc, lambda(a) is read off the bang-bang costate, several starts are tried, and the
+arc is kept where its certificate passes below the bang-bang tf. Any problem written in
+CasADi terms serves: :func:`hybrid_problem` of a :class:`sto.core.symbolic.SymbolicProblem`
+(the library's Dubins car, :mod:`sto.examples.library`), the arm's own hybrid problem
+(:func:`sto.arm.singular.arm_hybrid_problem`).
 """
 
 from __future__ import annotations
 
 from sto.core.singular_arc.certificate import CERT_TOL, arc_certificate
-from sto.core.singular_arc.model import ArcLayout, HybridProblem, singular_feedback
+from sto.core.singular_arc.follow import (
+    INDIRECT_STATUS,
+    FollowedArc,
+    arc_candidate,
+    arc_start,
+    follow_arc,
+)
+from sto.core.singular_arc.model import (
+    ArcLayout,
+    HybridProblem,
+    hybrid_problem,
+    singular_feedback,
+)
 from sto.core.singular_arc.newton import ArcSolution, solve_arc
 
 __all__ = [
     "HybridProblem",
+    "hybrid_problem",
     "ArcLayout",
     "ArcSolution",
     "singular_feedback",
     "solve_arc",
     "arc_certificate",
     "CERT_TOL",
+    "follow_arc",
+    "FollowedArc",
+    "arc_candidate",
+    "arc_start",
+    "INDIRECT_STATUS",
 ]

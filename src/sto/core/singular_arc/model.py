@@ -4,6 +4,7 @@ the hybrid problem and the layout of the unknowns, and the compiled CasADi steps
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 
@@ -90,6 +91,33 @@ class HybridProblem:
     def nu(self) -> int:
         """Number of controls."""
         return len(self.bounds)
+
+
+def hybrid_problem(problem) -> HybridProblem:
+    """The :class:`HybridProblem` of a problem written in CasADi terms: a
+    :class:`sto.core.symbolic.SymbolicProblem` (or any :class:`sto.core.problem.Problem`
+    whose system has ``rhs_symbolic`` and ``rhs_symbolic_key`` and which has
+    ``initial_state_symbolic`` and ``terminal_symbolic``).
+
+    The right-hand side is the system's f(x, u) of Eq. (6) (affine in u, as the singular
+    feedback requires), x(0) = x0(p0) of Eq. (7) and Psi(x(tf), p0) = 0 of Eq. (8); the
+    free initial values are unbounded. The key is the hash of f's expression
+    (``rhs_symbolic_key``): problems of the same system share the compiled steps of
+    :func:`solve_arc`, built once per model and cached on disk like the bang-bang
+    kernels (:func:`sto.core.codegen._steps`).
+    """
+    system = problem.system
+    own = system.rhs_symbolic_key()
+    return HybridProblem(
+        rhs=system.rhs_symbolic,
+        nx=int(system.n),
+        bounds=np.asarray(system.bounds, float),
+        initial=problem.initial_state_symbolic,  # Eq. (7)
+        terminal=lambda x0, xf, p0: problem.terminal_symbolic(xf, p0),  # Eq. (8)
+        k1=int(problem.k1),
+        p0_bounds=[(-math.inf, math.inf)] * int(problem.k1),
+        key=None if own is None else ("symbolic", type(system).__qualname__, own),
+    )
 
 
 # -- the layout: which unknown is which ----------------------------------------------------
