@@ -7,6 +7,8 @@ For x' = cos h, y' = sin h, h' = u the straight segment is a singular arc of ord
 F = (cos h, sin h, 0), g = (0, 0, 1), [F, g] = (sin h, -cos h, 0), [F, [F, g]] = 0 and
 [g, [F, g]] = (cos h, sin h, 0), so u_sing = -lambda . [F, [F, g]] / lambda . [g, [F, g]]
 = 0, and Kelley's -lambda . [g, [F, g]] = 1 with H = 1 + lambda . f = 0 on the arc.
+The costate is lambda = -(cos pi/4, sin pi/4, lambda_h) with lambda_h' = sin(pi/4 - h) on
+the turns, so max |lambda_h| = 1 - cos(pi/4).
 """
 
 from __future__ import annotations
@@ -54,7 +56,9 @@ def test_dubins_singular_control_is_zero_and_junctions_are_analytic(dubins):
     bang, r = dubins
     assert r.control == 0 and r.control_name == "u"
     assert len(r.u_arc) > 100 and np.max(np.abs(r.u_arc)) < 1e-12
-    assert r.certificate["glc_min"] > 0.0
+    # Kelley's -lambda . [g, [F, g]] = 1 on the arc over max |H_u| = |lambda_h| off it,
+    # 1 - cos(pi/4) on either turn: 2 + sqrt(2)
+    assert r.certificate["glc_min"] == pytest.approx(2.0 + math.sqrt(2.0), abs=1e-9)
     assert r.a == pytest.approx(math.pi / 4, abs=JUNCTION_TOL)
     assert r.b == pytest.approx(math.pi / 4 + 3.0 * math.sqrt(2.0), abs=JUNCTION_TOL)
     assert [len(s) for s in r.switches] == [0]

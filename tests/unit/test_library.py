@@ -6,7 +6,8 @@ within the value's printed precision, or below it with a feasible end point (ter
 residual, and an independent integration of the bang-bang control by scipy); the status
 is the one expected. The exceptions, explained: the Dubins car's straight segment is a
 singular arc, which switches approximate from above (its tf is checked to lie above
-Dubins' closed form and within a tolerance of it); the Rayleigh problem's printed value
+Dubins' closed form and within a tolerance of it; the arc itself, followed with its
+costates, is tests/unit/test_follow_arc.py); the Rayleigh problem's printed value
 was not confirmed, so its tf is compared with the hand-written
 :mod:`sto.examples.rayleigh` instead. The no-guess solves run here for the small
 problems (about a second each); the 6-state arm's (about 10 s) is in the benchmark

@@ -222,8 +222,10 @@ def dubins(target=DUBINS_TARGET) -> SymbolicProblem:
     The optimal paths are CSC or CCC (C an arc with u = +-1, S a straight line): S is a
     singular arc (u = 0, the switching function vanishes on it), which the switch times
     here can only approximate (status "extremal, singular arc approximated"; tf from
-    above). For the default target (4, 4, pi/2) the shortest path is LSL: a quarter
-    turn of pi/4 left, 3 sqrt(2) straight, pi/4 left; tf = pi/2 + 3 sqrt(2) = 5.81344.
+    above); :func:`sto.core.singular_arc.follow_arc` then follows it with its costates
+    from that approximation (tests/unit/test_follow_arc.py). For the default target
+    (4, 4, pi/2) the shortest path is LSL: a quarter turn of pi/4 left, 3 sqrt(2)
+    straight, pi/4 left; tf = pi/2 + 3 sqrt(2) = 5.81344.
 
     Citation: Dubins (1957), "On curves of minimal length with a constraint on average
     curvature, and with prescribed initial and terminal positions and tangents", Amer.
