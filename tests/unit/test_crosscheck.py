@@ -140,17 +140,28 @@ def test_cli_writes_the_table_with_metadata(tmp_path, records):
     assert not out.exists()
     argv = ["crosscheck", "--cases", str(tmp_path / "fig05.json")]
     argv += ["--sweeps", str(tmp_path / "set.json"), "--sweep-every", "2", "--N", str(N_TEST)]
+    # the multistarts are the rows fixture's (test_collocation_agrees_with_sto): here the
+    # command, its table and the metadata that says they were left out (~40 s less)
+    argv += ["--no-case-multistart", "--no-sweep-multistart"]
     assert run([*argv, "--config-hash", "h1", "--out", str(out), "-q"]) == 0
     assert pq.read_schema(out).remove_metadata().equals(tables.CROSSCHECK_SCHEMA)
     meta = tables.table_metadata(out)
     assert meta["table"] == "crosscheck" and meta["config_hash"] == "h1" and meta["sto_version"]
     assert meta["N"] == str(N_TEST) and meta["mesh_error_method"] == "doubling"
-    assert meta["skipped"] == "" and meta["case_multistart"] == "true"
-    assert meta["sweep_multistart"] == "true"
+    assert meta["skipped"] == "" and meta["case_multistart"] == "false"
+    assert meta["sweep_multistart"] == "false"
     df = tables.read_table(out, tables.CROSSCHECK_SCHEMA)
     assert list(df["figure"].fillna("-")) == ["5", "-", "-"]
     assert [s[-3:] for s in df["source"][1:]] == ["[0]", "[2]"]  # every 2nd sweep point
     assert not df["flag_lower"].any() and df["colloc_success"].all()
+    assert df["tf_colloc_multistart"].isna().all()
+
+
+def test_cli_runs_both_multistarts_by_default():
+    p = argparse.ArgumentParser(prog="sto")
+    cli_pipeline.add_parsers(p.add_subparsers(dest="command"))
+    a = p.parse_args(["crosscheck", "--cases", "x.json", "--out", "o.parquet"])
+    assert not a.no_case_multistart and not a.no_sweep_multistart
 
 
 @pytest.mark.parametrize(("flag", "value"), [("--N", "1"), ("--N", "2.5"), ("--sweep-every", "0")])
