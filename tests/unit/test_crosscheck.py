@@ -91,7 +91,7 @@ def test_a_record_with_tf_too_high_is_flagged(records):
         ts=[t * TOO_HIGH for t in rec["ts"]],
         te=[t * TOO_HIGH for t in rec["te"]],
     )
-    r = crosscheck_record(bad, N_TEST)
+    r = crosscheck_record(bad, N_TEST, multistart=False)  # the warm start alone finds it
     assert r["colloc_success"]
     assert r["tf_colloc"] == pytest.approx(rec["tf"], abs=UPPER_TOL)  # back to the optimum
     assert r["diff"] > r["mesh_error"] + FLAG_TOL
