@@ -153,15 +153,16 @@ def test_step_kernels_compile_one_library_per_function_at_its_own_level(tmp_path
     steps = so._Steps(system)
     if steps.compiled is None:
         pytest.skip("no C compiler")
-    assert sorted(built) == ["-O0", "-O2"] and len(list(tmp_path.glob("sto_steps_*.so"))) == 2
+    assert sorted(built) == [f"-O0 {so.FLAGS}", f"-O2 {so.FLAGS}"]
+    assert len(list(tmp_path.glob("sto_steps_*.so"))) == 2
     rng = np.random.default_rng(3)
     M = 7
     X, U = rng.normal(size=(M, system.n)), rng.choice([-1.0, 1.0], size=(M, system.m))
     H, L = rng.uniform(0.01, 0.1, M), rng.normal(size=(M, system.n))
     vm = so._Steps.__new__(so._Steps)
     vm.__dict__.update(steps.__dict__, compiled=None)
-    assert np.allclose(steps.jacobians(X, U, H), vm.jacobians(X, U, H), rtol=1e-14, atol=1e-15)
-    assert np.allclose(steps.hessians(X, U, H, L), vm.hessians(X, U, H, L), rtol=1e-14, atol=1e-15)
+    assert np.array_equal(steps.jacobians(X, U, H), vm.jacobians(X, U, H))
+    assert np.array_equal(steps.hessians(X, U, H, L), vm.hessians(X, U, H, L))
     so._Steps(system)  # a second model of the same code: loaded, not built again
     assert len(built) == 2
 
@@ -297,7 +298,7 @@ def test_a_huge_generated_function_is_compiled_at_O0(monkeypatch):
     fn = ca.Function("sto_step", [x, u, h], [x + h * ca.vertcat(x[1], u)])
     cg._compile_libraries([fn], 2, 1, "-O2")
     cg._compile_libraries([fn], 2, 1, {"sto_step": "-O1"})
-    assert levels == ["-O0", "-O1"]
+    assert levels == [f"-O0 {cg.FLAGS}", f"-O1 {cg.FLAGS}"]
     monkeypatch.setattr(cg, "LARGE_C_LINES", 10**9)
     cg._compile_libraries([fn], 2, 1, "-O2")
-    assert levels[-1] == "-O2"
+    assert levels[-1] == f"-O2 {cg.FLAGS}"

@@ -30,6 +30,8 @@ def _step_expressions(system):
 
     ``step_w(x (n), u (m), h) -> S_w`` (n (n + 1),): the Jacobian in w = (x, h), column
     by column; ``step_ww(x, u, h, lam (n)) -> d^2 (lam^T S) / dw^2`` ((n + 1)^2,).
+
+    Both with their common subexpressions merged (``casadi.cse``, :data:`MERGE`).
     """
     import casadi as ca
 
@@ -37,10 +39,25 @@ def _step_expressions(system):
     x, u, h, lam = ca.SX.sym("x", n), ca.SX.sym("u", m), ca.SX.sym("h"), ca.SX.sym("lam", n)
     S = _rk4_step(system, x, u, h)
     w = ca.vertcat(x, h)
-    step_w = ca.Function("sto_step_w", [x, u, h], [ca.densify(ca.vec(ca.jacobian(S, w)))])
-    Hw = ca.hessian(ca.dot(lam, S), w)[0]
-    step_ww = ca.Function("sto_step_ww", [x, u, h, lam], [ca.densify(ca.vec(Hw))])
+    Sw = _merged(ca.densify(ca.vec(ca.jacobian(S, w))))
+    step_w = ca.Function("sto_step_w", [x, u, h], [Sw])
+    Hw = _merged(ca.densify(ca.vec(ca.hessian(ca.dot(lam, S), w)[0])))
+    step_ww = ca.Function("sto_step_ww", [x, u, h, lam], [Hw])
     return step_w, step_ww
+
+
+# whether the step functions merge their common subexpressions (casadi.cse) before code
+# generation: an operation on the same operands as an earlier one is that one's result,
+# so the numbers are the same bit for bit, in fewer operations (CasADi's derivatives
+# repeat many, of which gcc merges only some; benchmarks/RESULTS.md, 'The step kernels')
+MERGE = True
+
+
+def _merged(expr):
+    """``expr`` (SX) with its common subexpressions merged where :data:`MERGE` says so."""
+    import casadi as ca
+
+    return ca.cse(expr) if MERGE else expr
 
 
 def _step_function(system):
@@ -49,7 +66,7 @@ def _step_function(system):
     import casadi as ca
 
     x, u, h = ca.SX.sym("x", system.n), ca.SX.sym("u", system.m), ca.SX.sym("h")
-    return ca.Function("sto_step", [x, u, h], [_rk4_step(system, x, u, h)])
+    return ca.Function("sto_step", [x, u, h], [_merged(_rk4_step(system, x, u, h))])
 
 
 def _rk4_step(system, x, u, h):
@@ -99,6 +116,11 @@ int {name}_many(long M, const double* X, const double* U, const double* H,
 """
 
 
+# the flags after the optimisation level of every generated library: each operation rounds
+# as in CasADi's virtual machine and the numba twins (no contraction into fused
+# multiply-adds, no reassociation; sto.core.kernels.CFLAGS)
+FLAGS = "-ffp-contract=off -fno-fast-math"
+
 # a generated function longer than this (lines of C) is compiled at -O0 unless its model
 # names its level: gcc -O2 on the six-joint UR5's RK4-step Hessian (sto_step_ww, 535k
 # lines, 12 MB) had not finished after 20 min of CPU; -O0 changes the speed only (no
@@ -129,32 +151,38 @@ def _compile(functions, n: int, m: int, opt: dict | str = "-O2", sequential=("st
 
 def _compile_libraries(functions, n: int, m: int, opt, sequential=("sto_step",)):
     """The libraries of :func:`_compile`: [(function name, library path)], or None."""
-    import casadi as ca
-
     out = []
     for fn in functions:
         given = isinstance(opt, dict) and fn.name() in opt
         level = opt.get(fn.name(), "-O2") if isinstance(opt, dict) else opt
-        cg = ca.CodeGenerator("sto_steps.c", {"with_header": False})
-        cg.add(fn)
-        src = cg.dump() + (_FLOW if fn.name() in sequential else _WRAPPER).format(
-            name=fn.name(),
-            sz_arg=max(fn.sz_arg(), 4),
-            sz_res=max(fn.sz_res(), 1),
-            sz_iw=fn.sz_iw() + 1,
-            sz_w=fn.sz_w() + 1,
-            n=n,
-            m=m,
-            nout=fn.size1_out(0),
-        )
+        src = _casadi_source(fn, n, m, _FLOW if fn.name() in sequential else _WRAPPER)
         if not given and level != "-O0" and src.count("\n") > LARGE_C_LINES:
             level = "-O0"  # a model's huge function: compiled in minutes, not hours
-        src += f"/* {level} */\n"
+        flags = f"{level} {FLAGS}"
+        src += f"/* {flags} */\n"
         try:
-            out.append((fn.name(), cached_library(src, "sto_steps", level)))
+            out.append((fn.name(), cached_library(src, "sto_steps", flags)))
         except OSError:  # no compiler, or it failed (ccache.CompileError)
             return None
     return out
+
+
+def _casadi_source(fn, n: int, m: int, loop: str) -> str:
+    """CasADi's C code of ``fn`` with the loop ``loop`` (:data:`_FLOW` or :data:`_WRAPPER`)."""
+    import casadi as ca
+
+    cg = ca.CodeGenerator("sto_steps.c", {"with_header": False})
+    cg.add(fn)
+    return cg.dump() + loop.format(
+        name=fn.name(),
+        sz_arg=max(fn.sz_arg(), 4),
+        sz_res=max(fn.sz_res(), 1),
+        sz_iw=fn.sz_iw() + 1,
+        sz_w=fn.sz_w() + 1,
+        n=n,
+        m=m,
+        nout=fn.size1_out(0),
+    )
 
 
 def _bind_steps(lib, name: str):
@@ -224,6 +252,7 @@ class _Steps:
         """The :mod:`sto.core.libindex` key of the step libraries of ``system`` (None
         without a ``rhs_symbolic_key``)."""
         flags = (getattr(system, "compile_opt", "-O2"), getattr(system, "compile_flow", False))
+        flags += (MERGE, FLAGS)
         own = system.rhs_symbolic_key()
         return libindex.index_key("steps", type(system), own, system.n, system.m, *flags)
 

@@ -22,7 +22,7 @@ import numpy as np
 
 from sto.core import libindex
 from sto.core.ccache import cache_dir, cached_library
-from sto.core.codegen import _CALL, _FLOW, _WRAPPER, LARGE_C_LINES
+from sto.core.codegen import _CALL, _FLOW, _WRAPPER, FLAGS, LARGE_C_LINES
 from sto.core.constants import NODE_TOL
 from sto.core.kernels.loader import use_numba
 
@@ -33,8 +33,6 @@ ARCS = Path(__file__).with_name("arcs.c")
 # name their kind of arcs.c (1: states, 2: states and transition matrices, 3: costates)
 FUNCTIONS = ("sto_step", "sto_rhs", "sto_fu", "sto_step_stm", "sto_step_costate")
 KINDS = {"sto_step": 1, "sto_step_stm": 2, "sto_step_costate": 3}
-# as sto.core.kernels.CFLAGS: every operation rounds as in the numba twin and CasADi's VM
-FLAGS = "-ffp-contract=off -fno-fast-math"
 
 NODES = 512  # steps the node buffers first hold (grown on demand)
 

@@ -25,7 +25,7 @@ from types import SimpleNamespace
 
 import numpy as np
 
-from sto.core.codegen import _Buffered, _step_function
+from sto.core.codegen import _Buffered, _merged, _step_function
 from sto.core.symbolic.kernels import Kernels, load_kernels
 from sto.core.symbolic.trace import Untraceable, trace_key
 from sto.core.system import BangBangSystem
@@ -164,7 +164,7 @@ class SymbolicSystem(BangBangSystem):
         k4, K4 = f(x4), ca.mtimes(J(x4), P + h * K3)
         xn = x + h / 6.0 * (k1 + 2 * k2 + 2 * k3 + k4)
         Pn = P + h / 6.0 * (K1 + 2 * K2 + 2 * K3 + K4)
-        return ca.Function("sto_step_stm", [y, ur, h], [ca.vertcat(xn, ca.vec(Pn.T))])
+        return ca.Function("sto_step_stm", [y, ur, h], [_merged(ca.vertcat(xn, ca.vec(Pn.T)))])
 
     def _step_costate(self):
         """``sto_step_costate(y, u, h) -> y'``: one RK4 step of y = (x, Lambda) with
@@ -183,7 +183,7 @@ class SymbolicSystem(BangBangSystem):
         k3 = F(y + 0.5 * h * k2)
         k4 = F(y + h * k3)
         return ca.Function(
-            "sto_step_costate", [y, u, h], [y + h / 6.0 * (k1 + 2 * k2 + 2 * k3 + k4)]
+            "sto_step_costate", [y, u, h], [_merged(y + h / 6.0 * (k1 + 2 * k2 + 2 * k3 + k4))]
         )
 
     def kernels(self) -> Kernels | None:
