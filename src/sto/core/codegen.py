@@ -6,8 +6,9 @@ right-hand side, and the Hessians of the terminal conditions and of x0(p0). CasA
 differentiates them automatically; here its generated C code is compiled (one library per
 function, cached under ``$STO_CACHE``: :mod:`sto.core.ccache`), looped over the steps, and
 found again by a key computed without CasADi (:mod:`sto.core.libindex`), so that a warm
-solve imports no CasADi. Without a C compiler, CasADi's virtual machine evaluates the same
-expressions.
+solve imports no CasADi. The derivatives at M independent step nodes are written as the
+same operations on two nodes at once (:mod:`sto.core.lanes`). Without a C compiler,
+CasADi's virtual machine evaluates the same expressions.
 """
 
 from __future__ import annotations
@@ -19,6 +20,7 @@ import numpy as np
 from sto.core import libindex
 from sto.core.ccache import cache_dir, cached_library
 from sto.core.kernels.loader import address as _ptr
+from sto.core.lanes import pair_source
 from sto.core.problem import Problem
 
 __all__ = ["compiled_external"]
@@ -120,6 +122,9 @@ int {name}_many(long M, const double* X, const double* U, const double* H,
 # as in CasADi's virtual machine and the numba twins (no contraction into fused
 # multiply-adds, no reassociation; sto.core.kernels.CFLAGS)
 FLAGS = "-ffp-contract=off -fno-fast-math"
+# whether the loops over M independent points evaluate two points at once
+# (:mod:`sto.core.lanes`: the same numbers, about half the instructions)
+LANES = True
 
 # a generated function longer than this (lines of C) is compiled at -O0 unless its model
 # names its level: gcc -O2 on the six-joint UR5's RK4-step Hessian (sto_step_ww, 535k
@@ -150,12 +155,16 @@ def _compile(functions, n: int, m: int, opt: dict | str = "-O2", sequential=("st
 
 
 def _compile_libraries(functions, n: int, m: int, opt, sequential=("sto_step",)):
-    """The libraries of :func:`_compile`: [(function name, library path)], or None."""
+    """The libraries of :func:`_compile`: [(function name, library path)], or None.
+    A mapped function is written by :func:`sto.core.lanes.pair_source` where it can be
+    (:data:`LANES`), else by CasADi."""
     out = []
     for fn in functions:
         given = isinstance(opt, dict) and fn.name() in opt
         level = opt.get(fn.name(), "-O2") if isinstance(opt, dict) else opt
-        src = _casadi_source(fn, n, m, _FLOW if fn.name() in sequential else _WRAPPER)
+        src = None if fn.name() in sequential or not LANES else pair_source(fn, n, m)
+        if src is None:
+            src = _casadi_source(fn, n, m, _FLOW if fn.name() in sequential else _WRAPPER)
         if not given and level != "-O0" and src.count("\n") > LARGE_C_LINES:
             level = "-O0"  # a model's huge function: compiled in minutes, not hours
         flags = f"{level} {FLAGS}"
@@ -252,7 +261,7 @@ class _Steps:
         """The :mod:`sto.core.libindex` key of the step libraries of ``system`` (None
         without a ``rhs_symbolic_key``)."""
         flags = (getattr(system, "compile_opt", "-O2"), getattr(system, "compile_flow", False))
-        flags += (MERGE, FLAGS)
+        flags += (MERGE, LANES, FLAGS)
         own = system.rhs_symbolic_key()
         return libindex.index_key("steps", type(system), own, system.n, system.m, *flags)
 
