@@ -85,3 +85,16 @@ def test_the_lanes_are_in_the_index_key(monkeypatch):
     key = codegen._Steps.index_key(system)
     monkeypatch.setattr(codegen, "LANES", False)
     assert codegen._Steps.index_key(system) not in (None, key)
+
+
+def test_a_long_function_compiled_with_optimisation_keeps_casadi_s_code(monkeypatch):
+    """Above LANES_MAX_LINES the lanes are written only for -O0 (gcc's register
+    allocation on long functions of vectors: the UR5's step Hessian at -O2)."""
+    sources = []
+    monkeypatch.setattr(codegen, "LANES_MAX_LINES", 10)
+    monkeypatch.setattr(codegen, "cached_library", lambda src, prefix, flags: sources.append(src))
+    system = LIBRARY["rayleigh"].build().system
+    fw = codegen._step_expressions(system)[0]
+    codegen._compile_libraries([fw], system.n, system.m, "-O2")
+    codegen._compile_libraries([fw], system.n, system.m, {"sto_step_w": "-O0"})
+    assert ["sto_v2" in src for src in sources] == [False, True]

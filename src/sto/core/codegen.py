@@ -125,6 +125,13 @@ FLAGS = "-ffp-contract=off -fno-fast-math"
 # whether the loops over M independent points evaluate two points at once
 # (:mod:`sto.core.lanes`: the same numbers, about half the instructions)
 LANES = True
+# a function whose two-lane code is longer than this (lines of C) and is compiled with
+# optimisation keeps CasADi's code: gcc's register allocation on long functions of
+# vectors costs more time and memory than on scalars (the UR5's three-joint step
+# Hessian, 86k lines at -O2: 92 s and 1.1 GB of gcc for CasADi's code, 159 s and
+# 2.2 GB for the lanes); at -O0 the lanes compile as fast (benchmarks/RESULTS.md,
+# 'The step kernels')
+LANES_MAX_LINES = 30_000
 
 # a generated function longer than this (lines of C) is compiled at -O0 unless its model
 # names its level: gcc -O2 on the six-joint UR5's RK4-step Hessian (sto_step_ww, 535k
@@ -155,16 +162,12 @@ def _compile(functions, n: int, m: int, opt: dict | str = "-O2", sequential=("st
 
 
 def _compile_libraries(functions, n: int, m: int, opt, sequential=("sto_step",)):
-    """The libraries of :func:`_compile`: [(function name, library path)], or None.
-    A mapped function is written by :func:`sto.core.lanes.pair_source` where it can be
-    (:data:`LANES`), else by CasADi."""
+    """The libraries of :func:`_compile`: [(function name, library path)], or None."""
     out = []
     for fn in functions:
         given = isinstance(opt, dict) and fn.name() in opt
         level = opt.get(fn.name(), "-O2") if isinstance(opt, dict) else opt
-        src = None if fn.name() in sequential or not LANES else pair_source(fn, n, m)
-        if src is None:
-            src = _casadi_source(fn, n, m, _FLOW if fn.name() in sequential else _WRAPPER)
+        src = _source(fn, n, m, level, fn.name() in sequential)
         if not given and level != "-O0" and src.count("\n") > LARGE_C_LINES:
             level = "-O0"  # a model's huge function: compiled in minutes, not hours
         flags = f"{level} {FLAGS}"
@@ -174,6 +177,17 @@ def _compile_libraries(functions, n: int, m: int, opt, sequential=("sto_step",))
         except OSError:  # no compiler, or it failed (ccache.CompileError)
             return None
     return out
+
+
+def _source(fn, n: int, m: int, level: str, sequential: bool) -> str:
+    """The C code of ``fn`` and its loop: written by :func:`sto.core.lanes.pair_source`
+    for a mapped function where it can be (:data:`LANES`, :data:`LANES_MAX_LINES` at
+    ``level``), else by CasADi."""
+    if LANES and not sequential:
+        src = pair_source(fn, n, m)
+        if src is not None and (level == "-O0" or src.count("\n") <= LANES_MAX_LINES):
+            return src
+    return _casadi_source(fn, n, m, _FLOW if sequential else _WRAPPER)
 
 
 def _casadi_source(fn, n: int, m: int, loop: str) -> str:
@@ -261,7 +275,7 @@ class _Steps:
         """The :mod:`sto.core.libindex` key of the step libraries of ``system`` (None
         without a ``rhs_symbolic_key``)."""
         flags = (getattr(system, "compile_opt", "-O2"), getattr(system, "compile_flow", False))
-        flags += (MERGE, LANES, FLAGS)
+        flags += (MERGE, LANES, LANES_MAX_LINES, FLAGS)
         own = system.rhs_symbolic_key()
         return libindex.index_key("steps", type(system), own, system.n, system.m, *flags)
 
