@@ -118,7 +118,7 @@ int {name}_many(long M, const double* X, const double* U, const double* H,
 """
 
 
-# the flags after the optimisation level of every generated library: each operation rounds
+# the flags after the optimisation level of every step library: each operation rounds
 # as in CasADi's virtual machine and the numba twins (no contraction into fused
 # multiply-adds, no reassociation; sto.core.kernels.CFLAGS)
 FLAGS = "-ffp-contract=off -fno-fast-math"
