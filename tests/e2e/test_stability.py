@@ -8,10 +8,10 @@ numba twins of the C kernels compiled for a generic x86-64. And the guesses pert
 a relative 1e-9. Pass: the same status word and switch counts, tf within 1e-8, for every
 solve. This is how CI sees the CPUs it never runs on.
 
-The four environment changes ran as four variants until 2026-12-22 (about 45 s each);
-paired they find any difference either one alone finds (two differences that cancel
-exactly are not a case to plan for), in half the time. A variant that fails is taken
-apart by hand: ``OPENBLAS_CORETYPE=Prescott python tests/stability/harness.py --out x.json``.
+The four environment changes are paired into two variants: paired they find any
+difference either one alone finds (two differences that cancel exactly are not a case to
+plan for), in half the time (benchmarks/RESULTS.md). A variant that fails is taken apart
+by hand: ``OPENBLAS_CORETYPE=Prescott python tests/stability/harness.py --out x.json``.
 """
 
 from __future__ import annotations
