@@ -9,12 +9,16 @@ but the conda/container hint.
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import pyarrow.parquet as pq
 import pytest
 
 from sto.io import tables
 from sto.paper.catalog import CROSSCHECK_FIGURE, FIGURE_NAMES, case_id
 from sto.paper.published import published_cases
+
+REPO = Path(__file__).resolve().parents[2]
 
 CONDA_HINT = "Specify a conda environment or container"
 
@@ -121,23 +125,47 @@ def test_report_lists_every_printed_case(smoke):
     assert "[crosscheck.png](crosscheck.png)" in text
 
 
-@pytest.mark.parametrize(
-    ("yaml", "key"),
-    [
-        ("sweeps:\n  mu1_us1: {d_step: 0}\n", "d_step"),
-        ("sweeps:\n  mu1_us1: {d_step: -0.1}\n", "d_step"),
-        ("sweeps:\n  mu2_us1: {mu: 0}\n", "mu"),
-        ("cases:\n  fig05: {figure: '5', distance: 1.4, mu: -1}\n", "mu"),
-        ("sweeps:\n  mu1_us1: {colour: red}\n", "colour"),
-        ("figurez: {dpi: 100}\n", "figurez"),
-        ("crosscheck: {sweep_every: 0}\n", "sweep_every"),
-        ("crosscheck: {N: 2.5}\n", "N"),
-        ("sweeps:\n  mu1_us1: {d_start: 3.0, d_stop: 2.0}\n", "d_stop"),
-        # the config's case must be the problem `sto case` solves (issue 12)
-        ("cases:\n  fig05: {figure: '5', distance: 1.5}\n", "cases.fig05.distance"),
-        ("report: {tolerance: 0.01}\n", "report"),
-    ],
-)
+BAD_CONFIGS = [
+    ("sweeps:\n  mu1_us1: {d_step: 0}\n", "d_step"),
+    ("sweeps:\n  mu1_us1: {d_step: -0.1}\n", "d_step"),
+    ("sweeps:\n  mu2_us1: {mu: 0}\n", "mu"),
+    ("cases:\n  fig05: {figure: '5', distance: 1.4, mu: -1}\n", "mu"),
+    ("sweeps:\n  mu1_us1: {colour: red}\n", "colour"),
+    ("figurez: {dpi: 100}\n", "figurez"),
+    ("crosscheck: {sweep_every: 0}\n", "sweep_every"),
+    ("crosscheck: {N: 2.5}\n", "N"),
+    ("sweeps:\n  mu1_us1: {d_start: 3.0, d_stop: 2.0}\n", "d_stop"),
+    # the config's case must be the problem `sto case` solves (issue 12)
+    ("cases:\n  fig05: {figure: '5', distance: 1.5}\n", "cases.fig05.distance"),
+    ("report: {tolerance: 0.01}\n", "report"),
+]
+
+
+@pytest.mark.parametrize(("yaml", "key"), BAD_CONFIGS)
+def test_bad_config_is_refused_naming_the_key(yaml, key):
+    """The Snakefile's two checks, in process: Snakemake's schema validation and
+    :func:`sto.cli.pipeline.check_config`, on config/config.yaml with ``yaml`` merged over
+    it as ``--configfile`` does (key by key)."""
+    import copy
+
+    import yaml as pyyaml
+    from snakemake.exceptions import WorkflowError
+    from snakemake.utils import update_config, validate
+
+    from sto.cli.pipeline import check_config
+    from sto.errors import InputError
+
+    config = copy.deepcopy(pyyaml.safe_load((REPO / "config" / "config.yaml").read_text()))
+    update_config(config, pyyaml.safe_load(yaml))
+    with pytest.raises((WorkflowError, InputError)) as err:
+        validate(config, str(REPO / "workflow" / "schemas" / "config.schema.yaml"))
+        check_config(config)
+    assert key in str(err.value)
+
+
+# through Snakemake: one config the schema refuses, one that check_config refuses (the
+# others in process above: each Snakemake run costs 4-13 s)
+@pytest.mark.parametrize(("yaml", "key"), [BAD_CONFIGS[0], BAD_CONFIGS[9]])
 def test_bad_config_stops_before_any_job(tmp_path, yaml, key, snakemake, copy_workflow):
     work = copy_workflow(tmp_path)
     (work / "bad.yaml").write_text(yaml)
