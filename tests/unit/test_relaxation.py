@@ -85,7 +85,12 @@ def test_double_integrator_from_the_relaxation_alone(d, u_max):
 
 
 def test_rayleigh_from_the_relaxation_alone(rayleigh_guessed):
-    sol = sto.solve(RayleighToOrigin())
+    """The library's symbolic Rayleigh problem (compiled kernels: 1-2 s, the hand-written
+    numpy one of sto.examples.rayleigh 20 s) from no guess, against the hand-written
+    problem's solve from a guess: two implementations, one minimum."""
+    from sto.examples.library import LIBRARY
+
+    sol = sto.solve(LIBRARY["rayleigh"].build())
     assert sol.status == STRICT
     assert abs(sol.tf - RAYLEIGH_TF) < PRINTED
     assert abs(sol.tf - rayleigh_guessed.tf) < TF
