@@ -42,6 +42,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from sto.core import linalg
 from sto.core.blas import one_blas_thread
 from sto.core.constants import MERGE_TOL
 from sto.core.linalg import lstsq
@@ -301,8 +302,8 @@ def _projection(A: np.ndarray, psi: np.ndarray, g: np.ndarray, winv: np.ndarray)
     ``LinAlgError`` where A W^-1 A^T is singular."""
     AW = A * winv
     M = AW @ A.T
-    nu0 = -np.linalg.solve(M, AW @ g)
-    rest = -winv * (A.T @ np.linalg.solve(M, psi))
+    nu0 = -linalg.solve(M, AW @ g)
+    rest = -winv * (A.T @ linalg.solve(M, psi))
     return nu0, rest
 
 
@@ -374,7 +375,7 @@ def restore(
     nev = 1
     norms = []
     for it in range(maxiter):
-        r0 = float(np.linalg.norm(ev.psi))
+        r0 = linalg.norm(ev.psi)
         if r0 < tol:
             return z, it, nev, ev
         norms.append(r0)
@@ -390,7 +391,7 @@ def restore(
                 problem, structure, z + lam * dz, n_grid, jacobian=not halving or halved_jac
             )
             nev += 1
-            if np.linalg.norm(ev1.psi) < (1.0 - 1e-4 * lam) * r0:
+            if linalg.norm(ev1.psi) < (1.0 - 1e-4 * lam) * r0:
                 break
             lam *= 0.5
         else:
@@ -484,7 +485,7 @@ def _kkt_step(so, radius: float = 0.0) -> tuple[np.ndarray, float]:
     Z, R = reduced_hessian(A, H)
     if not R.size:
         return dz_n, np.inf
-    lam, V = np.linalg.eigh(R)
+    lam, V = linalg.eigh(R)
     floor = NEWTON_CURVATURE * max(float(np.abs(lam).max()), 1e-300)
     mod = np.maximum(np.abs(lam), floor)
     g = Z.T @ (e + H @ dz_n)
@@ -500,7 +501,7 @@ def _kkt_step(so, radius: float = 0.0) -> tuple[np.ndarray, float]:
 def _min_norm(A: np.ndarray, r: np.ndarray) -> np.ndarray:
     """A^+ r for A of full row rank: A^T (A A^T)^-1 r (least squares if singular)."""
     try:
-        return A.T @ np.linalg.solve(A @ A.T, r)
+        return A.T @ linalg.solve(A @ A.T, r)
     except np.linalg.LinAlgError:
         return lstsq(A, r)
 

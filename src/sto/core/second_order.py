@@ -33,7 +33,7 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 
-from sto.core import kernels
+from sto.core import kernels, linalg
 from sto.core.codegen import _steps, _terminal_function
 from sto.core.constants import MERGE_TOL
 from sto.core.linalg import lstsq
@@ -229,7 +229,7 @@ def reduced_hessian(A: np.ndarray, hess: np.ndarray) -> tuple[np.ndarray, np.nda
     nz = hess.shape[0]
     if not A.size:
         return np.eye(nz), hess
-    Q, Rq = np.linalg.qr(A.T, mode="complete")
+    Q, Rq = linalg.qr_complete(A.T)
     d = np.abs(np.diag(Rq))
     rank = int(np.count_nonzero(d > 1e-12 * max(float(d.max()), 1e-300)))  # d: not empty
     if rank < min(A.shape):  # rank-deficient Jacobian: the SVD decides the kernel
@@ -274,7 +274,7 @@ def ssc(
     gaps = [np.diff(s) for s in structure.split(np.asarray(z, float))[0] if len(s) > 1]
     gap = float(min((float(g.min()) for g in gaps), default=np.inf))
     _, R = reduced_hessian(so.A, so.hess)
-    eig = np.linalg.eigvalsh(R) if R.size else np.array([np.inf])
+    eig = linalg.eigvalsh(R) if R.size else np.array([np.inf])
     lo, hi = float(eig[0]), float(eig[-1])
     scale = max(float(np.abs(eig).max()) if R.size else 1.0, 1e-300)
     kkt = float(np.abs(so.grad).max())
