@@ -58,3 +58,12 @@ def test_other_input_goes_to_numpy():
         np.linalg.solve(a.astype(np.float32), np.ones(2)),
     )
     _same(linalg.lstsq(a, np.ones((2, 2))), np.linalg.lstsq(a, np.ones((2, 2)), rcond=None)[0])
+
+
+@pytest.mark.parametrize("shape", SHAPES)
+def test_qr_diagonal_as_numpy(shape):
+    A = RNG.standard_normal(shape)
+    Q, d = linalg.qr_complete_diagonal(A)
+    Qn, Rn = np.linalg.qr(A, mode="complete")
+    _same(Q, Qn)
+    _same(np.ascontiguousarray(d), np.diag(Rn).copy())

@@ -22,7 +22,7 @@ import math
 
 import numpy as np
 
-__all__ = ["lstsq", "solve", "qr_complete", "eigh", "eigvalsh", "norm"]
+__all__ = ["lstsq", "solve", "qr_complete", "qr_complete_diagonal", "eigh", "eigvalsh", "norm"]
 
 _EPS = float(np.finfo(float).eps)
 _F64 = np.dtype(np.float64)
@@ -95,8 +95,21 @@ def solve(a: np.ndarray, b: np.ndarray) -> np.ndarray:
 def qr_complete(a: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """(Q, R) of :func:`numpy.linalg.qr` with ``mode="complete"`` for ``a`` (m, n):
     LAPACK's dgeqrf, then dorgqr."""
+    q, r, mc = _qr(a)
+    return q, (r if mc is None else _triu(r[:mc, :]))
+
+
+def qr_complete_diagonal(a: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Q and the diagonal of R of :func:`qr_complete` (without forming R)."""
+    q, r, mc = _qr(a)
+    return q, np.diagonal(r if mc is None else r[:mc, :])
+
+
+def _qr(a):
+    """(Q, R, None) of numpy.linalg.qr, or (Q, the factored copy of ``a``, the rows of R
+    in it) of the same LAPACK calls."""
     if not (_plain(a) and a.ndim == 2):
-        return tuple(np.linalg.qr(a, mode="complete"))
+        return (*np.linalg.qr(a, mode="complete"), None)
     m, n = a.shape
     a = a.astype(_F64, copy=True)  # numpy.linalg.qr's copy, factored in place
     token = _set(_QR)
@@ -110,7 +123,7 @@ def qr_complete(a: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
             mc = min(m, n)
     finally:
         _reset(token)
-    return q, _triu(a[:mc, :])
+    return q, a, mc
 
 
 def eigh(a: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

@@ -60,6 +60,9 @@ from sto.core.second_order import derivatives, reduced_hessian
 from sto.core.simulate import H_MAX, Evaluation, Structure, evaluate, grid_count, schedule
 from sto.core.system import BangBangSystem
 
+# the largest entry of a vector, ndarray.max without its Python wrapper (hot loops)
+_max = np.maximum.reduce
+
 __all__ = [
     "StructureResult",
     "solve_structure",
@@ -384,7 +387,7 @@ def restore(
         if ev.A is None:  # the accepted point's Jacobian (same z, same psi)
             ev = evaluate(problem, structure, z, n_grid)
         dz = -lstsq(ev.A, ev.psi)
-        size = np.abs(dz).max() / (max_step * z[-1])
+        size = _max(np.abs(dz)) / (max_step * z[-1])
         lam = min(1.0, 1.0 / size if size > 0 else 1.0, _fraction_to_boundary(G, z, dz))
         for halving in range(max_halvings):
             ev1 = evaluate(
@@ -481,12 +484,12 @@ def _kkt_step(so, radius: float = 0.0) -> tuple[np.ndarray, float]:
     nz = H.shape[0]
     e = np.zeros(nz)
     e[-1] = 1.0
-    dz_n = -_min_norm(A, psi)
+    dz_n = -_min_norm(A, psi, so.gram)
     Z, R = reduced_hessian(A, H)
     if not R.size:
         return dz_n, np.inf
     lam, V = linalg.eigh(R)
-    floor = NEWTON_CURVATURE * max(float(np.abs(lam).max()), 1e-300)
+    floor = NEWTON_CURVATURE * max(float(_max(np.abs(lam))), 1e-300)
     mod = np.maximum(np.abs(lam), floor)
     g = Z.T @ (e + H @ dz_n)
     p = -V @ ((V.T @ g) / mod)
@@ -494,27 +497,32 @@ def _kkt_step(so, radius: float = 0.0) -> tuple[np.ndarray, float]:
         # negative curvature: also move along its direction, downhill, to the radius
         # (the trust region's step on a nonconvex model)
         v = V[:, 0] if V[:, 0] @ g <= 0 else -V[:, 0]
-        p = p + max(radius - float(np.abs(Z @ p).max()), 0.0) * v / np.abs(Z @ v).max()
+        p = p + max(radius - float(_max(np.abs(Z @ p))), 0.0) * v / _max(np.abs(Z @ v))
     return dz_n + Z @ p, float(lam[0])
 
 
-def _min_norm(A: np.ndarray, r: np.ndarray) -> np.ndarray:
-    """A^+ r for A of full row rank: A^T (A A^T)^-1 r (least squares if singular)."""
+def _min_norm(A: np.ndarray, r: np.ndarray, gram: np.ndarray | None = None) -> np.ndarray:
+    """A^+ r for A of full row rank: A^T (A A^T)^-1 r (least squares if singular);
+    ``gram``: A A^T if already computed (the chord steps' fixed A)."""
     try:
-        return A.T @ linalg.solve(A @ A.T, r)
+        return A.T @ linalg.solve(A @ A.T if gram is None else gram, r)
     except np.linalg.LinAlgError:
         return lstsq(A, r)
 
 
-def _restore_exactly(problem, structure, z, n_grid, tol: float, A=None, maxiter: int = 8, ev=None):
+def _restore_exactly(
+    problem, structure, z, n_grid, tol: float, A=None, maxiter: int = 8, ev=None, gram=None
+):
     """Minimum-norm Newton steps z <- z - A^+ Psi back onto Psi = 0: chord steps with a
     fixed ``A`` (the exact Jacobian at the point the step started from) or, without it
     or where the chord stalls, Gauss-Newton with the Jacobian of
     :func:`sto.core.simulate.evaluate`. ``ev``: the Evaluation at z with its Jacobian,
     if already computed (Gauss-Newton starts from it; not counted again). Returns
     (z, evaluations, Psi(z)); z is None if |Psi| does not fall below ``tol`` within
-    ``maxiter`` steps."""
+    ``maxiter`` steps. ``gram``: A A^T of the chord's ``A``, if already computed."""
     chord = A is not None
+    if chord and gram is None:
+        gram = A @ A.T  # the chord's A A^T, the same at every chord step
     if ev is None or chord or ev.A is None:
         ev = evaluate(problem, structure, z, n_grid, jacobian=not chord)
         nev = 1
@@ -522,7 +530,7 @@ def _restore_exactly(problem, structure, z, n_grid, tol: float, A=None, maxiter:
         nev = 0
     r_old = np.inf
     for _ in range(maxiter):
-        r = float(np.abs(ev.psi).max())
+        r = float(_max(np.abs(ev.psi)))
         if r < tol:
             return z, nev, ev.psi
         if not np.isfinite(r):
@@ -534,10 +542,10 @@ def _restore_exactly(problem, structure, z, n_grid, tol: float, A=None, maxiter:
             ev = evaluate(problem, structure, z, n_grid)
             nev += 1
         r_old = r
-        z = z - _min_norm(A if chord else ev.A, ev.psi)
+        z = z - (_min_norm(A, ev.psi, gram) if chord else _min_norm(ev.A, ev.psi))
         ev = evaluate(problem, structure, z, n_grid, jacobian=not chord)
         nev += 1
-    ok = float(np.abs(ev.psi).max()) < tol
+    ok = float(_max(np.abs(ev.psi))) < tol
     return (z if ok else None), nev, ev.psi
 
 
@@ -584,14 +592,14 @@ def newton_kkt_method(
     for it in range(1, maxiter + 1):
         so = derivatives(problem, structure, z, n_grid)
         nev += 1
-        kkt = float(np.abs(so.grad).max())
+        kkt = float(_max(np.abs(so.grad)))
         # A switch on a node of the RK4 grid is a kink of the discrete map (its one-sided
         # derivatives differ by ~1e-8); a minimum there stops tf from decreasing with a
         # small KKT residual left: also convergence.
-        feasible = float(np.abs(so.psi).max()) < 1e2 * tol_psi
+        feasible = float(_max(np.abs(so.psi))) < 1e2 * tol_psi
         if feasible and (kkt < tol_kkt or (kkt < KINK_KKT and z[-1] > tf_prev - noise)):
             return StepResult(z, it, nev, Outcome.CONVERGED, second=so)
-        if probe is not None and kkt < PROBE_KKT and np.abs(so.psi).max() < INSERT_PSI:
+        if probe is not None and kkt < PROBE_KKT and _max(np.abs(so.psi)) < INSERT_PSI:
             inserted = probe(so)
             if inserted is not None:
                 return StepResult(z, it, nev, Outcome.PULSE_DUE, second=so, inserted=inserted)
@@ -611,7 +619,7 @@ def newton_kkt_method(
         nev += k
         if z1 is None:
             return StepResult(z, it, nev, Outcome.LINE_SEARCH_FAILED)
-        if np.abs(z1 - z).max() < 1e-13 * z[-1]:
+        if _max(np.abs(z1 - z)) < 1e-13 * z[-1]:
             return StepResult(z1, it, nev, Outcome.STEP_BELOW_ROUNDING)
         z = z1
         if (G @ z).min(initial=np.inf) < MERGE_TOL:
@@ -636,7 +644,7 @@ def _trust_step(so, G, z, max_step):
     """The Newton-KKT step of :func:`_kkt_step` with its trust-region factor (|dz| <=
     ``max_step`` tf, inf-norm) and the fraction of it to the ordering boundary."""
     dz, _ = _kkt_step(so, NC_RADIUS * z[-1])
-    size = float(np.abs(dz).max()) / (max_step * z[-1])
+    size = float(_max(np.abs(dz))) / (max_step * z[-1])
     lam = 1.0 / size if size > 1.0 else 1.0
     return dz, lam, _fraction_to_boundary(G, z, lam * dz)
 
@@ -649,7 +657,9 @@ def _backtrack_restored(problem, structure, n_grid, G, so, z, step, tol_r, noise
     merit0 = z[-1] + float(so.nu @ so.psi)
     lam, nev = 1.0, 0
     for _ in range(12):
-        z1, k, psi1 = _restore_exactly(problem, structure, z + lam * step, n_grid, tol_r, so.A)
+        z1, k, psi1 = _restore_exactly(
+            problem, structure, z + lam * step, n_grid, tol_r, so.A, gram=so.gram
+        )
         nev += k
         if z1 is not None and z1[-1] + float(so.nu @ psi1) <= merit0 + noise:
             if (G @ z1).min() >= 0:
@@ -725,7 +735,7 @@ def insert_pairs(
     new = []
     for i, s in enumerate(switches):
         s = list(s)
-        scale = max(np.abs(Hu[:, i]).max(), 1e-300)
+        scale = max(_max(np.abs(Hu[:, i])), 1e-300)
         bad = np.sign(U[:, i]) * Hu[:, i] > tol * scale
         best = None
         for i0, i1 in runs(bad):
@@ -870,7 +880,7 @@ def solve_structure(
             continue
         ev = evaluate(problem, st, z, n_grid)
         cert, hist = certify(problem, st, ev, tol)
-        if insert and "switching" in cert.failed and np.abs(ev.psi).max() < INSERT_PSI:
+        if insert and "switching" in cert.failed and _max(np.abs(ev.psi)) < INSERT_PSI:
             ins = Insertion.make(st, z, hist, tol.switching, whole_interior=method != "newton")
             if ins.pairs:
                 log.append(f"round {rounds}: inserted {ins.pairs} switch pair(s)")
@@ -1038,7 +1048,7 @@ def _stationary(problem, structure, z, n_grid) -> bool:
         so = derivatives(problem, structure, z, n_grid)
     except NotImplementedError:  # no second derivatives: SLSQP's word stands
         return True
-    return bool(np.abs(so.grad).max() < SLSQP_KKT)
+    return bool(_max(np.abs(so.grad)) < SLSQP_KKT)
 
 
 STEPS = {"newton": newton_with_fallback, "slsqp": slsqp_method, "gradient": gradient_method}

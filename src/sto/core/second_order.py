@@ -29,7 +29,7 @@ bang-bang extremal a strict (strong) local minimum.
 from __future__ import annotations
 
 from collections.abc import Callable
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, field
 
 import numpy as np
 
@@ -72,7 +72,8 @@ class SecondOrder:
 
     The Hessian is summed over the steps when first asked for (``hessian``: the array,
     or the function that sums it): an iterate where Newton-KKT stops to insert a switch
-    pair, or where the KKT residual alone is wanted, never needs it.
+    pair, or where the KKT residual alone is wanted, never needs it; ``gram`` (q, q) is
+    A A^T, formed when first asked for (Newton-KKT's step and its restorations share it).
     """
 
     z: np.ndarray
@@ -87,6 +88,14 @@ class SecondOrder:
     states: np.ndarray | None = None
     adjoints: np.ndarray | None = None
     node_arc: np.ndarray | None = None
+    _gram: np.ndarray | None = field(default=None, repr=False)
+
+    @property
+    def gram(self) -> np.ndarray:
+        """A A^T (q, q)."""
+        if self._gram is None:
+            self._gram = self.A @ self.A.T
+        return self._gram
 
     @property
     def hess(self) -> np.ndarray:
@@ -229,8 +238,8 @@ def reduced_hessian(A: np.ndarray, hess: np.ndarray) -> tuple[np.ndarray, np.nda
     nz = hess.shape[0]
     if not A.size:
         return np.eye(nz), hess
-    Q, Rq = linalg.qr_complete(A.T)
-    d = np.abs(np.diag(Rq))
+    Q, d = linalg.qr_complete_diagonal(A.T)
+    d = np.abs(d)
     rank = int(np.count_nonzero(d > 1e-12 * max(float(d.max()), 1e-300)))  # d: not empty
     if rank < min(A.shape):  # rank-deficient Jacobian: the SVD decides the kernel
         from scipy.linalg import null_space  # rare: not imported by every solve (~0.3 s)

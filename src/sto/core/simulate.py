@@ -49,12 +49,12 @@ class Structure:
     counts: tuple[int, ...]
     k1: int
 
-    @property
+    @functools.cached_property  # read at every evaluation: computed once
     def n_switch(self) -> int:
         """Switches of all controls together."""
         return int(sum(self.counts))
 
-    @property
+    @functools.cached_property
     def nz(self) -> int:
         """Length of z: switch times, free initial states, tf."""
         return self.n_switch + self.k1 + 1

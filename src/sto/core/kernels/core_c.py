@@ -5,6 +5,7 @@ tests/unit/test_kernels.py compares them)."""
 from __future__ import annotations
 
 import ctypes
+import functools
 from pathlib import Path
 
 import numpy as np
@@ -43,8 +44,7 @@ def available() -> bool:
     return bind(_FN, _SIGNATURES, str(SOURCE))
 
 
-def _i(a) -> np.ndarray:
-    return np.ascontiguousarray(a, dtype=np.int64)
+_i = functools.partial(np.ascontiguousarray, dtype=np.int64)  # f64's, for int64
 
 
 def schedule_kernel(zs, tf, ev_c, signs0):

@@ -87,6 +87,6 @@ def bind(functions: dict, signatures: dict, *sources: str) -> bool:
     return True
 
 
-def f64(a):
-    """``a`` as a C-contiguous float64 array (no copy where it is one already)."""
-    return np.ascontiguousarray(a, dtype=np.float64)
+# ``a`` as a C-contiguous float64 array (no copy where it is one already); a partial, not
+# a function: some 300 calls a solve, without a Python frame each
+f64 = functools.partial(np.ascontiguousarray, dtype=np.float64)
