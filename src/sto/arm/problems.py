@@ -98,7 +98,12 @@ class GivenDistance(_ArmProblem):
         xf = np.asarray(xf, float).tolist()  # Python floats: the same values, faster scalars
         the0 = float(p0[0])
         ths, the = xf[THETA_S], xf[THETA_E]
-        dx, dy = tip_offset(the0, ths, the)  # corrected Eq. (5) (erratum 2)
+        c0, s0 = math.cos(the0), math.sin(the0)
+        cs, ss = math.cos(ths), math.sin(ths)
+        ce, se = math.cos(ths + the), math.sin(ths + the)
+        # tip_offset's corrected Eq. (5) (erratum 2), its sines and cosines kept for Psi_x
+        dx = 1.0 + c0 - cs - ce
+        dy = s0 - ss - se
         d = math.hypot(dx, dy)
         psi = np.array([xf[0], xf[1], d - self.D])
         Px = np.zeros((3, 4))
@@ -106,15 +111,18 @@ class GivenDistance(_ArmProblem):
         Px[1, 1] = 1.0
         if d > 0.0:
             # d(d)/d(angle) = (dx * d(dx) + dy * d(dy)) / d
-            Px[2, THETA_S] = (
-                dx * (math.sin(ths) + math.sin(ths + the))
-                + dy * (-math.cos(ths) - math.cos(ths + the))
-            ) / d
-            Px[2, THETA_E] = (dx * math.sin(ths + the) - dy * math.cos(ths + the)) / d
-            Pp = np.array([[0.0], [0.0], [(-dx * math.sin(the0) + dy * math.cos(the0)) / d]])
+            Px[2, THETA_S] = (dx * (ss + se) + dy * (-cs - ce)) / d
+            Px[2, THETA_E] = (dx * se - dy * ce) / d
+            Pp = np.array([[0.0], [0.0], [(-dx * s0 + dy * c0) / d]])
         else:
             Pp = np.zeros((3, 1))
         return psi, Px, Pp
+
+    def terminal_value(self, xf, p0):
+        """Psi alone, as :meth:`terminal` computes it."""
+        xf = np.asarray(xf, float).tolist()
+        dx, dy = tip_offset(float(p0[0]), xf[THETA_S], xf[THETA_E])  # corrected Eq. (5)
+        return np.array([xf[0], xf[1], math.hypot(dx, dy) - self.D])
 
     def initial_state_symbolic(self, p0):
         import casadi as ca

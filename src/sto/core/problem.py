@@ -50,6 +50,12 @@ class Problem:
         """Psi (q,), Psi_x (q, n) and Psi_p0 (q, k1): Eq. (8)."""
         raise NotImplementedError
 
+    def terminal_value(self, xf: np.ndarray, p0: np.ndarray) -> np.ndarray:
+        """Psi (q,) alone (the first result of :meth:`terminal`, the same numbers): what
+        an evaluation without the Jacobian needs. A problem whose Jacobians cost more
+        than Psi may override it."""
+        return self.terminal(xf, p0)[0]
+
     def initial_state_symbolic(self, p0):
         """x(t0) of Eq. (7) for a CasADi symbol ``p0`` (k1,): a CasADi expression (n,).
 

@@ -191,7 +191,7 @@ def evaluate(
         else:  # the same states, and the step nodes kept for derivatives at this z
             X = nodes[3]
             _remember(problem, structure, z, n_grid, (sched, p0, tf, x0, dx0, U, *nodes[:3]))
-        psi, _, _ = problem.terminal(X[-1], p0)
+        psi = problem.terminal_value(X[-1], p0)
         return Evaluation(z, psi, None, X, sched, p0, {"n_grid": n_grid})
     X, PHI = system.flow_arcs(x0, sched.times, U, tf / n_grid)
     psi, Px, Pp = problem.terminal(X[-1], p0)
