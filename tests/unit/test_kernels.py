@@ -26,6 +26,7 @@ from sto.arm.problems import FixedEndpoints, GivenDistance
 from sto.core import seed as core_seed
 from sto.core.kernels import core_c, core_numba, seed_c, seed_numba
 from sto.core.simulate import Structure, grid_count, schedule
+from sto.core.system import BangBangSystem
 
 pytestmark = pytest.mark.skipif(
     not (core_c.available() and arm_c.available()), reason="no C compiler (or STO_KERNELS=numba)"
@@ -190,6 +191,17 @@ def test_arm_arcs_random():
         nodes = both("_nodes_arcs", arm_c, arm_numba, x0, times, U, hgrid, mu)
         both_nodes_states(nodes, x0, times, U, hgrid, mu)
         both("_costate_arcs", arm_c, arm_numba, x0, rng.normal(size=4), times, U, hgrid, mu)
+        fused_flow_jumps(x0, times, U, hgrid, mu)
+
+
+def fused_flow_jumps(x0, times, U, hgrid, mu):
+    """_flow_jumps (C, one call): the numbers of _flow_arcs, _rhs_many and rhs_kernel
+    composed as BangBangSystem.flow_jumps does, in numba."""
+    K = len(times) - 1
+    X, PHI = arm_numba._flow_arcs(x0, times, U, hgrid, mu, True)
+    dF = arm_numba._rhs_many(X[1:K], U[: K - 1], mu) - arm_numba._rhs_many(X[1:K], U[1:K], mu)
+    f_tf = arm_numba.rhs_kernel(X[-1], U[-1, 0], U[-1, 1], mu)
+    assert same(tuple(arm_c._flow_jumps(x0, times, U, hgrid, mu)), (X, PHI, dF, f_tf))
 
 
 def both_nodes_states(nodes, x0, times, U, hgrid, mu):
@@ -218,6 +230,9 @@ def test_arm_arcs_on_printed_cases(case):
     both("_costate_arcs", arm_c, arm_numba, X[-1], lamf, sched.times, U, hgrid, arm.mu)
     both("_rhs_many", arm_c, arm_numba, XN, U[arc], arm.mu)
     both("_fu_many", arm_c, arm_numba, XN, arm.mu)
+    fused_flow_jumps(x0, sched.times, U, hgrid, arm.mu)
+    composed = BangBangSystem.flow_jumps(arm, x0, sched.times, U, hgrid)
+    assert same(tuple(arm.flow_jumps(x0, sched.times, U, hgrid)), tuple(composed))
 
 
 # -- the Seed (Eqs 31-32) ---------------------------------------------------------------

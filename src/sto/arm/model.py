@@ -113,6 +113,15 @@ class TwoLinkArm(BangBangSystem):
         U = np.ascontiguousarray(U, dtype=float)
         return arm()._flow_arcs(x0, times, U, float(hgrid), self.mu, stm)
 
+    def flow_jumps(self, x0, times, U, hgrid):
+        """The compiled kernel ``_flow_jumps`` where C compiled; else the default's
+        composition of the numba twins (the same numbers)."""
+        fused = getattr(arm(), "_flow_jumps", None)
+        if fused is None:
+            return super().flow_jumps(x0, times, U, hgrid)
+        x0, times = np.asarray(x0, float), np.asarray(times, float)
+        return fused(x0, times, np.ascontiguousarray(U, dtype=float), float(hgrid), self.mu)
+
     def states_arcs(self, x0, times, U, hgrid):
         return self.flow_arcs(x0, times, U, hgrid, stm=False)[0]
 

@@ -193,19 +193,18 @@ def evaluate(
             _remember(problem, structure, z, n_grid, (sched, p0, tf, x0, dx0, U, *nodes[:3]))
         psi = problem.terminal_value(X[-1], p0)
         return Evaluation(z, psi, None, X, sched, p0, {"n_grid": n_grid})
-    X, PHI = system.flow_arcs(x0, sched.times, U, tf / n_grid)
+    # Eqs (26)-(27): delaying the switch at t_k keeps u^- on [t_k, t_k + dt] (dF)
+    X, PHI, dF, f_tf = system.flow_jumps(x0, sched.times, U, tf / n_grid)
     psi, Px, Pp = problem.terminal(X[-1], p0)
     n, K = system.n, sched.n_arcs
     dxf = np.zeros((n, structure.nz))
-    # Eqs (26)-(27): delaying the switch at t_k keeps u^- on [t_k, t_k + dt].
-    dF = system.rhs_many(X[1:K], U[: K - 1]) - system.rhs_many(X[1:K], U[1:K])
     P = np.eye(n)
     for k in range(K - 1, 0, -1):
         P = P @ PHI[k]  # Phi(tf, t_k)
         dxf[:, sched.event_z[k - 1]] = P @ dF[k - 1]
     P = P @ PHI[0]  # Phi(tf, t0)
     dxf[:, nsw : nsw + structure.k1] = P @ dx0
-    dxf[:, -1] = system.rhs(X[-1], U[-1])
+    dxf[:, -1] = f_tf
     A = Px @ dxf
     A[:, nsw : nsw + structure.k1] += Pp
     return Evaluation(z, psi, A, X, sched, p0, {"dxf": dxf, "Phi_tf_t0": P, "n_grid": n_grid})

@@ -105,6 +105,23 @@ class BangBangSystem:
         return np.array([self.jac_u(x, u) for x, u in zip(X, U, strict=True)])
 
     # -- arc kernels (numpy defaults) ---------------------------------------------------
+    def flow_jumps(self, x0: np.ndarray, times: np.ndarray, U: np.ndarray, hgrid: float):
+        """:meth:`flow_arcs` and f on both sides of each interior arc boundary.
+
+        Returns
+        -------
+        X, PHI : as :meth:`flow_arcs`.
+        dF : (K - 1, n) f(X_k, U_{k-1}) - f(X_k, U_k), k = 1 .. K - 1 (the jump Delta u of
+            Eq. 26 through f).
+        f_tf : (n,) f(X_K, U_{K-1}).
+
+        A model with compiled kernels may do it in one call (the same numbers).
+        """
+        X, PHI = self.flow_arcs(x0, times, U, hgrid)
+        K = len(times) - 1
+        dF = self.rhs_many(X[1:K], U[: K - 1]) - self.rhs_many(X[1:K], U[1:K])
+        return X, PHI, dF, self.rhs(X[-1], U[-1])
+
     def flow_arcs(
         self, x0: np.ndarray, times: np.ndarray, U: np.ndarray, hgrid: float
     ) -> tuple[np.ndarray, np.ndarray]:

@@ -206,6 +206,26 @@ void sto_arm_flow_arcs(int64_t K, const double* x0, const double* times, const d
   }
 }
 
+/* _flow_jumps: sto_arm_flow_arcs with the transition matrices, then f on both sides of
+ * each interior arc boundary and at tf by rhs1 (as sto_arm_rhs_many and sto_arm_rhs):
+ * F (K, 4), row k - 1 = f(X_k, U_{k-1}) - f(X_k, U_k) for k = 1 .. K - 1 (the jump of
+ * Eq. 26), row K - 1 = f(X_K, U_{K-1}) */
+void sto_arm_flow_jumps(int64_t K, const double* x0, const double* times, const double* U,
+                        double hgrid, double mu, double node_tol, double* X, double* PHI,
+                        double* F) {
+  double fm[4], fp[4];
+  int64_t k;
+  int i;
+  if (K < 1) return;
+  sto_arm_flow_arcs(K, x0, times, U, hgrid, mu, 1, node_tol, X, PHI);
+  for (k = 1; k < K; ++k) {
+    rhs1(X + 4 * k, U[2 * (k - 1)], U[2 * (k - 1) + 1], mu, fm);
+    rhs1(X + 4 * k, U[2 * k], U[2 * k + 1], mu, fp);
+    for (i = 0; i < 4; ++i) F[4 * (k - 1) + i] = fm[i] - fp[i];
+  }
+  rhs1(X + 4 * K, U[2 * (K - 1)], U[2 * (K - 1) + 1], mu, F + 4 * (K - 1));
+}
+
 /* _count_nodes */
 int64_t sto_arm_count_nodes(int64_t K, const double* times, double hgrid, double node_tol) {
   int64_t total = 1, kk;

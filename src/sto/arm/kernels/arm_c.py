@@ -22,6 +22,7 @@ __all__ = [
     "_rhs_many",
     "_fu_many",
     "_flow_arcs",
+    "_flow_jumps",
     "_nodes_arcs",
     "_nodes_states_arcs",
     "_costate_arcs",
@@ -37,6 +38,7 @@ _SIGNATURES = {
     "sto_arm_rhs_many": ([_i64, _p, _p, _f64, _p], None),
     "sto_arm_fu_many": ([_i64, _p, _f64, _p], None),
     "sto_arm_flow_arcs": ([_i64, _p, _p, _p, _f64, _f64, _int, _f64, _p, _p], None),
+    "sto_arm_flow_jumps": ([_i64, _p, _p, _p, _f64, _f64, _f64, _p, _p, _p], None),
     "sto_arm_count_nodes": ([_i64, _p, _f64, _f64], _i64),
     "sto_arm_nodes_arcs": ([_i64, _p, _p, _p, _f64, _f64, _f64, _p, _p, _p, _p], None),
     "sto_arm_costate_arcs": (
@@ -101,6 +103,20 @@ def _flow_arcs(x0, times, U, hgrid, mu, stm=True):
         NODE_TOL, _ptr(X), _ptr(PHI),
     )  # fmt: skip
     return X, PHI
+
+
+def _flow_jumps(x0, times, U, hgrid, mu):
+    """:func:`_flow_arcs` with the transition matrices, and f on both sides of each
+    interior arc boundary and at tf from the same call: X (K + 1, 4), PHI (K, 4, 4), the
+    jumps f(X_k, U_{k-1}) - f(X_k, U_k) (K - 1, 4) and f(X_K, U_{K-1}) (4,)."""
+    x0, times, U = _f(x0), _f(times), _f(U)
+    K = times.shape[0] - 1
+    X, PHI, F = np.empty((K + 1, 4)), np.empty((K, 4, 4)), np.empty((K, 4))
+    _FN["sto_arm_flow_jumps"](
+        K, _ptr(x0), _ptr(times), _ptr(U), float(hgrid), float(mu), NODE_TOL, _ptr(X),
+        _ptr(PHI), _ptr(F),
+    )  # fmt: skip
+    return X, PHI, F[: K - 1], F[K - 1]
 
 
 def _nodes_arcs(x0, times, U, hgrid, mu):
