@@ -36,17 +36,15 @@ def use_numba() -> bool:
     return os.environ.get(BACKEND_ENV, "c").strip().lower() == "numba"
 
 
-_addressof, _byte = ctypes.addressof, ctypes.c_char
-
-
-def address(a) -> int:
+def address(a, _addressof=ctypes.addressof, _from_buffer=ctypes.c_char.from_buffer) -> int:
     """The address of the first element of the C-contiguous array ``a``, for a ctypes
     argument typed ``c_void_p``. ``ctypes.c_char.from_buffer`` reads it through the buffer
     protocol at a third of the cost of ``a.ctypes.data`` (which builds numpy's ctypes
-    helper object at every call; a solve passes some 400 arrays); read-only and empty
-    arrays, which it refuses, take the helper."""
+    helper object at every call; a solve passes some 700 arrays: the two functions are
+    bound as defaults, local names); read-only and empty arrays, which it refuses, take
+    the helper."""
     try:
-        return _addressof(_byte.from_buffer(a))
+        return _addressof(_from_buffer(a))
     except (TypeError, ValueError, BufferError):  # read-only, or no byte to point at
         return a.ctypes.data
 
