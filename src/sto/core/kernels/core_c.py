@@ -121,6 +121,8 @@ def numpy_cblas() -> tuple[int, int] | None:
     """The addresses of cblas_dgemm and cblas_dgemv of the OpenBLAS that numpy's matmul
     calls, or None where they cannot be told apart (another numpy build), or where
     :func:`switch_columns` does not give matmul's numbers on a test."""
+    if not available():
+        return None
     try:
         blas = np.__config__.CONFIG["Build Dependencies"]["blas"]
         if blas.get("name") != "scipy-openblas" or "USE64BITINT" not in str(
