@@ -422,22 +422,3 @@ def test_symbolic_arcs_random(system):
         c = symbolic_arcs(ker, False, x0, lamf, times, U, hgrid)
         r = symbolic_arcs(ker, True, x0, lamf, times, U, hgrid)
         assert same(c, r), trial
-
-
-@pytest.mark.parametrize("case", range(len(CASES)))
-def test_switch_columns_as_numpy_matmul(case, monkeypatch):
-    """evaluate's Jacobian loop in C with numpy's BLAS (core_c.switch_columns): the
-    numbers of numpy's matmul loop, bit for bit."""
-    from sto.core import simulate
-
-    if core_c.numpy_cblas() is None:
-        pytest.skip("numpy's BLAS not found: the loop stays numpy's")
-    problem, st, z = CASES[case]
-    z = np.asarray(z, float)
-    n_grid = grid_count(z[-1])
-    fast = simulate.evaluate(problem, st, z, n_grid)
-    monkeypatch.setattr(simulate, "_numpy_cblas", lambda: None)
-    slow = simulate.evaluate(problem, st, z, n_grid)
-    assert same(fast.A, slow.A)
-    assert same(fast.extra["dxf"], slow.extra["dxf"])
-    assert same(fast.extra["Phi_tf_t0"], slow.extra["Phi_tf_t0"])

@@ -198,15 +198,11 @@ def evaluate(
     psi, Px, Pp = problem.terminal(X[-1], p0)
     n, K = system.n, sched.n_arcs
     dxf = np.zeros((n, structure.nz))
-    blas = _numpy_cblas()
-    if blas is not None:  # the products below in one compiled call, numpy's BLAS calls
-        P = kernels.core().switch_columns(PHI, dF, sched.event_z, dxf, blas)
-    else:
-        P = np.eye(n)
-        for k in range(K - 1, 0, -1):
-            P = P @ PHI[k]  # Phi(tf, t_k)
-            dxf[:, sched.event_z[k - 1]] = P @ dF[k - 1]
-        P = P @ PHI[0]  # Phi(tf, t0)
+    P = np.eye(n)
+    for k in range(K - 1, 0, -1):
+        P = P @ PHI[k]  # Phi(tf, t_k)
+        dxf[:, sched.event_z[k - 1]] = P @ dF[k - 1]
+    P = P @ PHI[0]  # Phi(tf, t0)
     dxf[:, nsw : nsw + structure.k1] = P @ dx0
     dxf[:, -1] = f_tf
     A = Px @ dxf
@@ -216,15 +212,6 @@ def evaluate(
 
 def _none(*args):
     return None
-
-
-@functools.cache
-def _numpy_cblas():
-    """The BLAS of :func:`sto.core.kernels.core_c.switch_columns` where the C kernels
-    run and numpy's BLAS is found (:func:`sto.core.kernels.core_c.numpy_cblas`), else
-    None: the numba twins, or another numpy build, keep numpy's matmul."""
-    finder = getattr(kernels.core(), "numpy_cblas", None)
-    return None if finder is None else finder()
 
 
 # the step nodes of the last Psi-alone evaluation of a problem, kept on the problem:

@@ -11,11 +11,6 @@ compiled once into ``$STO_CACHE`` (:mod:`sto.core.ccache`) and loaded by ctypes 
 few milliseconds, where importing numba and loading its cached kernels costs ~0.5 s of a
 process (benchmarks/RESULTS.md, "What a warm `sto solve` pays at start-up (issue 34)").
 
-One C loop has no numba twin: :func:`sto.core.kernels.core_c.switch_columns`, the
-products of :func:`sto.core.simulate.evaluate`'s Jacobian made with numpy's own BLAS calls
-(numpy's numbers, not a reimplementation); without C, or without numpy's BLAS found, they
-stay numpy's matmul.
-
 ``STO_KERNELS=numba`` forces the numba twins (the tests compare both); otherwise numba
 is imported only where the C code does not compile.
 """

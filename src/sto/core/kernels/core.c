@@ -191,38 +191,3 @@ void sto_node_derivatives(int64_t M, const int64_t* dtimes, const double* times,
     prev_grid = end_grid;
   }
 }
-
-/* the products of the Jacobian of sto.core.simulate.evaluate (Eq. 27): P = I, then for
- * k = K - 1 .. 1 P <- P PHI[k] and column col[k - 1] of dxf (n, nz) <- P dF[k - 1], and
- * last P <- P PHI[0], written to P (n, n). The products are numpy's BLAS calls for
- * matmul of C-contiguous operands, made with numpy's own BLAS (gemm, gemv: its
- * cblas_dgemm and cblas_dgemv, 64-bit integers), so the numbers are numpy's bit for bit.
- * work: 2 n^2 + n doubles. */
-typedef void (*sto_dgemm_fn)(int, int, int, int64_t, int64_t, int64_t, double, const double*,
-                             int64_t, const double*, int64_t, double, double*, int64_t);
-typedef void (*sto_dgemv_fn)(int, int, int64_t, int64_t, double, const double*, int64_t,
-                             const double*, int64_t, double, double*, int64_t);
-
-void sto_switch_columns(int64_t K, int64_t n, int64_t nz, const double* PHI, const double* dF,
-                        const int64_t* col, double* dxf, double* P, double* work, void* gemm,
-                        void* gemv) {
-  sto_dgemm_fn dgemm = (sto_dgemm_fn)gemm;
-  sto_dgemv_fn dgemv = (sto_dgemv_fn)gemv;
-  double *a = work, *b = work + n * n, *v = work + 2 * n * n, *t;
-  int64_t k, i;
-  enum { ROW_MAJOR = 101, COL_MAJOR = 102, NO_TRANS = 111, TRANS = 112 };
-  for (i = 0; i < n * n; ++i) a[i] = 0.0;
-  for (i = 0; i < n; ++i) a[i * n + i] = 1.0;
-  for (k = K - 1; k >= 1; --k) {
-    /* numpy's matrix @ matrix: gemm(RowMajor, NoTrans, NoTrans, m, p, n, 1, A, lda, B,
-     * ldb, 0, C, ldc) */
-    dgemm(ROW_MAJOR, NO_TRANS, NO_TRANS, n, n, n, 1.0, a, n, PHI + k * n * n, n, 0.0, b, n);
-    t = a;
-    a = b;
-    b = t;
-    /* numpy's matrix @ vector: gemv(ColMajor, Trans, n, m, 1, A, lda, x, 1, 0, y, 1) */
-    dgemv(COL_MAJOR, TRANS, n, n, 1.0, a, n, dF + (k - 1) * n, 1, 0.0, v, 1);
-    for (i = 0; i < n; ++i) dxf[i * nz + col[k - 1]] = v[i];
-  }
-  dgemm(ROW_MAJOR, NO_TRANS, NO_TRANS, n, n, n, 1.0, a, n, PHI, n, 0.0, P, n);
-}

@@ -21,8 +21,6 @@ __all__ = [
     "forward_w",
     "backward_w",
     "node_derivatives_kernel",
-    "numpy_cblas",
-    "switch_columns",
 ]
 
 SOURCE = Path(__file__).with_name("core.c")
@@ -37,7 +35,6 @@ _SIGNATURES = {
     "sto_forward_w": ([_i64, _i64, _i64, _p, _p, _p, _p, _p], ctypes.c_int),
     "sto_backward_w": ([_i64, _i64, _p, _p, _p], None),
     "sto_node_derivatives": ([_i64, _p, _p, _p, _p, _f64, _i64, _p], None),
-    "sto_switch_columns": ([_i64, _i64, _i64, _p, _p, _p, _p, _p, _p, _p, _p], None),
 }
 _FN: dict = {}
 
@@ -109,66 +106,3 @@ def node_derivatives_kernel(dtimes, times, T, arc, tf, nz):
         M, _ptr(dtimes), _ptr(times), _ptr(T), _ptr(arc), float(tf), int(nz), _ptr(dh)
     )
     return dh
-
-
-# numpy's BLAS, where numpy is the pip wheel's build on scipy-openblas with 64-bit integers
-# (its cblas symbols are scipy_cblas_d*64_); elsewhere None and the products stay numpy's
-_NUMPY_CBLAS = ("scipy_cblas_dgemm64_", "scipy_cblas_dgemv64_")
-
-
-@functools.cache
-def numpy_cblas() -> tuple[int, int] | None:
-    """The addresses of cblas_dgemm and cblas_dgemv of the OpenBLAS that numpy's matmul
-    calls, or None where they cannot be told apart (another numpy build), or where
-    :func:`switch_columns` does not give matmul's numbers on a test."""
-    if not available():
-        return None
-    try:
-        blas = np.__config__.CONFIG["Build Dependencies"]["blas"]
-        if blas.get("name") != "scipy-openblas" or "USE64BITINT" not in str(
-            blas.get("openblas configuration", "")
-        ):
-            return None
-        libs = sorted(Path(np.__file__).parent.parent.glob("numpy.libs/libscipy_openblas64_*"))
-        if len(libs) != 1:
-            return None
-        lib = ctypes.CDLL(str(libs[0]))  # loaded already by numpy: the same library
-        ptrs = tuple(ctypes.cast(getattr(lib, f), ctypes.c_void_p).value for f in _NUMPY_CBLAS)
-    except (AttributeError, KeyError, OSError, TypeError):
-        return None
-    return ptrs if _matches_matmul(ptrs) else None
-
-
-def _matches_matmul(ptrs) -> bool:
-    """Whether :func:`switch_columns` gives the numbers of the numpy loop it replaces."""
-    rng = np.random.default_rng(0)
-    for K, n in ((1, 4), (5, 4), (4, 3), (6, 6)):
-        PHI = rng.standard_normal((K, n, n))
-        dF = rng.standard_normal((max(K - 1, 0), n))
-        col = rng.permutation(K + 1)[: K - 1].astype(np.int64)
-        dxf = np.zeros((n, K + 1))
-        P = np.eye(n)
-        want = np.zeros((n, K + 1))
-        for k in range(K - 1, 0, -1):
-            P = P @ PHI[k]
-            want[:, col[k - 1]] = P @ dF[k - 1]
-        P = P @ PHI[0]
-        got = switch_columns(PHI, dF, col, dxf, ptrs)
-        if got.tobytes() != P.tobytes() or dxf.tobytes() != want.tobytes():
-            return False
-    return True
-
-
-def switch_columns(PHI, dF, col, dxf, ptrs):
-    """The products of :func:`sto.core.simulate.evaluate`'s Jacobian loop in one call
-    (``sto_switch_columns``): fills ``dxf`` (n, nz; C-contiguous float64, written in
-    place) column ``col[k - 1]`` with Phi(tf, t_k) dF[k - 1] and returns Phi(tf, t0)
-    (n, n), by numpy's BLAS (``ptrs``: :func:`numpy_cblas`)."""
-    PHI, dF, col = _f(PHI), _f(dF), _i(col)
-    K, n = PHI.shape[0], PHI.shape[1]
-    P, work = np.empty((n, n)), np.empty(2 * n * n + n)
-    _FN["sto_switch_columns"](
-        K, n, dxf.shape[1], _ptr(PHI), _ptr(dF), _ptr(col), _ptr(dxf), _ptr(P), _ptr(work),
-        ptrs[0], ptrs[1],
-    )  # fmt: skip
-    return P
