@@ -6,8 +6,9 @@ in one process). A workflow run (:func:`pipeline_run`, :func:`slurm_smoke_run`) 
 once for all workers: the first worker that needs it runs it under a file lock in the
 session's shared temporary directory and leaves its outcome there; the others wait on the
 lock and read it. The modules are scheduled whole (``--dist loadscope``) in the order of
-:data:`MODULE_ORDER`: the SLURM chain (smoke run, then SLURM run) starts first, the unit
-tests fill the other worker while it runs.
+:data:`MODULE_ORDER`: the longest first (the SLURM chain, smoke run then SLURM run, on one
+worker; the stability harness and the workflows on the other), the unit tests last, on
+both.
 """
 
 from __future__ import annotations
@@ -91,12 +92,26 @@ def copy_workflow(dest: Path) -> Path:
 
 # -- scheduling and sharing across xdist workers -----------------------------------------
 # Modules in this order (stable within a rank); with --dist loadscope each module goes to
-# one worker whole. The SLURM test first: its chain (the smoke run, then the SLURM run, about
-# half of the suite's time) is the longest; the reproducibility test second (it compares
-# the two runs of that chain: one scheduling unit with it, :data:`CHAIN`); then the unit
-# tests (they need no workflow and run beside the smoke run), the regression tests (the
-# CI-sized run) and the other end-to-end tests.
-MODULE_ORDER = ("e2e/test_slurm.py", "e2e/test_reproducible.py", "unit/", "regression/", "e2e/")
+# one worker whole, longest first so that short unit modules fill the end (a suite at
+# 54fba29 left one core idle for its last 80 s, three end-to-end modules finishing alone).
+# - The SLURM chain (the smoke run, then the SLURM run: a quarter of the suite's work) and
+#   the reproducibility test (it compares the two runs: one scheduling unit, CHAIN).
+# - A small unit module: xdist queues a second unit on a worker whose first has two tests
+#   or fewer, as the chain has, and that unit waits for the whole chain.
+# - On the other worker: the stability harness and the robots workflow (no smoke run
+#   needed), then the regression tests (the CI-sized run, started from the smoke run's
+#   directory, which the chain has made by then) and the other end-to-end tests (the smoke
+#   run's outputs), then the unit tests, which both workers share at the end.
+MODULE_ORDER = (
+    "e2e/test_slurm.py",
+    "e2e/test_reproducible.py",
+    "unit/test_compare_tables.py",
+    "e2e/test_stability.py",
+    "e2e/test_robots_workflow.py",
+    "regression/",
+    "e2e/",
+    "unit/",
+)
 
 
 def _module_rank(item) -> int:
