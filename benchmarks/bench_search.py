@@ -9,7 +9,7 @@ TF_ACCURACY of the STO optimum (the penalised problem never reaches STO's 1e-8).
 
     python benchmarks/bench_search.py [--repeat 3]
     python benchmarks/bench_search.py --sweep-points [--every 1]
-    python benchmarks/bench_search.py --sweep-points --ab sto.core.optimize:ORDERING_PATIENCE 0 8
+    python benchmarks/bench_search.py --sweep-points --ab sto.core.methods:ORDERING_PATIENCE 0 8
 
 ``--sweep-points``: the no-guess ``sto.solve`` (in process, after a warm-up) at every
 ``--every``-th of the 120 points of the three sweeps of config/config.yaml (mu = 1 and 2

@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 import sto
+import sto.core.methods as methods
 import sto.core.optimize as opt
 from sto.arm.search import enumeration_starts
 from sto.core.optimize import newton_kkt_method
@@ -82,8 +83,8 @@ def test_ordering_patience_hands_over_to_slsqp_with_the_same_result(monkeypatch)
     problem = sto.GivenDistance(sto.TwoLinkArm(), 1.0)
     starts = enumeration_starts(problem, [], 0.3)[:12]
     out = {}
-    for patience in (0, opt.ORDERING_PATIENCE):
-        monkeypatch.setattr(opt, "ORDERING_PATIENCE", patience)
+    for patience in (0, methods.ORDERING_PATIENCE):
+        monkeypatch.setattr(methods, "ORDERING_PATIENCE", patience)
         rows = []
         for s in starts:
             st = Structure(s.signs[0], tuple(len(v) for v in s.switches), problem.k1)
@@ -93,7 +94,7 @@ def test_ordering_patience_hands_over_to_slsqp_with_the_same_result(monkeypatch)
             r = opt.newton_with_fallback(problem, st, z0, n)
             rows.append((kkt.message, kkt.evaluations, r.z, r.message, r.evaluations))
         out[patience] = rows
-    patient, eager = out[0], out[opt.ORDERING_PATIENCE]
+    patient, eager = out[0], out[methods.ORDERING_PATIENCE]
     handed = [i for i, row in enumerate(patient) if row[0] == "switch ordering reached"]
     assert handed, "no start of this sample reaches the ordering"
     for a, b in zip(patient, eager, strict=True):
@@ -139,8 +140,8 @@ def test_the_restoration_starts_from_the_jacobian_it_was_handed():
     z, _, _, ev = opt.restore(problem, st, z0, n)
     assert ev.A is not None and np.array_equal(ev.z, z)
     assert np.array_equal(ev.psi, evaluate(problem, st, z, n).psi)
-    again = opt._restore_exactly(problem, st, z, n, 1e-12)
-    handed = opt._restore_exactly(problem, st, z, n, 1e-12, ev=ev)
+    again = methods._restore_exactly(problem, st, z, n, 1e-12)
+    handed = methods._restore_exactly(problem, st, z, n, 1e-12, ev=ev)
     assert np.array_equal(again[0], handed[0]) and handed[1] == again[1] - 1
 
 
@@ -157,7 +158,7 @@ def test_the_probe_inserts_where_the_certificate_would_at_fewer_iterations(monke
     off (PROBE_KKT = 0: never asked)."""
     problem, guess = _fig7()
     probed = sto.solve(problem, guess, use_canonical=False)
-    monkeypatch.setattr(opt, "PROBE_KKT", 0.0)
+    monkeypatch.setattr(methods, "PROBE_KKT", 0.0)
     full = sto.solve(problem, guess, use_canonical=False)
     assert any(opt.Outcome.PULSE_DUE.value in line for line in probed.log)
     assert not any(opt.Outcome.PULSE_DUE.value in line for line in full.log)

@@ -39,7 +39,7 @@ def solve(
         :meth:`Problem.sign_patterns` are tried and the best certified result kept; a
         pattern whose start cannot be restored onto Psi = 0 is not a start of that
         pattern and is dropped (as is one whose restoration stalls,
-        :data:`sto.core.optimize.RESTORE_STALL`), unless no pattern gives a certified
+        :data:`sto.core.methods.RESTORE_STALL`), unless no pattern gives a certified
         result (then they are solved again with the whole restoration and the SLSQP
         fallback from where it stopped).
         Without a guess, the search of :mod:`sto.core.search` runs from the
