@@ -152,6 +152,7 @@ class _Discrete:
         self.nz = self.nv + 1 + self.k1
         self.bounds = np.asarray(self.system.bounds, float)
         self.nev = 0
+        self.kernels = seed_kernels()  # the same module at every call of one process
 
     def split(self, z):
         return z[: self.nv].reshape(self.N, self.m), float(z[self.nv]), z[self.nv + 1 :]
@@ -162,7 +163,7 @@ class _Discrete:
     def trust(self, z, step, radius: float = 1.0) -> float:
         """Factor <= 1 that keeps a step inside the trust region (DV_MAX, DTF_MAX, DP_MAX),
         all scaled by ``radius``."""
-        return seed_kernels()._trust_factor(
+        return self.kernels._trust_factor(
             step, float(z[self.nv]), self.nv, radius, DV_MAX, DTF_MAX, DP_MAX
         )
 
@@ -180,9 +181,13 @@ class _Discrete:
     def cost(self, z):
         """J of Eq. (31) in normalised controls and its gradient (explicit: L has no x)."""
         V, tf, _ = self.split(z)
+        return self._cost(V, tf)
+
+    def _cost(self, V, tf):
+        """:meth:`cost` at the split ``V``, ``tf`` of z."""
         h = 1.0 / self.N
-        L, gv = seed_kernels()._penalty(V, tf, h, self.B)
-        total = float(np.sum(L))
+        L, gv = self.kernels._penalty(V, tf, h, self.B)
+        total = float(L.sum())
         g = np.zeros(self.nz)
         g[: self.nv] = gv
         g[self.nv] = h * total
@@ -194,10 +199,10 @@ class _Discrete:
         (X, A, Bv, C), dx0 = self.forward(V, tf, p0, jac)
         psi, Px, Pp = self.problem.terminal(X[-1], p0)
         psi = np.asarray(psi, float)
-        J, gJ = self.cost(z)
+        J, gJ = self._cost(V, tf)
         G = None
         if jac:
-            Gv, Gt, lam0 = seed_kernels()._influence(
+            Gv, Gt, lam0 = self.kernels._influence(
                 A, Bv, C, np.ascontiguousarray(np.asarray(Px, float).T)
             )
             G = np.empty((len(psi), self.nz))
@@ -233,19 +238,10 @@ def _qp_step(G, psi, g, winv, dlo, dhi, mu=None, lm=1e-12, gram=None):
     q = len(psi)
     mu = np.zeros(q) if mu is None else np.array(mu, float)
     if gram is None and q:
-        gram = float(np.sum(G * G * winv))
+        gram = float((G * G * winv).sum())
     lam = lm * gram / q if q else 0.0
-    dz, mu, F = seed_kernels()._qp_dual(
-        np.ascontiguousarray(G, dtype=float),
-        np.asarray(psi, float),
-        np.asarray(g, float),
-        np.asarray(winv, float),
-        np.asarray(dlo, float),
-        np.asarray(dhi, float),
-        mu,
-        lam,
-    )
-    return dz, mu, F
+    # the callers pass float64 C-contiguous arrays (the C wrapper converts anything else)
+    return seed_kernels()._qp_dual(G, psi, g, winv, dlo, dhi, mu, lam)
 
 
 @dataclass
@@ -285,16 +281,17 @@ def _restore(
     lm = 1e-12
     msg = "iteration limit"
     while it < maxiter:
-        err = float(np.max(np.abs(ev.psi), initial=0.0))
+        err = float(np.abs(ev.psi).max(initial=0.0))
         if err < tol_psi:
             msg = "feasible"
             break
         it += 1
         base = float(ev.psi @ ev.psi)
-        gram = float(np.sum(ev.G * ev.G * winv))
+        gram = float((ev.G * ev.G * winv).sum())
         accepted = False
+        dlo, dhi = lo - z, hi - z
         for _ in range(12):
-            step, _, _ = _qp_step(ev.G, ev.psi, zero, winv, lo - z, hi - z, lm=lm, gram=gram)
+            step, _, _ = _qp_step(ev.G, ev.psi, zero, winv, dlo, dhi, lm=lm, gram=gram)
             step *= d.trust(z, step, radius)
             ev1 = d.evaluate(z + step)
             if float(ev1.psi @ ev1.psi) < base:
@@ -353,11 +350,11 @@ def _descent(
     while it < maxiter:
         it += 1
         G, psi, gJ = ev.G, ev.psi, ev.gJ
-        gram = float(np.sum(G * G * winv))
+        gram = float((G * G * winv).sum())
         dirn, nu, F = _kkt_direction(z, lo, hi, G, psi, gJ, winv, nu_prev, gram)
         nu_prev = nu
-        kkt = float(np.sqrt(np.sum(dirn[F] ** 2 * w[F])))
-        err = float(np.max(np.abs(psi), initial=0.0))
+        kkt = float(np.sqrt((dirn[F] ** 2 * w[F]).sum()))
+        err = float(np.abs(psi).max(initial=0.0))
         trace.append((ev.J, err, kkt, k, int(F.sum())))
         if err < tol_psi and kkt < tol:
             msg, converged = "converged", True
@@ -366,9 +363,9 @@ def _descent(
         if spectral and prev is not None:
             k = _barzilai_borwein(z, pg, F, prev, w, k)
         prev = (z, pg, F)
-        hist = (hist + [(ev.J, float(np.sum(np.abs(psi))))])[-(5 if spectral else 1) :]
+        hist = (hist + [(ev.J, float(np.abs(psi).sum()))])[-(5 if spectral else 1) :]
         # l1 merit: rho > max |nu| makes the step a descent direction
-        rho = max(rho, 2.0 * float(np.max(np.abs(nu), initial=0.0)) + 1.0)
+        rho = max(rho, 2.0 * float(np.abs(nu).max(initial=0.0)) + 1.0)
         phi_ref = max(a + rho * b for a, b in hist)
         found, k = _merit_step(d, z, lo, hi, G, psi, gJ, winv, gram, k, radius, rho, phi_ref)
         if found is None:
@@ -412,12 +409,13 @@ def _merit_step(d, z, lo, hi, G, psi, gJ, winv, gram, k, radius, rho, phi_ref):
     """The step control of :func:`_descent`: the step of :func:`_qp_step` with g = k J_z,
     scaled into the trust region, k halved (at most 40 times) until the l1 merit
     J + rho |Psi|_1 is below ``phi_ref``. Returns ((z1, its evaluation) or None, k)."""
+    dlo, dhi = lo - z, hi - z
     for _ in range(40):
-        step, _, _ = _qp_step(G, psi, k * gJ, winv, lo - z, hi - z, gram=gram)
+        step, _, _ = _qp_step(G, psi, k * gJ, winv, dlo, dhi, gram=gram)
         step *= d.trust(z, step, radius)
         z1 = np.clip(z + step, lo, hi)
         ev1 = d.evaluate(z1)
-        if ev1.J + rho * float(np.sum(np.abs(ev1.psi))) < phi_ref:
+        if ev1.J + rho * float(np.abs(ev1.psi).sum()) < phi_ref:
             return (z1, ev1), k
         k *= 0.5
     return None, k
