@@ -11,7 +11,7 @@ from typing import Any
 
 import numpy as np
 
-__all__ = ["D_MAX", "tip_position", "distance", "tip_offset"]
+__all__ = ["D_MAX", "tip_position", "distance", "tip_offset", "tip_offset_terms"]
 
 D_MAX = 4.0  # fully stretched at both ends: the largest tip travel, in link lengths
 
@@ -44,6 +44,15 @@ def tip_offset(
     ``lib``: the module whose ``cos`` and ``sin`` are used, :mod:`math` for floats or
     ``casadi`` for symbolic arguments (:mod:`sto.arm.symbolic`): one formula for both.
     """
-    dx = 1.0 + lib.cos(theta_e0) - lib.cos(theta_sf) - lib.cos(theta_sf + theta_ef)  # Eq. (5)
-    dy = lib.sin(theta_e0) - lib.sin(theta_sf) - lib.sin(theta_sf + theta_ef)
+    dx, dy, _ = tip_offset_terms(theta_e0, theta_sf, theta_ef, lib)
     return dx, dy
+
+
+def tip_offset_terms(theta_e0: Any, theta_sf: Any, theta_ef: Any, lib: ModuleType = math):
+    """:func:`tip_offset` and the cosines and sines it is made of, (dx, dy, (cos theta_e0,
+    sin theta_e0, cos theta_sf, sin theta_sf, cos(theta_sf + theta_ef), sin(theta_sf +
+    theta_ef))), for a caller that differentiates it (the distance problem's Psi_x)."""
+    c0, s0 = lib.cos(theta_e0), lib.sin(theta_e0)
+    cs, ss = lib.cos(theta_sf), lib.sin(theta_sf)
+    ce, se = lib.cos(theta_sf + theta_ef), lib.sin(theta_sf + theta_ef)
+    return 1.0 + c0 - cs - ce, s0 - ss - se, (c0, s0, cs, ss, ce, se)  # Eq. (5), erratum 2

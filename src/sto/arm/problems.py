@@ -11,7 +11,7 @@ import math
 
 import numpy as np
 
-from sto.arm.geometry import D_MAX, distance, tip_offset
+from sto.arm.geometry import D_MAX, distance, tip_offset, tip_offset_terms
 from sto.arm.guess import arm_fields
 from sto.arm.model import THETA_E, THETA_S, TwoLinkArm
 from sto.arm.search import arm_starts, rough_tf
@@ -98,12 +98,8 @@ class GivenDistance(_ArmProblem):
         xf = np.asarray(xf, float).tolist()  # Python floats: the same values, faster scalars
         the0 = float(p0[0])
         ths, the = xf[THETA_S], xf[THETA_E]
-        c0, s0 = math.cos(the0), math.sin(the0)
-        cs, ss = math.cos(ths), math.sin(ths)
-        ce, se = math.cos(ths + the), math.sin(ths + the)
-        # tip_offset's corrected Eq. (5) (erratum 2), its sines and cosines kept for Psi_x
-        dx = 1.0 + c0 - cs - ce
-        dy = s0 - ss - se
+        # the corrected Eq. (5) (erratum 2), its sines and cosines kept for Psi_x
+        dx, dy, (c0, s0, cs, ss, ce, se) = tip_offset_terms(the0, ths, the)
         d = math.hypot(dx, dy)
         psi = np.array([xf[0], xf[1], d - self.D])
         Px = np.zeros((3, 4))
